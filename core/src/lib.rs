@@ -1,0 +1,68 @@
+//! # flowmppi-core
+//!
+//! The allocation-free, `no_std` core of the CFM-MPPI social-navigation planner
+//! ("Unified Generation-Refinement Planning: Bridging Guided Flow Matching and
+//! Sampling-Based MPC for Social Navigation").
+//!
+//! The same code runs on a Cortex-M7 (`thumbv7em-none-eabihf`) and on the desktop.
+//! It never allocates and never panics on bad input: every buffer lives in a struct
+//! that the caller owns, sizes are constants or const generics, and bad input gets an
+//! [`Error`] or a documented safe fallback.
+//!
+//! ## The flow of one planning step
+//! ```text
+//! Observation (robot state, goal, humans)      caller (crowd sim, replay, sensors)
+//!    │
+//!    ▼
+//! Scene: nearest N humans, constant-velocity   scene
+//!    │  prediction over the horizon
+//!    ▼
+//! Guidance rewards (CBF safety, goal) and      reward
+//!    │  their exact gradients
+//!    ▼
+//! Robot model: velocity sequence → controls    robot
+//!    │
+//!    ▼
+//! MPPI costs, one-pass MPPI, mode selection    cost, mppi
+//!    │
+//!    ▼
+//! Plan: control to execute + planned sequence  planner
+//! ```
+//!
+//! ## Units and frames
+//! - Lengths in metres, times in seconds, velocities in m/s, angles in radians.
+//! - [`Observation`], [`Scene`] and [`RobotState`] are in the **world frame**.
+//! - The guidance rewards work in the model's **scaled, robot-relative frame**: positions
+//!   relative to the robot's current position, divided by [`reward::GuidanceParams::scale`]
+//!   (10 in the reference).
+//! - One control step lasts [`DT`] = 0.1 s. Control `u_t` of a sequence moves the robot from
+//!   time `t·dt` to `(t+1)·dt`; it is always compared with the humans predicted at
+//!   `(t+1)·dt`, the same instant.
+
+#![no_std]
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod cost;
+pub mod error;
+
+pub mod planner;
+pub mod real;
+pub mod reward;
+pub mod rng;
+pub mod robot;
+pub mod scene;
+
+pub use error::Error;
+pub use planner::{Plan, Planner};
+pub use robot::{ControlLimits, DoubleIntegrator, Robot, RobotKind, RobotModel, RobotState, SingleIntegrator, Unicycle};
+pub use scene::{Human, Observation, Scene, SceneReport};
+
+/// A 2-D vector in metres (positions) or m/s (velocities), world frame unless stated.
+pub type Vec2 = nalgebra::Vector2<f32>;
+
+/// Control period in seconds (10 Hz), used by every model and cost.
+pub const DT: f32 = 0.1;
+
+/// Plan and episode horizon of the reference protocol, in steps (8 s).
+pub const HORIZON: usize = 80;

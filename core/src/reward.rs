@@ -1,0 +1,324 @@
+//! Guidance rewards of reward-guided CFM sampling, with exact gradients.
+//!
+//! Both rewards score a **single-integrator velocity sequence** `u_0 … u_{T−1}` in the
+//! model's scaled, robot-relative frame ([`GuidanceScene`]): positions
+//! `p_t = o + dt·Σ_{k≤t} u_k` from the sequence origin `o`, humans predicted at constant
+//! velocity to the same instant, `q_i(t) = q_i + (t+1)·dt·v_i`.
+//!
+//! - [`cbf_reward`]: the control-barrier-function safety reward. Per human
+//!   `h = ‖p − q‖² − r²`, `ḣ = 2(p − q)·(u − v)`, `c = min(0, ḣ + α·h)`; per step the
+//!   [`TOP_K`] most violated humans are weighted `[5, 4, 3, 2, 1]` (worst first), and the steps
+//!   are summed. `h` is polynomial, so a human exactly on the robot gives a finite value and
+//!   a zero (not NaN) spatial gradient.
+//! - [`goal_reward`]: `−‖p_{T−1} − g‖` (Euclidean, as the reference code; not squared). At the
+//!   goal itself its gradient is defined as zero.
+//!
+//! Both rewards are ≤ 0. Their gradients with respect to `u` come from one adjoint sweep
+//! through the cumulative sum: `∂R/∂u_k = ∂R_k/∂u_k + dt·Σ_{t≥k} ∂R_t/∂p_t`. The suffix sum
+//! is formed as `S_total − prefix_k`, so the gradient needs no scratch buffer; in `f32` its
+//! absolute rounding error is about `1e-7·‖S_total‖`, far below what guidance can feel.
+//! The rewards are piecewise smooth (the `min` and the top-k choice switch); at a switch the
+//! gradient is the one of the branch taken.
+
+use crate::{Error, Scene, Vec2, real::Real, scene::Human};
+use heapless::Vec as HVec;
+use nalgebra::Vector2;
+
+/// How many of the most violated humans count at each step.
+pub const TOP_K: usize = 5;
+
+/// Parameters of the guidance rewards. [`Default`] gives the reference values.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GuidanceParams {
+    /// Divisor from metres (and m/s) to model units: 10 in the reference.
+    pub scale: f32,
+    /// Safety radius r, metres (0.5).
+    pub radius_m: f32,
+    /// CBF class-K gain α, 1/s (1.0).
+    pub alpha: f32,
+    /// Weights of the most violated humans at each step, worst first ([5, 4, 3, 2, 1]).
+    pub top_weights: [f32; TOP_K],
+    /// Step length, seconds (0.1).
+    pub dt: f32,
+}
+
+impl Default for GuidanceParams {
+    fn default() -> Self {
+        Self { scale: 10.0, radius_m: 0.5, alpha: 1.0, top_weights: [5.0, 4.0, 3.0, 2.0, 1.0], dt: crate::DT }
+    }
+}
+
+impl GuidanceParams {
+    /// `true` when every value is finite, the scale and dt positive and the radius ≥ 0.
+    pub fn is_valid(&self) -> bool {
+        self.scale.is_finite()
+            && self.scale > 0.0
+            && self.radius_m.is_finite()
+            && self.radius_m >= 0.0
+            && self.alpha.is_finite()
+            && self.dt.is_finite()
+            && self.dt > 0.0
+            && self.top_weights.iter().all(|w| w.is_finite())
+    }
+}
+
+/// A [`Scene`] seen from the sequence origin, in scaled model units.
+///
+/// The sequence may begin `lag` steps in the past (the inpainted control history): control
+/// `t` then ends at time `(t + 1 − lag)·dt` from now, and `origin_m` is where the sequence
+/// starts relative to the robot's current position (world axes, metres).
+#[derive(Debug, Clone)]
+pub struct GuidanceScene<const N: usize> {
+    origin: Vec2,
+    goal: Vec2,
+    /// Human positions at the sequence's start time and velocities, both scaled.
+    humans: HVec<Human, N>,
+    radius: f32,
+    alpha: f32,
+    weights: [f32; TOP_K],
+    dt: f32,
+}
+
+impl<const N: usize> GuidanceScene<N> {
+    /// Expresses `scene` relative to the robot, scaled by `1/params.scale`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] when `params` is not valid or `origin_m` is not finite.
+    pub fn new(scene: &Scene<N>, params: &GuidanceParams, origin_m: Vec2, lag: usize) -> Result<Self, Error> {
+        if !params.is_valid() || !(origin_m.x.is_finite() && origin_m.y.is_finite()) {
+            return Err(Error::InvalidConfig);
+        }
+        let inv = 1.0 / params.scale;
+        let robot = scene.robot().pos;
+        let back = lag as f32 * params.dt;
+        let mut humans = HVec::new();
+        for h in scene.humans() {
+            let q = (h.pos - h.vel * back - robot) * inv;
+            // `scene` holds at most N humans, so this push cannot fail.
+            let _ = humans.push(Human::new(q, h.vel * inv));
+        }
+        Ok(Self {
+            origin: origin_m * inv,
+            goal: (scene.goal() - robot) * inv,
+            humans,
+            radius: params.radius_m * inv,
+            alpha: params.alpha,
+            weights: params.top_weights,
+            dt: params.dt,
+        })
+    }
+
+    /// The sequence origin, scaled, relative to the robot.
+    pub fn origin(&self) -> Vec2 {
+        self.origin
+    }
+
+    /// The goal, scaled, relative to the robot.
+    pub fn goal(&self) -> Vec2 {
+        self.goal
+    }
+
+    /// The humans at the sequence's start time, scaled.
+    pub fn humans(&self) -> &[Human] {
+        &self.humans
+    }
+}
+
+#[inline]
+fn v<F: Real>(x: Vec2) -> Vector2<F> {
+    Vector2::new(F::of(x.x), F::of(x.y))
+}
+
+fn check<F: Real>(u: &[Vector2<F>], grad: Option<&[Vector2<F>]>) -> Result<(), Error> {
+    if u.is_empty() {
+        return Err(Error::EmptySequence);
+    }
+    if let Some(g) = grad
+        && g.len() < u.len()
+    {
+        return Err(Error::BufferTooSmall);
+    }
+    if u.iter().any(|x| !(x.x.finite() && x.y.finite())) {
+        return Err(Error::NonFiniteInput);
+    }
+    Ok(())
+}
+
+/// The CBF safety reward of `u` (scaled velocities), ≤ 0.
+///
+/// # Errors
+/// [`Error::EmptySequence`] for an empty `u`, [`Error::NonFiniteInput`] when `u` holds a NaN
+/// or an infinity.
+pub fn cbf_reward<F: Real, const N: usize>(scene: &GuidanceScene<N>, u: &[Vector2<F>]) -> Result<F, Error> {
+    check(u, None)?;
+    Ok(cbf_impl(scene, u, None))
+}
+
+/// The CBF safety reward of `u` and its gradient, written to `grad[..u.len()]`.
+///
+/// # Errors
+/// As [`cbf_reward`], and [`Error::BufferTooSmall`] when `grad` is shorter than `u`.
+pub fn cbf_reward_grad<F: Real, const N: usize>(
+    scene: &GuidanceScene<N>,
+    u: &[Vector2<F>],
+    grad: &mut [Vector2<F>],
+) -> Result<F, Error> {
+    check(u, Some(grad))?;
+    Ok(cbf_impl(scene, u, Some(grad)))
+}
+
+fn cbf_impl<F: Real, const N: usize>(scene: &GuidanceScene<N>, u: &[Vector2<F>], mut grad: Option<&mut [Vector2<F>]>) -> F {
+    let zero = F::zero();
+    let two = F::of(2.0);
+    let dt = F::of(scene.dt);
+    let alpha = F::of(scene.alpha);
+    let r2 = F::of(scene.radius) * F::of(scene.radius);
+    let mut p = v::<F>(scene.origin);
+    let mut total = zero;
+    // Prefix sum of ∂R_t/∂p_t over t < k, and its final value S_total.
+    let mut prefix = Vector2::<F>::zeros();
+    for (t, ut) in u.iter().enumerate() {
+        p += ut * dt;
+        let tau = dt * F::of((t + 1) as f32);
+        // The TOP_K most negative constraint values at this step, most negative first.
+        let mut worst: [(F, usize); TOP_K] = [(zero, usize::MAX); TOP_K];
+        let mut n_worst = 0usize;
+        for (i, h) in scene.humans.iter().enumerate() {
+            let q = v::<F>(h.pos) + v::<F>(h.vel) * tau;
+            let d = p - q;
+            let hv = d.dot(&d) - r2;
+            let hdot = two * d.dot(&(ut - v::<F>(h.vel)));
+            let c = hdot + alpha * hv;
+            if c < zero && (n_worst < TOP_K || c < worst[TOP_K - 1].0) {
+                // Insert keeping ascending order; on ties the earlier human stays ahead.
+                let mut j = if n_worst < TOP_K { n_worst } else { TOP_K - 1 };
+                while j > 0 && c < worst[j - 1].0 {
+                    worst[j] = worst[j - 1];
+                    j -= 1;
+                }
+                worst[j] = (c, i);
+                n_worst = (n_worst + 1).min(TOP_K);
+            }
+        }
+        let mut gu = Vector2::<F>::zeros();
+        let mut gp = Vector2::<F>::zeros();
+        for (j, &(c, i)) in worst.iter().take(n_worst).enumerate() {
+            let w = F::of(scene.weights[j]);
+            total += w * c;
+            if grad.is_some() {
+                let h = &scene.humans[i];
+                let q = v::<F>(h.pos) + v::<F>(h.vel) * tau;
+                let d = p - q;
+                gu += d * (two * w);
+                gp += ((ut - v::<F>(h.vel)) * two + d * (two * alpha)) * w;
+            }
+        }
+        if let Some(g) = grad.as_deref_mut() {
+            g[t] = gu - prefix * dt;
+            prefix += gp;
+        }
+    }
+    if let Some(g) = grad {
+        for gt in g.iter_mut().take(u.len()) {
+            *gt += prefix * dt;
+        }
+    }
+    total
+}
+
+/// The goal reward `−‖p_{T−1} − g‖` of `u` (scaled velocities), ≤ 0.
+///
+/// # Errors
+/// As [`cbf_reward`].
+pub fn goal_reward<F: Real, const N: usize>(scene: &GuidanceScene<N>, u: &[Vector2<F>]) -> Result<F, Error> {
+    check(u, None)?;
+    Ok(goal_impl(scene, u, None))
+}
+
+/// The goal reward of `u` and its gradient, written to `grad[..u.len()]`.
+///
+/// The gradient is `−dt·(p_{T−1} − g)/‖p_{T−1} − g‖` for every step, and zero when the end
+/// point is exactly on the goal.
+///
+/// # Errors
+/// As [`cbf_reward_grad`].
+pub fn goal_reward_grad<F: Real, const N: usize>(
+    scene: &GuidanceScene<N>,
+    u: &[Vector2<F>],
+    grad: &mut [Vector2<F>],
+) -> Result<F, Error> {
+    check(u, Some(grad))?;
+    Ok(goal_impl(scene, u, Some(grad)))
+}
+
+fn goal_impl<F: Real, const N: usize>(scene: &GuidanceScene<N>, u: &[Vector2<F>], grad: Option<&mut [Vector2<F>]>) -> F {
+    let dt = F::of(scene.dt);
+    let mut p = v::<F>(scene.origin);
+    for ut in u {
+        p += ut * dt;
+    }
+    let e = p - v::<F>(scene.goal);
+    let n = e.norm();
+    if let Some(g) = grad {
+        let d = if n > F::zero() { -e * (dt / n) } else { Vector2::zeros() };
+        for gt in g.iter_mut().take(u.len()) {
+            *gt = d;
+        }
+    }
+    -n
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Observation, RobotState};
+
+    fn scene_with(humans: &[Human]) -> Scene<8> {
+        let obs = Observation { robot: RobotState::AT_REST_ORIGIN, goal: Vec2::new(6.0, 6.0), humans };
+        Scene::from_observation(&obs).unwrap()
+    }
+
+    #[test]
+    fn human_on_the_robot_gives_finite_values_and_gradients() {
+        let s = scene_with(&[Human::new(Vec2::zeros(), Vec2::zeros())]);
+        let gs = GuidanceScene::new(&s, &GuidanceParams::default(), Vec2::zeros(), 0).unwrap();
+        let u = [Vector2::<f32>::zeros(); 10];
+        let mut g = [Vector2::<f32>::zeros(); 10];
+        let r = cbf_reward_grad(&gs, &u, &mut g).unwrap();
+        assert!(r < 0.0 && r.is_finite());
+        assert!(g.iter().all(|x| x.x.is_finite() && x.y.is_finite()));
+        // Goal exactly reached: zero gradient, not NaN.
+        let obs = Observation { robot: RobotState::AT_REST_ORIGIN, goal: Vec2::zeros(), humans: &[] };
+        let s0 = Scene::<8>::from_observation(&obs).unwrap();
+        let gs0 = GuidanceScene::new(&s0, &GuidanceParams::default(), Vec2::zeros(), 0).unwrap();
+        let r = goal_reward_grad(&gs0, &u, &mut g).unwrap();
+        assert_eq!(r, 0.0);
+        assert!(g.iter().all(|x| *x == Vector2::zeros()));
+    }
+
+    #[test]
+    fn bad_input_is_an_error() {
+        let s = scene_with(&[]);
+        let gs = GuidanceScene::new(&s, &GuidanceParams::default(), Vec2::zeros(), 0).unwrap();
+        let mut u = [Vector2::<f32>::zeros(); 4];
+        let mut g = [Vector2::<f32>::zeros(); 3];
+        assert_eq!(cbf_reward_grad(&gs, &u, &mut g), Err(Error::BufferTooSmall));
+        assert_eq!(cbf_reward::<f32, 8>(&gs, &[]), Err(Error::EmptySequence));
+        u[2].x = f32::NAN;
+        assert_eq!(cbf_reward(&gs, &u), Err(Error::NonFiniteInput));
+        assert_eq!(goal_reward(&gs, &u), Err(Error::NonFiniteInput));
+        let p = GuidanceParams { scale: 0.0, ..Default::default() };
+        assert!(GuidanceScene::new(&s, &p, Vec2::zeros(), 0).is_err());
+    }
+
+    #[test]
+    fn only_top_k_count() {
+        // Six identical humans on the robot: only the five weights 5+4+3+2+1 = 15 apply.
+        let hs = [Human::new(Vec2::zeros(), Vec2::zeros()); 6];
+        let s = scene_with(&hs);
+        let gs = GuidanceScene::new(&s, &GuidanceParams::default(), Vec2::zeros(), 0).unwrap();
+        let one = cbf_reward(&GuidanceScene::new(&scene_with(&hs[..1]), &GuidanceParams::default(), Vec2::zeros(), 0).unwrap(), &[Vector2::<f64>::zeros()]).unwrap();
+        let six = cbf_reward(&gs, &[Vector2::<f64>::zeros()]).unwrap();
+        assert!((six - one / 5.0 * 15.0).abs() < 1e-12, "{six} {one}");
+    }
+}

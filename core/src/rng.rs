@@ -1,0 +1,192 @@
+//! Seedable, portable random numbers: xoshiro128++ and Gaussian draws.
+//!
+//! Integer arithmetic and `libm` only, so the same seed gives the same bits on x86_64 and
+//! on a Cortex-M. The generator implements [`rand_core::TryRng`] (hence [`rand_core::Rng`])
+//! and [`rand_core::SeedableRng`].
+
+use core::convert::Infallible;
+use rand_core::{SeedableRng, TryRng};
+
+/// xoshiro128++ (Blackman & Vigna): 128 bits of state, 32-bit output, fast on 32-bit cores.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Xoshiro128pp {
+    s: [u32; 4],
+}
+
+impl Xoshiro128pp {
+    /// A generator seeded from one `u64` through SplitMix64 (never the all-zero state).
+    pub fn from_u64(seed: u64) -> Self {
+        let mut sm = seed;
+        let mut s = [0u32; 4];
+        for pair in s.chunks_exact_mut(2) {
+            let z = splitmix64(&mut sm);
+            pair[0] = z as u32;
+            pair[1] = (z >> 32) as u32;
+        }
+        if s == [0; 4] {
+            s[0] = 1;
+        }
+        Self { s }
+    }
+
+    /// The next 32 random bits.
+    #[inline]
+    pub fn next_word(&mut self) -> u32 {
+        let s = &mut self.s;
+        let result = s[0].wrapping_add(s[3]).rotate_left(7).wrapping_add(s[0]);
+        let t = s[1] << 9;
+        s[2] ^= s[0];
+        s[3] ^= s[1];
+        s[1] ^= s[2];
+        s[0] ^= s[3];
+        s[2] ^= t;
+        s[3] = s[3].rotate_left(11);
+        result
+    }
+
+    /// A uniform `f32` in the open-closed interval (0, 1], with 24 bits of resolution.
+    #[inline]
+    pub fn uniform_open0(&mut self) -> f32 {
+        ((self.next_word() >> 8) + 1) as f32 * (1.0 / 16_777_216.0)
+    }
+
+    /// A uniform `f32` in [lo, hi).
+    #[inline]
+    pub fn uniform(&mut self, lo: f32, hi: f32) -> f32 {
+        let u = (self.next_word() >> 8) as f32 * (1.0 / 16_777_216.0);
+        lo + (hi - lo) * u
+    }
+}
+
+fn splitmix64(state: &mut u64) -> u64 {
+    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    let mut z = *state;
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+impl TryRng for Xoshiro128pp {
+    type Error = Infallible;
+    fn try_next_u32(&mut self) -> Result<u32, Infallible> {
+        Ok(self.next_word())
+    }
+    fn try_next_u64(&mut self) -> Result<u64, Infallible> {
+        let lo = self.next_word() as u64;
+        let hi = self.next_word() as u64;
+        Ok(lo | (hi << 32))
+    }
+    fn try_fill_bytes(&mut self, dst: &mut [u8]) -> Result<(), Infallible> {
+        for chunk in dst.chunks_mut(4) {
+            let w = self.next_word().to_le_bytes();
+            chunk.copy_from_slice(&w[..chunk.len()]);
+        }
+        Ok(())
+    }
+}
+
+impl SeedableRng for Xoshiro128pp {
+    type Seed = [u8; 16];
+    fn from_seed(seed: [u8; 16]) -> Self {
+        let mut s = [0u32; 4];
+        for (w, b) in s.iter_mut().zip(seed.chunks_exact(4)) {
+            *w = u32::from_le_bytes([b[0], b[1], b[2], b[3]]);
+        }
+        if s == [0; 4] {
+            return Self::from_u64(0);
+        }
+        Self { s }
+    }
+}
+
+/// Standard normal draws by the Box–Muller transform, two per pair of uniforms.
+///
+/// Deterministic across targets: `libm`'s `logf`, `sqrtf`, `sinf` and `cosf` are pure Rust.
+#[derive(Debug, Clone)]
+pub struct Gaussian {
+    rng: Xoshiro128pp,
+    spare: Option<f32>,
+}
+
+impl Gaussian {
+    /// A Gaussian source seeded from one `u64`.
+    pub fn new(seed: u64) -> Self {
+        Self { rng: Xoshiro128pp::from_u64(seed), spare: None }
+    }
+
+    /// Reseeds, dropping any cached draw.
+    pub fn reseed(&mut self, seed: u64) {
+        *self = Self::new(seed);
+    }
+
+    /// One draw from N(0, 1). Always finite: |x| ≤ √(−2 ln 2⁻²⁴) ≈ 5.77.
+    #[inline]
+    pub fn standard(&mut self) -> f32 {
+        if let Some(z) = self.spare.take() {
+            return z;
+        }
+        let u1 = self.rng.uniform_open0();
+        let u2 = self.rng.uniform_open0();
+        let r = libm::sqrtf(-2.0 * libm::logf(u1));
+        let a = core::f32::consts::TAU * u2;
+        self.spare = Some(r * libm::sinf(a));
+        r * libm::cosf(a)
+    }
+
+    /// One draw from N(mean, sigma²).
+    #[inline]
+    pub fn normal(&mut self, mean: f32, sigma: f32) -> f32 {
+        mean + sigma * self.standard()
+    }
+
+    /// The underlying uniform generator.
+    pub fn uniform_source(&mut self) -> &mut Xoshiro128pp {
+        &mut self.rng
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn same_seed_same_numbers_and_different_seed_differs() {
+        let mut a = Gaussian::new(7);
+        let mut b = Gaussian::new(7);
+        let mut c = Gaussian::new(8);
+        let mut differs = false;
+        for _ in 0..1000 {
+            let (x, y, z) = (a.standard(), b.standard(), c.standard());
+            assert_eq!(x.to_bits(), y.to_bits());
+            differs |= x.to_bits() != z.to_bits();
+        }
+        assert!(differs);
+    }
+
+    #[test]
+    fn gaussian_moments() {
+        let mut g = Gaussian::new(1);
+        let n = 200_000;
+        let (mut s, mut s2) = (0.0f64, 0.0f64);
+        for _ in 0..n {
+            let x = g.standard() as f64;
+            assert!(x.is_finite());
+            s += x;
+            s2 += x * x;
+        }
+        let mean = s / n as f64;
+        let var = s2 / n as f64 - mean * mean;
+        assert!(mean.abs() < 0.01, "mean {mean}");
+        assert!((var - 1.0).abs() < 0.01, "var {var}");
+    }
+
+    #[test]
+    fn known_first_words() {
+        // Pins the bit stream: a change to seeding or the generator must be deliberate.
+        let mut r = Xoshiro128pp::from_seed([1, 0, 0, 0, 2, 0, 0, 0, 3, 0, 0, 0, 4, 0, 0, 0]);
+        // Reference values of xoshiro128++ for state [1, 2, 3, 4].
+        assert_eq!(r.next_word(), 641);
+        assert_eq!(r.next_word(), 1_573_767);
+        assert_eq!(r.next_word(), 3_222_811_527);
+    }
+}

@@ -1,0 +1,65 @@
+//! Unicycle `(x, y, θ)` with controls `(v, ω)`, and control-point tracking.
+
+use super::{ControlLimits, RobotModel, RobotState, check_track_args, wrap_angle};
+use crate::{DT, Error, Vec2};
+
+/// Unicycle: `x += v cosθ dt`, `y += v sinθ dt`, `θ += ω dt` (wrapped), explicit Euler.
+///
+/// Tracking a world-frame velocity `(v_x, v_y)` uses the control point at distance
+/// `offset` ahead of the axle (feedback linearisation):
+/// `v = v_x cosθ + v_y sinθ`, `ω = (−v_x sinθ + v_y cosθ)/offset`, converted step by step
+/// in closed loop, then clamped. In continuous time the control point then moves at exactly
+/// `(v_x, v_y)` while the limits are not active; the Euler step adds an error of order
+/// `offset·ω²·dt²/2` per step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Unicycle {
+    /// Limits on (v in m/s, ω in rad/s).
+    pub limits: ControlLimits,
+    /// Control-point offset d ahead of the axle, metres (reference: 0.1).
+    pub offset: f32,
+}
+
+impl Default for Unicycle {
+    fn default() -> Self {
+        Self { limits: ControlLimits::default(), offset: 0.1 }
+    }
+}
+
+impl Unicycle {
+    /// The unclamped `(v, ω)` that moves the control point at world velocity `vel` from
+    /// heading `heading`. A non-positive or non-finite offset falls back to 0.1 m.
+    #[inline]
+    pub fn velocity_to_control(&self, heading: f32, vel: Vec2) -> Vec2 {
+        let d = if self.offset.is_finite() && self.offset > 0.0 { self.offset } else { 0.1 };
+        let (s, c) = (libm::sinf(heading), libm::cosf(heading));
+        Vec2::new(vel.x * c + vel.y * s, (-vel.x * s + vel.y * c) / d)
+    }
+}
+
+impl RobotModel for Unicycle {
+    #[inline]
+    fn step(&self, st: &RobotState, u: Vec2) -> RobotState {
+        let u = self.limits.clamp(u);
+        let (s, c) = (libm::sinf(st.heading), libm::cosf(st.heading));
+        let vel = Vec2::new(u.x * c, u.x * s);
+        RobotState { pos: st.pos + vel * DT, heading: wrap_angle(st.heading + u.y * DT), vel }
+    }
+
+    fn limits(&self) -> ControlLimits {
+        self.limits
+    }
+
+    fn tracked_point(&self, s: &RobotState) -> Vec2 {
+        s.pos + Vec2::new(libm::cosf(s.heading), libm::sinf(s.heading)) * self.offset
+    }
+
+    fn track(&self, start: &RobotState, velocities: &[Vec2], controls: &mut [Vec2]) -> Result<RobotState, Error> {
+        check_track_args(start, velocities, controls)?;
+        let mut s = *start;
+        for (v, c) in velocities.iter().zip(controls.iter_mut()) {
+            *c = self.limits.clamp(self.velocity_to_control(s.heading, *v));
+            s = self.step(&s, *c);
+        }
+        Ok(s)
+    }
+}

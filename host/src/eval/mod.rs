@@ -1,0 +1,3 @@
+//! Closed-loop evaluation: runner, metrics, CSV rows and the summary line.
+
+pub mod cli;

@@ -1,0 +1,41 @@
+//! `flowmppi`: the desktop harness. Each subcommand's arguments and behaviour live in the
+//! module that owns them; this file only wires them together.
+
+use clap::{Parser, Subcommand};
+use flowmppi_host::{data, eval, plot, train};
+
+#[derive(Parser)]
+#[command(name = "flowmppi", version, about = "CFM-MPPI social navigation: train, replay, simulate, evaluate, plot")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Closed-loop evaluation of a planner over many scenarios (CSV + summary line).
+    Eval(eval::cli::EvalArgs),
+    /// Pedestrian datasets: training windows and replay suites.
+    #[command(subcommand)]
+    Data(data::cli::DataCommand),
+    /// SVG figures of episodes and samples.
+    Plot(plot::cli::PlotArgs),
+    /// Train a CFM velocity field from a config file.
+    Train(train::cli::TrainArgs),
+    /// Export a trained checkpoint to the blob format that `models/` ships.
+    Export(train::cli::ExportArgs),
+    /// Quality of a trained model without guidance, on held-out windows.
+    ModelCheck(train::cli::ModelCheckArgs),
+}
+
+fn main() -> anyhow::Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Eval(a) => eval::cli::run(a),
+        Command::Data(c) => data::cli::run(c),
+        Command::Plot(a) => plot::cli::run(a),
+        Command::Train(a) => train::cli::train(a),
+        Command::Export(a) => train::cli::export(a),
+        Command::ModelCheck(a) => train::cli::model_check(a),
+    }
+}

@@ -1,0 +1,3 @@
+//! SVG figures.
+
+pub mod cli;

@@ -1,0 +1,1 @@
+//! Cross-crate tests of flowmppi live in `tests/tests/`; this library holds their helpers.
