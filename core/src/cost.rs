@@ -62,7 +62,15 @@ impl CostParams {
     /// The stage cost of control `u` applied at plan step `t`, with `pos` the robot centre
     /// after it and `decay_t = γ^t` (passed in so a rollout needs no `powf`).
     #[inline]
-    pub fn stage<const N: usize>(&self, scene: &Scene<N>, t: usize, decay_t: f32, pos: Vec2, u: Vec2, u_prev: Vec2) -> f32 {
+    pub fn stage<const N: usize>(
+        &self,
+        scene: &Scene<N>,
+        t: usize,
+        decay_t: f32,
+        pos: Vec2,
+        u: Vec2,
+        u_prev: Vec2,
+    ) -> f32 {
         let mut prox = 0.0;
         for h in scene.humans() {
             let d = (pos - h.predict(t + 1)).norm();
@@ -148,7 +156,13 @@ mod tests {
         let straight = [Vec2::new(1.0, 0.0); 30];
         let mut around = [Vec2::new(1.0, 0.0); 30];
         for (t, u) in around.iter_mut().enumerate() {
-            u.y = if t < 10 { 1.0 } else if t < 20 { -1.0 } else { 0.0 };
+            u.y = if t < 10 {
+                1.0
+            } else if t < 20 {
+                -1.0
+            } else {
+                0.0
+            };
         }
         let a = p.rollout_cost(&m, &scene, &straight, Vec2::zeros());
         let b = p.rollout_cost(&m, &scene, &around, Vec2::zeros());

@@ -55,7 +55,9 @@ pub mod scene;
 
 pub use error::Error;
 pub use planner::{Plan, Planner};
-pub use robot::{ControlLimits, DoubleIntegrator, Robot, RobotKind, RobotModel, RobotState, SingleIntegrator, Unicycle};
+pub use robot::{
+    ControlLimits, DoubleIntegrator, Robot, RobotKind, RobotModel, RobotState, SingleIntegrator, Unicycle,
+};
 pub use scene::{Human, Observation, Scene, SceneReport};
 
 /// A 2-D vector in metres (positions) or m/s (velocities), world frame unless stated.

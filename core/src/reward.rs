@@ -167,7 +167,11 @@ pub fn cbf_reward_grad<F: Real, const N: usize>(
     Ok(cbf_impl(scene, u, Some(grad)))
 }
 
-fn cbf_impl<F: Real, const N: usize>(scene: &GuidanceScene<N>, u: &[Vector2<F>], mut grad: Option<&mut [Vector2<F>]>) -> F {
+fn cbf_impl<F: Real, const N: usize>(
+    scene: &GuidanceScene<N>,
+    u: &[Vector2<F>],
+    mut grad: Option<&mut [Vector2<F>]>,
+) -> F {
     let zero = F::zero();
     let two = F::of(2.0);
     let dt = F::of(scene.dt);
@@ -251,7 +255,11 @@ pub fn goal_reward_grad<F: Real, const N: usize>(
     Ok(goal_impl(scene, u, Some(grad)))
 }
 
-fn goal_impl<F: Real, const N: usize>(scene: &GuidanceScene<N>, u: &[Vector2<F>], grad: Option<&mut [Vector2<F>]>) -> F {
+fn goal_impl<F: Real, const N: usize>(
+    scene: &GuidanceScene<N>,
+    u: &[Vector2<F>],
+    grad: Option<&mut [Vector2<F>]>,
+) -> F {
     let dt = F::of(scene.dt);
     let mut p = v::<F>(scene.origin);
     for ut in u {
@@ -317,7 +325,11 @@ mod tests {
         let hs = [Human::new(Vec2::zeros(), Vec2::zeros()); 6];
         let s = scene_with(&hs);
         let gs = GuidanceScene::new(&s, &GuidanceParams::default(), Vec2::zeros(), 0).unwrap();
-        let one = cbf_reward(&GuidanceScene::new(&scene_with(&hs[..1]), &GuidanceParams::default(), Vec2::zeros(), 0).unwrap(), &[Vector2::<f64>::zeros()]).unwrap();
+        let one = cbf_reward(
+            &GuidanceScene::new(&scene_with(&hs[..1]), &GuidanceParams::default(), Vec2::zeros(), 0).unwrap(),
+            &[Vector2::<f64>::zeros()],
+        )
+        .unwrap();
         let six = cbf_reward(&gs, &[Vector2::<f64>::zeros()]).unwrap();
         assert!((six - one / 5.0 * 15.0).abs() < 1e-12, "{six} {one}");
     }

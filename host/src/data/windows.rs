@@ -35,7 +35,9 @@ impl TrainingWindow {
 pub fn write_windows(path: &Path, windows: &[TrainingWindow]) -> Result<()> {
     let tmp = path.with_extension("tmp");
     {
-        let mut f = std::io::BufWriter::new(std::fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?);
+        let mut f = std::io::BufWriter::new(
+            std::fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?,
+        );
         f.write_all(&MAGIC)?;
         f.write_all(&u32::try_from(windows.len())?.to_le_bytes())?;
         for w in windows {
@@ -55,9 +57,7 @@ pub fn write_windows(path: &Path, windows: &[TrainingWindow]) -> Result<()> {
 /// Reads a training-window file written by [`write_windows`].
 pub fn read_windows(path: &Path) -> Result<Vec<TrainingWindow>> {
     let mut bytes = Vec::new();
-    std::fs::File::open(path)
-        .with_context(|| format!("opening {}", path.display()))?
-        .read_to_end(&mut bytes)?;
+    std::fs::File::open(path).with_context(|| format!("opening {}", path.display()))?.read_to_end(&mut bytes)?;
     parse_windows(&bytes).with_context(|| format!("reading training windows from {}", path.display()))
 }
 
@@ -90,10 +90,8 @@ mod tests {
 
     #[test]
     fn round_trip_and_corruption() {
-        let ws = vec![
-            TrainingWindow { vel: vec![[1.0, 0.0]; 80] },
-            TrainingWindow { vel: vec![[0.5, -0.25], [0.1, 0.2]] },
-        ];
+        let ws =
+            vec![TrainingWindow { vel: vec![[1.0, 0.0]; 80] }, TrainingWindow { vel: vec![[0.5, -0.25], [0.1, 0.2]] }];
         let dir = std::env::temp_dir().join(format!("fmwin-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let p = dir.join("w.bin");
