@@ -44,6 +44,7 @@
 #![warn(missing_docs)]
 
 pub mod cost;
+pub mod mppi;
 pub mod error;
 
 pub mod planner;

@@ -37,3 +37,17 @@ pub trait Planner {
     /// A short stable name, used on command lines and in results ("mppi", "cfm-mppi-star").
     fn name(&self) -> &'static str;
 }
+
+mod mppi;
+
+pub use self::mppi::{MppiPlanner, MppiPlannerConfig};
+
+/// Shifts a plan by one step for the next control period: `seq[t] ← seq[t+1]`, the last
+/// entry repeated. The first `len` entries are used; `len == 0` does nothing.
+pub fn shift_sequence(seq: &mut [Vec2], len: usize) {
+    let len = len.min(seq.len());
+    if len == 0 {
+        return;
+    }
+    seq.copy_within(1..len, 0);
+}

@@ -1,0 +1,305 @@
+//! Model-predictive path integral control (Williams et al. 2016) with O(horizon) memory,
+//! and mode-selective MPPI over a set of candidate sequences.
+//!
+//! One MPPI update around a nominal control sequence `ū` (robot controls, length `h`):
+//! draw `K` perturbed sequences `u_k = clamp(ū + σ∘ε_k)`, `ε_k ~ N(0, I)`, roll each out
+//! through the robot model and score it with [`CostParams::rollout_cost`], and return the
+//! softmax-weighted mean `Σ_k w_k u_k` with `w_k ∝ exp(−(c_k − min c)/λ)`. As in the
+//! reference, the unperturbed nominal is not one of the samples.
+//!
+//! The weighted mean is accumulated in a **single pass** with a running minimum: when a
+//! sample beats the current minimum `m`, the accumulated sums are rescaled by
+//! `exp(−(m − c)/λ)`. So memory is two sequences (the sample being scored and the weighted
+//! sum), whatever the number of samples, and the result equals the two-pass softmax to float
+//! rounding. Samples with a non-finite cost get zero weight; if every sample does, the
+//! nominal is returned unchanged.
+
+use crate::{
+    Error, RobotModel, Scene, Vec2,
+    cost::CostParams,
+    rng::Gaussian,
+};
+
+/// How the planning horizon evolves over an episode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HorizonMode {
+    /// The reference's shrinking horizon: at episode step `t` plan `episode_steps − t` steps
+    /// (at least 1), so every plan ends at the episode's end.
+    Shrinking {
+        /// Episode length in steps (80 in the reference).
+        episode_steps: usize,
+    },
+    /// A fixed horizon of the planner's full capacity at every step.
+    Receding,
+}
+
+impl HorizonMode {
+    /// The horizon at episode step `t` for a planner of capacity `capacity`.
+    pub fn horizon(self, t: usize, capacity: usize) -> usize {
+        match self {
+            HorizonMode::Shrinking { episode_steps } => episode_steps.saturating_sub(t).clamp(1, capacity.max(1)),
+            HorizonMode::Receding => capacity.max(1),
+        }
+    }
+}
+
+/// Parameters of one MPPI optimisation. [`Default`] gives the reference values for the
+/// unicycle; see [`MppiParams::sigma_for`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MppiParams {
+    /// Number of perturbed rollouts per iteration.
+    pub samples: usize,
+    /// Softmax temperature λ (0.1).
+    pub lambda: f32,
+    /// Standard deviation of the perturbation per control component, in the model's units.
+    pub sigma: Vec2,
+    /// Number of MPPI updates, each around the previous result (1 in the reference).
+    pub iterations: usize,
+}
+
+impl Default for MppiParams {
+    fn default() -> Self {
+        Self { samples: 200, lambda: 0.1, sigma: Vec2::new(0.3, 0.6), iterations: 1 }
+    }
+}
+
+impl MppiParams {
+    /// The reference perturbation σ for a robot model: (0.3 m/s, 0.6 rad/s) for the unicycle,
+    /// (0.4, 0.4) m/s² for the double integrator, (0.4, 0.4) m/s for the single integrator.
+    pub fn sigma_for(kind: crate::RobotKind) -> Vec2 {
+        match kind {
+            crate::RobotKind::Unicycle => Vec2::new(0.3, 0.6),
+            crate::RobotKind::DoubleIntegrator | crate::RobotKind::SingleIntegrator => Vec2::new(0.4, 0.4),
+        }
+    }
+
+    fn is_valid(&self) -> bool {
+        self.lambda.is_finite()
+            && self.lambda > 0.0
+            && self.sigma.x.is_finite()
+            && self.sigma.y.is_finite()
+            && self.sigma.x >= 0.0
+            && self.sigma.y >= 0.0
+    }
+}
+
+/// The working memory of MPPI for horizons up to `H`: two sequences, independent of the
+/// number of samples.
+#[derive(Debug, Clone)]
+pub struct Mppi<const H: usize> {
+    sample: [Vec2; H],
+    acc: [Vec2; H],
+}
+
+impl<const H: usize> Default for Mppi<H> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// What one MPPI optimisation did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MppiOutcome {
+    /// Lowest sample cost seen in the last iteration (`+∞` if none was finite).
+    pub best_sample_cost: f32,
+    /// Rollouts whose cost was finite, over all iterations.
+    pub finite_samples: usize,
+}
+
+impl<const H: usize> Mppi<H> {
+    /// Empty working memory.
+    pub const fn new() -> Self {
+        Self { sample: [Vec2::new(0.0, 0.0); H], acc: [Vec2::new(0.0, 0.0); H] }
+    }
+
+    /// Replaces `seq` (robot controls, `seq.len() ≤ H`) by its MPPI update(s).
+    ///
+    /// `u_before` is the control before `seq[0]` (for the smoothness cost).
+    ///
+    /// # Errors
+    /// [`Error::EmptySequence`], [`Error::BufferTooSmall`] when `seq.len() > H`,
+    /// [`Error::InvalidConfig`] for a non-positive λ or a negative or non-finite σ.
+    #[allow(clippy::too_many_arguments)]
+    pub fn optimize<const N: usize, M: RobotModel + ?Sized>(
+        &mut self,
+        model: &M,
+        scene: &Scene<N>,
+        cost: &CostParams,
+        params: &MppiParams,
+        rng: &mut Gaussian,
+        u_before: Vec2,
+        seq: &mut [Vec2],
+    ) -> Result<MppiOutcome, Error> {
+        let h = seq.len();
+        if h == 0 {
+            return Err(Error::EmptySequence);
+        }
+        if h > H {
+            return Err(Error::BufferTooSmall);
+        }
+        if !params.is_valid() {
+            return Err(Error::InvalidConfig);
+        }
+        let limits = model.limits();
+        let inv_lambda = 1.0 / params.lambda;
+        let mut outcome = MppiOutcome { best_sample_cost: f32::INFINITY, finite_samples: 0 };
+        for _ in 0..params.iterations {
+            let mut min_cost = f32::INFINITY;
+            let mut weight_sum = 0.0f32;
+            for a in self.acc[..h].iter_mut() {
+                *a = Vec2::zeros();
+            }
+            for _ in 0..params.samples {
+                for (s, n) in self.sample[..h].iter_mut().zip(seq.iter()) {
+                    let e = Vec2::new(rng.standard(), rng.standard());
+                    *s = limits.clamp(n + params.sigma.component_mul(&e));
+                }
+                let c = cost.rollout_cost(model, scene, &self.sample[..h], u_before);
+                if !c.is_finite() {
+                    continue;
+                }
+                outcome.finite_samples += 1;
+                let w = if c < min_cost {
+                    // New minimum: rescale what was accumulated to the new reference.
+                    let f = if min_cost.is_finite() { libm::expf(-(min_cost - c) * inv_lambda) } else { 0.0 };
+                    weight_sum *= f;
+                    for a in self.acc[..h].iter_mut() {
+                        *a *= f;
+                    }
+                    min_cost = c;
+                    1.0
+                } else {
+                    libm::expf(-(c - min_cost) * inv_lambda)
+                };
+                weight_sum += w;
+                for (a, s) in self.acc[..h].iter_mut().zip(self.sample[..h].iter()) {
+                    *a += s * w;
+                }
+            }
+            outcome.best_sample_cost = min_cost;
+            if weight_sum > 0.0 && weight_sum.is_finite() {
+                let inv = 1.0 / weight_sum;
+                for (u, a) in seq.iter_mut().zip(self.acc[..h].iter()) {
+                    *u = limits.clamp(a * inv);
+                }
+            }
+        }
+        Ok(outcome)
+    }
+}
+
+/// Mode-selective MPPI: score `K` candidates, refine the `K*` cheapest each with its own
+/// MPPI run, return the cheapest refined one. `H` is the horizon capacity, `KS` = `K*`.
+#[derive(Debug, Clone)]
+pub struct ModeSelectiveMppi<const H: usize, const KS: usize> {
+    mppi: Mppi<H>,
+    refined: [[Vec2; H]; KS],
+    refined_cost: [f32; KS],
+    chosen: [usize; KS],
+    n_modes: usize,
+}
+
+impl<const H: usize, const KS: usize> Default for ModeSelectiveMppi<H, KS> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// The result of [`ModeSelectiveMppi::refine`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModeChoice {
+    /// Index (into the candidates) of the mode whose refinement won.
+    pub candidate: usize,
+    /// Slot of the winning refinement, for [`ModeSelectiveMppi::refined`].
+    pub slot: usize,
+    /// Rollout cost of the winning refined sequence.
+    pub cost: f32,
+}
+
+impl<const H: usize, const KS: usize> ModeSelectiveMppi<H, KS> {
+    /// Empty working memory.
+    pub const fn new() -> Self {
+        Self {
+            mppi: Mppi::new(),
+            refined: [[Vec2::new(0.0, 0.0); H]; KS],
+            refined_cost: [f32::INFINITY; KS],
+            chosen: [0; KS],
+            n_modes: 0,
+        }
+    }
+
+    /// Refines the `KS` best of `candidates` (robot controls, the first `h` of each used).
+    ///
+    /// The selection score is [`CostParams::selection_score`] against `previous` (the
+    /// previous optimum aligned to now, `h` long or shorter). Modes are refined one after
+    /// the other with the same `rng`, so the result is deterministic for its seed.
+    ///
+    /// # Errors
+    /// [`Error::EmptySequence`] when there is no candidate or `h == 0`,
+    /// [`Error::BufferTooSmall`] when `h > H`, and the errors of [`Mppi::optimize`].
+    #[allow(clippy::too_many_arguments)]
+    pub fn refine<const N: usize, M: RobotModel + ?Sized>(
+        &mut self,
+        model: &M,
+        scene: &Scene<N>,
+        cost: &CostParams,
+        params: &MppiParams,
+        rng: &mut Gaussian,
+        u_before: Vec2,
+        previous: &[Vec2],
+        candidates: &[[Vec2; H]],
+        h: usize,
+    ) -> Result<ModeChoice, Error> {
+        if candidates.is_empty() || h == 0 || KS == 0 {
+            return Err(Error::EmptySequence);
+        }
+        if h > H {
+            return Err(Error::BufferTooSmall);
+        }
+        // The KS lowest selection scores, ascending; ties keep the earlier candidate.
+        let mut best: [(f32, usize); KS] = [(f32::INFINITY, usize::MAX); KS];
+        let mut n = 0usize;
+        for (i, c) in candidates.iter().enumerate() {
+            let s = cost.selection_score(model, scene, &c[..h], u_before, previous);
+            if n < KS || s < best[KS - 1].0 {
+                let mut j = if n < KS { n } else { KS - 1 };
+                while j > 0 && s < best[j - 1].0 {
+                    best[j] = best[j - 1];
+                    j -= 1;
+                }
+                best[j] = (s, i);
+                n = (n + 1).min(KS);
+            }
+        }
+        self.n_modes = n;
+        let mut winner = ModeChoice { candidate: best[0].1, slot: 0, cost: f32::INFINITY };
+        for slot in 0..n {
+            let idx = best[slot].1;
+            self.chosen[slot] = idx;
+            let seq = &mut self.refined[slot][..h];
+            seq.copy_from_slice(&candidates[idx][..h]);
+            self.mppi.optimize(model, scene, cost, params, rng, u_before, seq)?;
+            let c = cost.rollout_cost(model, scene, seq, u_before);
+            self.refined_cost[slot] = c;
+            if c < winner.cost {
+                winner = ModeChoice { candidate: idx, slot, cost: c };
+            }
+        }
+        Ok(winner)
+    }
+
+    /// The refined sequence in `slot` (full capacity; the first `h` are meaningful).
+    pub fn refined(&self, slot: usize) -> Option<&[Vec2; H]> {
+        self.refined.get(slot).filter(|_| slot < self.n_modes)
+    }
+
+    /// Number of modes refined by the last call.
+    pub fn modes(&self) -> usize {
+        self.n_modes
+    }
+
+    /// Candidate index and cost of each refined mode of the last call.
+    pub fn mode_costs(&self) -> impl Iterator<Item = (usize, f32)> + '_ {
+        self.chosen.iter().copied().zip(self.refined_cost.iter().copied()).take(self.n_modes)
+    }
+}

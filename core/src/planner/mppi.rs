@@ -1,0 +1,106 @@
+//! "mppi": the paper's baseline, Gaussian MPPI around the previous shifted solution.
+
+use super::{Plan, Planner, shift_sequence};
+use crate::{
+    Error, Observation, Robot, RobotKind, Scene, Vec2,
+    cost::CostParams,
+    mppi::{HorizonMode, Mppi, MppiParams},
+    rng::Gaussian,
+};
+
+/// Configuration of [`MppiPlanner`]. [`MppiPlannerConfig::reference`] gives the paper's
+/// baseline: 2,000 samples (the rollout budget of CFM-MPPI*, 10 modes × 200), λ = 0.1,
+/// σ per robot model, one iteration, shrinking horizon over an 80-step episode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MppiPlannerConfig {
+    /// MPPI sampling parameters.
+    pub mppi: MppiParams,
+    /// Costs.
+    pub cost: CostParams,
+    /// Horizon rule.
+    pub horizon: HorizonMode,
+}
+
+impl MppiPlannerConfig {
+    /// The reference baseline for `kind`.
+    pub fn reference(kind: RobotKind) -> Self {
+        Self {
+            mppi: MppiParams { samples: 2000, sigma: MppiParams::sigma_for(kind), ..MppiParams::default() },
+            cost: CostParams::default(),
+            horizon: HorizonMode::Shrinking { episode_steps: crate::HORIZON },
+        }
+    }
+}
+
+/// Gaussian MPPI planner for up to `N` humans and horizons up to `H` steps.
+///
+/// State between calls: the previous solution (shifted by one step before each update) and
+/// the episode step. The smoothness cost's `u_{−1}` is zero, as in the reference.
+#[derive(Debug, Clone)]
+pub struct MppiPlanner<const N: usize, const H: usize> {
+    robot: Robot,
+    config: MppiPlannerConfig,
+    scene: Scene<N>,
+    mppi: Mppi<H>,
+    rng: Gaussian,
+    solution: [Vec2; H],
+    len: usize,
+    step: usize,
+}
+
+impl<const N: usize, const H: usize> MppiPlanner<N, H> {
+    /// A planner for `robot` seeded with `seed`.
+    pub fn new(robot: Robot, config: MppiPlannerConfig, seed: u64) -> Self {
+        Self {
+            robot,
+            config,
+            scene: Scene::empty(),
+            mppi: Mppi::new(),
+            rng: Gaussian::new(seed),
+            solution: [Vec2::new(0.0, 0.0); H],
+            len: 0,
+            step: 0,
+        }
+    }
+
+    /// The scene of the last call.
+    pub fn scene(&self) -> &Scene<N> {
+        &self.scene
+    }
+}
+
+impl<const N: usize, const H: usize> Planner for MppiPlanner<N, H> {
+    fn plan(&mut self, obs: &Observation<'_>) -> Result<Plan<'_>, Error> {
+        // Every call is one control period, also a failed one: time moves on either way.
+        let h = self.config.horizon.horizon(self.step, H);
+        self.step += 1;
+        if self.len > 0 {
+            shift_sequence(&mut self.solution, self.len);
+            let last = self.solution[self.len - 1];
+            for u in self.solution[self.len.min(h)..h].iter_mut() {
+                *u = last;
+            }
+        } else {
+            for u in self.solution[..h].iter_mut() {
+                *u = Vec2::zeros();
+            }
+        }
+        self.len = h;
+        self.scene.update(obs)?;
+        let seq = &mut self.solution[..h];
+        self.mppi.optimize(&self.robot, &self.scene, &self.config.cost, &self.config.mppi, &mut self.rng, Vec2::zeros(), seq)?;
+        let cost = self.config.cost.rollout_cost(&self.robot, &self.scene, seq, Vec2::zeros());
+        Ok(Plan { control: seq[0], sequence: seq, cost })
+    }
+
+    fn reset(&mut self, seed: u64) {
+        self.rng.reseed(seed);
+        self.len = 0;
+        self.step = 0;
+        self.scene = Scene::empty();
+    }
+
+    fn name(&self) -> &'static str {
+        "mppi"
+    }
+}
