@@ -30,3 +30,9 @@ pub trait Environment: Send {
     /// (reactive crowds avoid it, replays ignore it).
     fn step(&mut self, robot: &RobotState);
 }
+
+pub mod sfm;
+
+pub use sfm::{SfmParams, SocialForceEnv};
+
+pub mod replay;
