@@ -35,4 +35,3 @@ pub mod sfm;
 
 pub use sfm::{SfmParams, SocialForceEnv};
 
-pub mod replay;
