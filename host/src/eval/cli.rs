@@ -1,10 +1,109 @@
-//! `flowmppi eval`.
+//! `flowmppi eval`: closed-loop evaluation of one planner on one robot model over many
+//! scenarios; one CSV row per scenario, then the summary line, printed last on stdout.
+
+use super::csv::{RowLabels, write_file};
+use super::metrics::{DEFAULT_DEADLINE_MS, Summary};
+use super::runner::{EpisodeConfig, EvalSpec, run_scenarios};
+use super::scenario::{EnvArgs, EnvSource};
+use crate::planners;
+use anyhow::{Result, ensure};
+use flowmppi_core::RobotKind;
+use std::path::PathBuf;
+
+/// Robot models on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Dynamics {
+    /// `(x, y, θ)` with controls `(v, ω)`.
+    Unicycle,
+    /// `(p, v)` with acceleration controls.
+    DoubleIntegrator,
+    /// `p += u·dt`.
+    SingleIntegrator,
+}
+
+impl Dynamics {
+    /// The core's tag.
+    pub fn kind(self) -> RobotKind {
+        match self {
+            Dynamics::Unicycle => RobotKind::Unicycle,
+            Dynamics::DoubleIntegrator => RobotKind::DoubleIntegrator,
+            Dynamics::SingleIntegrator => RobotKind::SingleIntegrator,
+        }
+    }
+}
 
 /// Arguments of `flowmppi eval`.
 #[derive(clap::Args, Debug)]
-pub struct EvalArgs {}
+pub struct EvalArgs {
+    #[command(flatten)]
+    pub env: EnvArgs,
+    /// Robot model.
+    #[arg(long, value_enum)]
+    pub dynamics: Dynamics,
+    /// Planner name (see `planners::NAMES`).
+    #[arg(long)]
+    pub planner: String,
+    /// Number of scenarios.
+    #[arg(long, default_value_t = 300)]
+    pub scenarios: usize,
+    /// Output CSV, one row per scenario.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Runs scenarios K..K+N−1 (each scenario is seeded by its own index).
+    #[arg(long, default_value_t = 0)]
+    pub seed_offset: usize,
+    /// Worker threads (default: the number of cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Planning deadline in ms; slower steps count as deadline misses.
+    #[arg(long, default_value_t = DEFAULT_DEADLINE_MS)]
+    pub deadline_ms: f64,
+    /// Leave the timing columns out of the CSV (a file identical from run to run).
+    #[arg(long)]
+    pub no_timing: bool,
+    /// Trained CFM model for the CFM planners (accepted, not used yet).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+}
+
+/// The default worker count: the number of cores.
+pub fn default_threads() -> usize {
+    std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
+}
 
 /// Runs `flowmppi eval`.
-pub fn run(_a: EvalArgs) -> anyhow::Result<()> {
-    anyhow::bail!("eval is not built yet")
+///
+/// # Errors
+/// Bad arguments, an unknown planner, an environment that cannot be built, or I/O.
+pub fn run(a: EvalArgs) -> Result<()> {
+    ensure!(a.scenarios >= 1, "--scenarios must be at least 1");
+    ensure!(a.deadline_ms.is_finite() && a.deadline_ms > 0.0, "--deadline-ms must be a positive number");
+    let threads = a.threads.unwrap_or_else(default_threads);
+    ensure!(threads >= 1, "--threads must be at least 1");
+    let kind = a.dynamics.kind();
+    let env = EnvSource::from_args(&a.env, a.scenarios)?;
+    // Fail early (before any thread starts) on an unknown planner name.
+    let name = planners::build(&a.planner, kind.model(), 0)?.name();
+    let spec = EvalSpec {
+        env,
+        robot: kind,
+        first: a.seed_offset,
+        count: a.scenarios,
+        threads,
+        episode: EpisodeConfig { deadline_ms: a.deadline_ms, ..EpisodeConfig::default() },
+        progress: true,
+    };
+    let planner = a.planner.clone();
+    let factory = move |seed: u64| planners::build(&planner, kind.model(), seed);
+    let episodes = run_scenarios(&spec, &factory)?;
+    let metrics: Vec<_> = episodes.into_iter().map(|e| e.metrics).collect();
+    let labels = RowLabels { env: spec.env.name(), dynamics: kind.name(), planner: name };
+    write_file(&a.out, labels, &metrics, !a.no_timing)?;
+    eprintln!("wrote {} rows to {}", metrics.len(), a.out.display());
+    let errors: usize = metrics.iter().map(|m| m.planner_errors).sum();
+    if errors > 0 {
+        eprintln!("warning: {errors} planner errors (the robot stopped on those steps)");
+    }
+    println!("{}", Summary::new(spec.env.name(), kind.name(), name, &metrics));
+    Ok(())
 }

@@ -1,3 +1,15 @@
 //! Closed-loop evaluation: runner, metrics, CSV rows and the summary line.
+//!
+//! - [`scenario`]: which environment a scenario index builds (`sfm`, `sfm-noisy`, replays).
+//! - [`runner`]: one closed-loop episode, and many in parallel.
+//! - [`metrics`]: per-episode metrics and the summary line.
+//! - [`csv`]: one CSV row per scenario.
+//! - [`baseline`]: a straight-to-goal planner for sanity checks and tests.
+//! - [`cli`]: `flowmppi eval`.
 
+pub mod baseline;
 pub mod cli;
+pub mod csv;
+pub mod metrics;
+pub mod runner;
+pub mod scenario;

@@ -1,0 +1,91 @@
+//! One CSV row per scenario.
+//!
+//! Columns: `scenario, env, dynamics, planner, steps, collision (0/1), first_collision_step
+//! (empty if none), collision_steps, reach_m, min_dist_m (inf without humans), path_len_m,
+//! step_ms_median, step_ms_p99, step_ms_max, deadline_misses, planner_errors`. Floats are
+//! written in Rust's shortest round-trip form. The timing columns ([`TIMING_COLUMNS`]) vary
+//! from run to run; everything else is a deterministic function of the scenario index.
+
+use super::metrics::EpisodeMetrics;
+use anyhow::{Context, Result};
+use std::io::Write;
+use std::path::Path;
+
+/// Every column, in order.
+pub const COLUMNS: &[&str] = &[
+    "scenario",
+    "env",
+    "dynamics",
+    "planner",
+    "steps",
+    "collision",
+    "first_collision_step",
+    "collision_steps",
+    "reach_m",
+    "min_dist_m",
+    "path_len_m",
+    "step_ms_median",
+    "step_ms_p99",
+    "step_ms_max",
+    "deadline_misses",
+    "planner_errors",
+];
+
+/// The columns that depend on wall-clock time.
+pub const TIMING_COLUMNS: &[&str] = &["step_ms_median", "step_ms_p99", "step_ms_max", "deadline_misses"];
+
+/// Labels written into every row.
+#[derive(Debug, Clone, Copy)]
+pub struct RowLabels<'a> {
+    /// Environment name.
+    pub env: &'a str,
+    /// Robot model name.
+    pub dynamics: &'a str,
+    /// Planner name.
+    pub planner: &'a str,
+}
+
+/// Writes the header and one row per episode; with `timing == false` the timing columns are
+/// left out (a file that must be identical from run to run).
+///
+/// # Errors
+/// I/O errors.
+pub fn write_rows<W: Write>(w: W, labels: RowLabels<'_>, episodes: &[EpisodeMetrics], timing: bool) -> Result<()> {
+    let mut wr = ::csv::Writer::from_writer(w);
+    let keep: Vec<bool> = COLUMNS.iter().map(|c| timing || !TIMING_COLUMNS.contains(c)).collect();
+    let pick = |row: Vec<String>| row.into_iter().zip(&keep).filter(|(_, k)| **k).map(|(v, _)| v).collect::<Vec<_>>();
+    wr.write_record(pick(COLUMNS.iter().map(|s| s.to_string()).collect()))?;
+    for e in episodes {
+        let row = vec![
+            e.scenario.to_string(),
+            labels.env.to_owned(),
+            labels.dynamics.to_owned(),
+            labels.planner.to_owned(),
+            e.steps.to_string(),
+            u8::from(e.collision).to_string(),
+            e.first_collision_step.map(|s| s.to_string()).unwrap_or_default(),
+            e.collision_steps.to_string(),
+            e.reach_m.to_string(),
+            e.min_dist_m.to_string(),
+            e.path_len_m.to_string(),
+            e.step_ms_median.to_string(),
+            e.step_ms_p99.to_string(),
+            e.step_ms_max.to_string(),
+            e.deadline_misses.to_string(),
+            e.planner_errors.to_string(),
+        ];
+        wr.write_record(pick(row))?;
+    }
+    wr.flush()?;
+    Ok(())
+}
+
+/// [`write_rows`] into a new file at `path`.
+///
+/// # Errors
+/// The file cannot be created or written.
+pub fn write_file(path: &Path, labels: RowLabels<'_>, episodes: &[EpisodeMetrics], timing: bool) -> Result<()> {
+    let f = std::fs::File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
+    write_rows(std::io::BufWriter::new(f), labels, episodes, timing)
+        .with_context(|| format!("writing {}", path.display()))
+}

@@ -1,0 +1,322 @@
+//! Per-episode metrics and the summary over many episodes.
+//!
+//! Conventions (world frame, metres, milliseconds):
+//! - Robot and humans are compared **at the same instant**: after the robot's step `k`
+//!   (`k = 1..=T`) and the environment's step `k`, the robot at time `k·dt` is compared with
+//!   the true humans at time `k·dt`. Time 0 is not checked (the start is given, not planned;
+//!   the social-force crowd keeps every human ≥ 1.5 m from it anyway).
+//! - Collision: some robot–human centre distance `< radius` (0.5 m) at one of those instants.
+//! - Minimum distance: the smallest such distance over the same instants (`inf` without humans).
+//! - Reaching distance: `‖x_T − g‖`, the robot centre after the last step.
+//! - Path length: `Σ ‖x_{k} − x_{k−1}‖` over the episode.
+//! - Planning time: wall-clock of each `Planner::plan` call; a deadline miss is a call that took
+//!   strictly longer than the deadline.
+
+use flowmppi_core::{Human, Vec2};
+
+/// Collision radius of the protocol, metres (robot–human centre distance).
+pub const COLLISION_RADIUS: f32 = 0.5;
+
+/// Default planning deadline, milliseconds.
+pub const DEFAULT_DEADLINE_MS: f64 = 100.0;
+
+/// The metrics of one episode.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EpisodeMetrics {
+    /// Scenario index.
+    pub scenario: usize,
+    /// Steps run.
+    pub steps: usize,
+    /// Whether any compared instant had a robot–human distance below the radius.
+    pub collision: bool,
+    /// The first step `k` (1-based instant `k·dt`) with a collision.
+    pub first_collision_step: Option<usize>,
+    /// Number of instants with at least one collision.
+    pub collision_steps: usize,
+    /// `‖x_T − g‖`, metres.
+    pub reach_m: f64,
+    /// Minimum robot–human distance, metres (`inf` when no human was ever present).
+    pub min_dist_m: f64,
+    /// Robot path length, metres.
+    pub path_len_m: f64,
+    /// Wall-clock time of every `plan` call, milliseconds, in step order.
+    pub step_ms: Vec<f64>,
+    /// Median of `step_ms` (NaN for an empty episode).
+    pub step_ms_median: f64,
+    /// 99th percentile of `step_ms` (see [`quantile`]).
+    pub step_ms_p99: f64,
+    /// Maximum of `step_ms`.
+    pub step_ms_max: f64,
+    /// Calls slower than the deadline.
+    pub deadline_misses: usize,
+    /// Calls that returned an error (the robot then executed a zero control).
+    pub planner_errors: usize,
+}
+
+/// Accumulates one episode's metrics step by step.
+#[derive(Debug, Clone)]
+pub struct MetricsAccumulator {
+    scenario: usize,
+    radius: f32,
+    deadline_ms: f64,
+    last_pos: Vec2,
+    path_len: f64,
+    min_dist: f64,
+    first_collision: Option<usize>,
+    collision_steps: usize,
+    step_ms: Vec<f64>,
+    deadline_misses: usize,
+    planner_errors: usize,
+}
+
+impl MetricsAccumulator {
+    /// Starts an episode of scenario `scenario` with the robot at `start` (m).
+    pub fn new(scenario: usize, start: Vec2, radius: f32, deadline_ms: f64) -> Self {
+        Self {
+            scenario,
+            radius,
+            deadline_ms,
+            last_pos: start,
+            path_len: 0.0,
+            min_dist: f64::INFINITY,
+            first_collision: None,
+            collision_steps: 0,
+            step_ms: Vec::new(),
+            deadline_misses: 0,
+            planner_errors: 0,
+        }
+    }
+
+    /// Records one `plan` call: its wall-clock time (ms) and whether it failed.
+    pub fn record_plan(&mut self, ms: f64, failed: bool) {
+        self.step_ms.push(ms);
+        if ms > self.deadline_ms {
+            self.deadline_misses += 1;
+        }
+        if failed {
+            self.planner_errors += 1;
+        }
+    }
+
+    /// Records instant `step` (time `step·dt`): the robot centre and the true humans, both at
+    /// that instant.
+    pub fn record_instant(&mut self, step: usize, robot: Vec2, humans: &[Human]) {
+        self.path_len += (robot - self.last_pos).norm() as f64;
+        self.last_pos = robot;
+        let mut hit = false;
+        for h in humans {
+            let d = (robot - h.pos).norm();
+            if !d.is_finite() {
+                continue;
+            }
+            self.min_dist = self.min_dist.min(d as f64);
+            hit |= d < self.radius;
+        }
+        if hit {
+            self.collision_steps += 1;
+            self.first_collision.get_or_insert(step);
+        }
+    }
+
+    /// Ends the episode with the robot's goal `goal` (m).
+    pub fn finish(self, goal: Vec2) -> EpisodeMetrics {
+        let mut sorted = self.step_ms.clone();
+        sorted.sort_by(f64::total_cmp);
+        EpisodeMetrics {
+            scenario: self.scenario,
+            steps: self.step_ms.len(),
+            collision: self.first_collision.is_some(),
+            first_collision_step: self.first_collision,
+            collision_steps: self.collision_steps,
+            reach_m: (self.last_pos - goal).norm() as f64,
+            min_dist_m: self.min_dist,
+            path_len_m: self.path_len,
+            step_ms_median: quantile(&sorted, 0.5),
+            step_ms_p99: quantile(&sorted, 0.99),
+            step_ms_max: sorted.last().copied().unwrap_or(f64::NAN),
+            step_ms: self.step_ms,
+            deadline_misses: self.deadline_misses,
+            planner_errors: self.planner_errors,
+        }
+    }
+}
+
+/// The `q`-quantile of ascending `sorted` by linear interpolation between closest ranks
+/// (NumPy's default): position `q·(n−1)`. NaN for an empty slice; `q` is clamped to [0, 1].
+pub fn quantile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let q = if q.is_nan() { 0.5 } else { q.clamp(0.0, 1.0) };
+    let pos = q * (sorted.len() - 1) as f64;
+    let lo = pos.floor() as usize;
+    let hi = pos.ceil() as usize;
+    let f = pos - lo as f64;
+    if lo == hi { sorted[lo] } else { sorted[lo] + (sorted[hi] - sorted[lo]) * f }
+}
+
+/// The summary over a set of episodes, printed as the last line of `flowmppi eval`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Summary {
+    /// Environment name (`sfm`, `sfm-noisy`, `ucy`, ...).
+    pub env: String,
+    /// Robot model name (`unicycle`, `double-integrator`).
+    pub dynamics: String,
+    /// Planner name.
+    pub planner: String,
+    /// Number of episodes.
+    pub scenarios: usize,
+    /// Percentage of episodes with a collision.
+    pub collision_pct: f64,
+    /// Mean reaching distance over episodes, m.
+    pub reach_m: f64,
+    /// Mean of the per-episode minimum distances over the episodes that had humans, m.
+    pub min_dist_m: f64,
+    /// Median planning time over all steps of all episodes, ms.
+    pub step_ms_median: f64,
+    /// 99th percentile of the planning time over all steps of all episodes, ms.
+    pub step_ms_p99: f64,
+    /// Total deadline misses.
+    pub deadline_misses: usize,
+    /// Total planner errors.
+    pub planner_errors: usize,
+}
+
+impl Summary {
+    /// Summarises `episodes`.
+    pub fn new(env: &str, dynamics: &str, planner: &str, episodes: &[EpisodeMetrics]) -> Self {
+        let n = episodes.len();
+        let mean = |v: &mut dyn Iterator<Item = f64>| {
+            let (s, c) = v.fold((0.0, 0usize), |(s, c), x| (s + x, c + 1));
+            if c == 0 { f64::NAN } else { s / c as f64 }
+        };
+        let collisions = episodes.iter().filter(|e| e.collision).count();
+        let mut all: Vec<f64> = episodes.iter().flat_map(|e| e.step_ms.iter().copied()).collect();
+        all.sort_by(f64::total_cmp);
+        let mut finite_min = episodes.iter().map(|e| e.min_dist_m).filter(|d| d.is_finite());
+        Self {
+            env: env.to_owned(),
+            dynamics: dynamics.to_owned(),
+            planner: planner.to_owned(),
+            scenarios: n,
+            collision_pct: if n == 0 { f64::NAN } else { 100.0 * collisions as f64 / n as f64 },
+            reach_m: mean(&mut episodes.iter().map(|e| e.reach_m)),
+            min_dist_m: if episodes.iter().any(|e| e.min_dist_m.is_finite()) {
+                mean(&mut finite_min)
+            } else {
+                f64::INFINITY
+            },
+            step_ms_median: quantile(&all, 0.5),
+            step_ms_p99: quantile(&all, 0.99),
+            deadline_misses: episodes.iter().map(|e| e.deadline_misses).sum(),
+            planner_errors: episodes.iter().map(|e| e.planner_errors).sum(),
+        }
+    }
+}
+
+impl std::fmt::Display for Summary {
+    /// `summary env=… dynamics=… planner=… scenarios=… collision_pct=x.xx reach_m=x.xxx
+    /// min_dist_m=x.xxx step_ms_median=x.xxx step_ms_p99=x.xxx deadline_misses=n`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "summary env={} dynamics={} planner={} scenarios={} collision_pct={:.2} reach_m={:.3} min_dist_m={:.3} \
+             step_ms_median={:.3} step_ms_p99={:.3} deadline_misses={}",
+            self.env,
+            self.dynamics,
+            self.planner,
+            self.scenarios,
+            self.collision_pct,
+            self.reach_m,
+            self.min_dist_m,
+            self.step_ms_median,
+            self.step_ms_p99,
+            self.deadline_misses
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn human(x: f32, y: f32) -> Human {
+        Human::new(Vec2::new(x, y), Vec2::zeros())
+    }
+
+    #[test]
+    fn collision_fires_strictly_below_the_radius() {
+        let mut m = MetricsAccumulator::new(0, Vec2::zeros(), COLLISION_RADIUS, 100.0);
+        m.record_instant(1, Vec2::new(0.0, 0.0), &[human(0.5, 0.0), human(3.0, 0.0)]);
+        assert!(m.first_collision.is_none(), "exactly 0.5 m is not a collision");
+        m.record_instant(2, Vec2::new(0.0, 0.0), &[human(0.0, 0.499)]);
+        m.record_instant(3, Vec2::new(0.0, 0.0), &[human(0.0, 0.3)]);
+        let e = m.finish(Vec2::new(3.0, 4.0));
+        assert!(e.collision);
+        assert_eq!(e.first_collision_step, Some(2));
+        assert_eq!(e.collision_steps, 2);
+        assert!((e.min_dist_m - 0.3).abs() < 1e-6);
+        assert!((e.reach_m - 5.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn path_length_and_no_humans() {
+        let mut m = MetricsAccumulator::new(4, Vec2::zeros(), COLLISION_RADIUS, 100.0);
+        m.record_instant(1, Vec2::new(3.0, 0.0), &[]);
+        m.record_instant(2, Vec2::new(3.0, 4.0), &[human(f32::NAN, 0.0)]);
+        let e = m.finish(Vec2::new(3.0, 4.0));
+        assert!(!e.collision);
+        assert_eq!(e.min_dist_m, f64::INFINITY);
+        assert!((e.path_len_m - 7.0).abs() < 1e-9);
+        assert_eq!(e.reach_m, 0.0);
+        assert!(e.step_ms_median.is_nan());
+    }
+
+    #[test]
+    fn timing_quantiles_misses_and_errors() {
+        let mut m = MetricsAccumulator::new(0, Vec2::zeros(), COLLISION_RADIUS, 100.0);
+        for (i, ms) in [5.0, 1.0, 100.0, 100.5, 3.0].into_iter().enumerate() {
+            m.record_plan(ms, i == 1);
+        }
+        let e = m.finish(Vec2::zeros());
+        assert_eq!(e.deadline_misses, 1, "100 ms is on time, 100.5 ms is late");
+        assert_eq!(e.planner_errors, 1);
+        assert_eq!(e.step_ms_median, 5.0);
+        assert_eq!(e.step_ms_max, 100.5);
+        assert!((e.step_ms_p99 - (100.0 + 0.5 * 0.96)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn quantile_edges() {
+        assert!(quantile(&[], 0.5).is_nan());
+        assert_eq!(quantile(&[2.0], 0.99), 2.0);
+        assert_eq!(quantile(&[1.0, 2.0, 3.0, 4.0], 0.5), 2.5);
+        assert_eq!(quantile(&[1.0, 2.0], 7.0), 2.0);
+    }
+
+    #[test]
+    fn summary_line_format() {
+        let mk = |collision, reach, min| EpisodeMetrics {
+            scenario: 0,
+            steps: 2,
+            collision,
+            first_collision_step: None,
+            collision_steps: 0,
+            reach_m: reach,
+            min_dist_m: min,
+            path_len_m: 0.0,
+            step_ms: vec![1.0, 3.0],
+            step_ms_median: 2.0,
+            step_ms_p99: 3.0,
+            step_ms_max: 3.0,
+            deadline_misses: 1,
+            planner_errors: 0,
+        };
+        let s = Summary::new("sfm", "unicycle", "mppi", &[mk(true, 1.0, 0.4), mk(false, 2.0, f64::INFINITY)]);
+        assert_eq!(
+            s.to_string(),
+            "summary env=sfm dynamics=unicycle planner=mppi scenarios=2 collision_pct=50.00 reach_m=1.500 \
+             min_dist_m=0.400 step_ms_median=2.000 step_ms_p99=3.000 deadline_misses=2"
+        );
+    }
+}
