@@ -46,6 +46,7 @@
 pub mod cost;
 pub mod mppi;
 pub mod error;
+pub mod field;
 
 pub mod planner;
 pub mod real;

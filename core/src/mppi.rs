@@ -13,6 +13,9 @@
 //! sum), whatever the number of samples, and the result equals the two-pass softmax to float
 //! rounding. Samples with a non-finite cost get zero weight; if every sample does, the
 //! nominal is returned unchanged.
+//!
+//! Draw order (part of the determinism contract): sample by sample, step by step, the
+//! first control component before the second, all from the one [`Gaussian`] passed in.
 
 use crate::{
     Error, RobotModel, Scene, Vec2,

@@ -1,0 +1,148 @@
+//! Robot models: tracking of single-integrator velocity sequences, settling, limits.
+
+use flowmppi_core::{
+    ControlLimits, DoubleIntegrator, RobotModel, RobotState, SingleIntegrator, Unicycle, Vec2, DT,
+};
+use proptest::prelude::*;
+
+/// Integrates the desired velocities from the tracked point's start: where it should be.
+fn ideal_path(start: Vec2, vel: &[Vec2]) -> Vec<Vec2> {
+    let mut p = start;
+    vel.iter().map(|v| {
+        p += v * DT;
+        p
+    }).collect()
+}
+
+fn tracked_path<M: RobotModel>(m: &M, start: &RobotState, vel: &[Vec2]) -> Vec<Vec2> {
+    let mut controls = vec![Vec2::zeros(); vel.len()];
+    m.track(start, vel, &mut controls).unwrap();
+    let mut s = *start;
+    controls.iter().map(|u| {
+        s = m.step(&s, *u);
+        m.tracked_point(&s)
+    }).collect()
+}
+
+#[test]
+fn unicycle_control_point_follows_a_straight_line_exactly() {
+    let m = Unicycle::default();
+    let vel = vec![Vec2::new(1.2, 0.0); 80];
+    let start = RobotState::AT_REST_ORIGIN;
+    let got = tracked_path(&m, &start, &vel);
+    let want = ideal_path(m.tracked_point(&start), &vel);
+    let err = got.iter().zip(&want).map(|(a, b)| (a - b).norm()).fold(0.0, f32::max);
+    assert!(err < 1e-4, "straight-line error {err} m");
+}
+
+#[test]
+fn unicycle_control_point_follows_a_turn() {
+    // 1 m/s along a heading that turns at 0.5 rad/s (ω stays well inside ±2 rad/s).
+    // Tolerance: Euler adds ≈ d·ω²·dt²/2 = 1.25e-4 m per step; over 80 steps ≤ 1 cm plus the
+    // unmodelled lag, so we require ≤ 2 cm everywhere.
+    let m = Unicycle::default();
+    let vel: Vec<Vec2> = (0..80).map(|t| {
+        let a = 0.5 * t as f32 * DT;
+        Vec2::new(a.cos(), a.sin())
+    }).collect();
+    let start = RobotState::AT_REST_ORIGIN;
+    let got = tracked_path(&m, &start, &vel);
+    let want = ideal_path(m.tracked_point(&start), &vel);
+    let err = got.iter().zip(&want).map(|(a, b)| (a - b).norm()).fold(0.0, f32::max);
+    assert!(err < 0.02, "turning error {err} m");
+    // And it really turned: the end point is far from the straight-line end.
+    assert!((got[79] - Vec2::new(8.1, 0.0)).norm() > 2.0);
+}
+
+#[test]
+fn double_integrator_settles_on_a_constant_velocity() {
+    let m = DoubleIntegrator::default();
+    let target = Vec2::new(1.0, -0.5);
+    let vel = vec![target; 80];
+    let mut controls = vec![Vec2::zeros(); 80];
+    let end = m.track(&RobotState::AT_REST_ORIGIN, &vel, &mut controls).unwrap();
+    assert!((end.vel - target).norm() < 1e-4, "velocity error {}", (end.vel - target).norm());
+    // Feedback gain 3 at dt 0.1: the error shrinks by 0.7 per step once out of saturation.
+    let mut s = RobotState::AT_REST_ORIGIN;
+    for (t, u) in controls.iter().enumerate() {
+        s = m.step(&s, *u);
+        if t == 30 {
+            assert!((s.vel - target).norm() < 1e-3);
+        }
+    }
+}
+
+#[test]
+fn double_integrator_tracks_a_velocity_ramp_with_feed_forward() {
+    let m = DoubleIntegrator::default();
+    let vel: Vec<Vec2> = (0..40).map(|t| Vec2::new(0.02 * t as f32, 0.0)).collect();
+    let mut controls = vec![Vec2::zeros(); 40];
+    m.track(&RobotState::AT_REST_ORIGIN, &vel, &mut controls).unwrap();
+    let mut s = RobotState::AT_REST_ORIGIN;
+    for (t, u) in controls.iter().enumerate() {
+        s = m.step(&s, *u);
+        if t + 1 < 40 {
+            // After step t the velocity matches the desired u_{t+1} exactly (ramp, no error).
+            assert!((s.vel - vel[t + 1]).norm() < 1e-5, "t {t}: {} vs {}", s.vel, vel[t + 1]);
+        }
+    }
+}
+
+#[test]
+fn single_integrator_moves_by_u_dt() {
+    let m = SingleIntegrator::default();
+    let s = m.step(&RobotState::AT_REST_ORIGIN, Vec2::new(1.0, 2.0));
+    assert!((s.pos - Vec2::new(0.1, 0.2)).norm() < 1e-7);
+    let s = m.step(&s, Vec2::new(10.0, -10.0));
+    assert!((s.vel - Vec2::new(2.0, -2.0)).norm() == 0.0, "limits apply");
+}
+
+#[test]
+fn tracking_rejects_bad_arguments() {
+    let m = Unicycle::default();
+    let vel = [Vec2::new(1.0, 0.0); 4];
+    let mut short = [Vec2::zeros(); 3];
+    assert!(m.track(&RobotState::AT_REST_ORIGIN, &vel, &mut short).is_err());
+    let mut ok = [Vec2::zeros(); 4];
+    let bad = RobotState::at_rest(Vec2::new(f32::NAN, 0.0), 0.0);
+    assert!(m.track(&bad, &vel, &mut ok).is_err());
+}
+
+fn any_control() -> impl Strategy<Value = Vec2> {
+    let v = prop_oneof![-1e6f32..1e6, Just(f32::NAN), Just(f32::INFINITY), Just(f32::NEG_INFINITY), -3.0f32..3.0];
+    (v.clone(), v).prop_map(|(a, b)| Vec2::new(a, b))
+}
+
+proptest! {
+    #[test]
+    fn limits_hold_and_state_stays_finite(us in prop::collection::vec(any_control(), 1..40), a in 0.5f32..3.0) {
+        let lim = ControlLimits::symmetric(a);
+        let uni = Unicycle { limits: lim, ..Unicycle::default() };
+        let di = DoubleIntegrator { limits: lim, ..DoubleIntegrator::default() };
+        let si = SingleIntegrator { limits: lim };
+        let mut c = vec![Vec2::zeros(); us.len()];
+        for (k, m) in [&uni as &dyn RobotModel, &di, &si].into_iter().enumerate() {
+            m.track(&RobotState::AT_REST_ORIGIN, &us, &mut c).unwrap();
+            prop_assert!(c.iter().all(|u| lim.contains(*u)), "tracked controls outside limits");
+            let mut s = RobotState::AT_REST_ORIGIN;
+            for u in &us {
+                let before = s;
+                s = m.step(&s, *u);
+                prop_assert!(s.is_finite());
+                let tol = 1e-4 * (1.0 + before.vel.norm());
+                match k {
+                    // Unicycle: speed ≤ a, turn ≤ a·dt per step.
+                    0 => {
+                        prop_assert!((s.pos - before.pos).norm() <= a * DT + tol);
+                        let turn = flowmppi_core::robot::wrap_angle(s.heading - before.heading).abs();
+                        prop_assert!(turn <= a * DT + 1e-5);
+                    }
+                    // Double integrator: |Δv| ≤ √2·a·dt.
+                    1 => prop_assert!((s.vel - before.vel).norm() <= std::f32::consts::SQRT_2 * a * DT + tol),
+                    // Single integrator: the velocity itself is within the box.
+                    _ => prop_assert!(lim.contains(s.vel)),
+                }
+            }
+        }
+    }
+}
