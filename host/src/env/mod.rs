@@ -33,5 +33,5 @@ pub trait Environment: Send {
 
 pub mod sfm;
 
-pub use sfm::{SfmParams, SocialForceEnv};
+pub use sfm::{BarrierVelocity, SfmParams, SocialForceEnv};
 

@@ -9,7 +9,8 @@
 //! - goal force `(v_des·ê − v_i)/τ`, `ê` the unit vector to its goal;
 //! - repulsion from every other human and from the robot:
 //!   `−∇_r A·exp(−b/B)`, `b = ½·√((‖r‖ + ‖r − w‖)² − ‖w‖²)`, `r = x_i − x_j`,
-//!   `w = (v_i − v_j)·dt_b`, with the radicand floored at 10⁻⁶ as in the reference;
+//!   `w = (v_i − v_j)·dt_b` (the reference code's sign, see [`BarrierVelocity`]), with the
+//!   radicand floored at 10⁻⁶ as in the reference;
 //! - `v_i += a·dt`, then capped at `max_speed_factor·v_des`; `x_i += v_i·dt`.
 //!
 //! The gradient of the repulsion is computed **analytically** (see [`repulsion`]); a unit test
@@ -37,6 +38,19 @@ pub const NOISE_STREAM: u64 = 0x6E6F_6973_655F_7331;
 
 /// Most rejection-sampling tries per drawn point before giving up with an error.
 const MAX_TRIES: usize = 100_000;
+
+/// Which relative velocity enters the barrier's `w = v_rel·dt_b`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum BarrierVelocity {
+    /// `v_rel = v_i − v_j` (this human minus the other), the reference code's choice. Then
+    /// `r − w` is the relative position one step in the *past*, so an approaching pair feels a
+    /// weaker repulsion than a separating one.
+    #[default]
+    SelfMinusOther,
+    /// `v_rel = v_j − v_i`: `r − w` is the relative position one step *ahead*, as in Helbing's
+    /// elliptical potential (`r − v_β·Δt·e_β`); approaching pairs repel more. Not the reference.
+    OtherMinusSelf,
+}
 
 /// Parameters of the social-force crowd. [`Default`] is the reference protocol (§8), with
 /// no observation noise; [`SfmParams::noisy`] adds σ = 0.05 m.
@@ -70,6 +84,8 @@ pub struct SfmParams {
     pub repulsion_b: f64,
     /// The time `dt_b` in the barrier's `w = v_rel·dt_b`, s (0.1).
     pub barrier_dt: f64,
+    /// Sign convention of the barrier's relative velocity (reference: self minus other).
+    pub barrier_velocity: BarrierVelocity,
     /// Integration step, s (0.1).
     pub dt: f64,
     /// Speed cap as a multiple of the desired speed (1.3).
@@ -102,6 +118,7 @@ impl Default for SfmParams {
             repulsion_a: 2.1,
             repulsion_b: 0.5,
             barrier_dt: DT as f64,
+            barrier_velocity: BarrierVelocity::SelfMinusOther,
             dt: DT as f64,
             max_speed_factor: 1.3,
             stop_radius: 0.1,
@@ -205,6 +222,38 @@ impl SocialForceEnv {
             next: agents.clone(),
             agents,
             truth: Vec::with_capacity(params.humans),
+            noise: Gaussian::new(seed ^ NOISE_STREAM),
+            time_step: 0,
+        };
+        env.refresh_truth();
+        Ok(env)
+    }
+
+    /// A crowd placed by hand: each human `(start, goal, desired speed)` in m and m/s, at rest
+    /// at its start at time 0. `params.humans` is ignored; the drawing parameters are unused.
+    ///
+    /// # Errors
+    /// Invalid parameters, or a non-finite or negative entry.
+    pub fn from_agents(params: SfmParams, humans: &[(Vec2, Vec2, f32)], seed: u64) -> Result<Self> {
+        params.validate()?;
+        let mut agents = Vec::with_capacity(humans.len());
+        for &(start, goal, speed) in humans {
+            let ok = [start.x, start.y, goal.x, goal.y, speed].iter().all(|x| x.is_finite()) && speed >= 0.0;
+            ensure!(ok, "human start, goal and speed must be finite and the speed non-negative");
+            agents.push(Agent {
+                pos: [start.x as f64, start.y as f64],
+                vel: [0.0; 2],
+                goal: [goal.x as f64, goal.y as f64],
+                desired_speed: speed as f64,
+                stopped: false,
+            });
+        }
+        let params = SfmParams { humans: agents.len(), ..params };
+        let mut env = Self {
+            params,
+            next: agents.clone(),
+            agents,
+            truth: Vec::with_capacity(humans.len()),
             noise: Gaussian::new(seed ^ NOISE_STREAM),
             time_step: 0,
         };
@@ -342,9 +391,13 @@ impl Environment for SocialForceEnv {
                 (me.desired_speed * to_goal[0] / dist - me.vel[0]) / p.tau,
                 (me.desired_speed * to_goal[1] / dist - me.vel[1]) / p.tau,
             ];
+            let sign = match p.barrier_velocity {
+                BarrierVelocity::SelfMinusOther => p.barrier_dt,
+                BarrierVelocity::OtherMinusSelf => -p.barrier_dt,
+            };
             let mut push = |pos: [f64; 2], vel: [f64; 2]| {
                 let r = [me.pos[0] - pos[0], me.pos[1] - pos[1]];
-                let w = [(me.vel[0] - vel[0]) * p.barrier_dt, (me.vel[1] - vel[1]) * p.barrier_dt];
+                let w = [(me.vel[0] - vel[0]) * sign, (me.vel[1] - vel[1]) * sign];
                 let f = repulsion(r, w, p.repulsion_a, p.repulsion_b);
                 acc[0] += f[0];
                 acc[1] += f[1];
