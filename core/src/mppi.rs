@@ -231,7 +231,8 @@ impl<const H: usize, const KS: usize> ModeSelectiveMppi<H, KS> {
         }
     }
 
-    /// Refines the `KS` best of `candidates` (robot controls, the first `h` of each used).
+    /// Refines the `KS` best of `candidates` (robot controls): candidate `i` is
+    /// `candidates[i·stride .. i·stride + h]`, so a flat buffer of any row length works.
     ///
     /// The selection score is [`CostParams::selection_score`] against `previous` (the
     /// previous optimum aligned to now, `h` long or shorter). Modes are refined one after
@@ -239,7 +240,8 @@ impl<const H: usize, const KS: usize> ModeSelectiveMppi<H, KS> {
     ///
     /// # Errors
     /// [`Error::EmptySequence`] when there is no candidate or `h == 0`,
-    /// [`Error::BufferTooSmall`] when `h > H`, and the errors of [`Mppi::optimize`].
+    /// [`Error::BufferTooSmall`] when `h > H` or `h > stride`, and the errors of
+    /// [`Mppi::optimize`].
     #[allow(clippy::too_many_arguments)]
     pub fn refine<const N: usize, M: RobotModel + ?Sized>(
         &mut self,
@@ -250,20 +252,23 @@ impl<const H: usize, const KS: usize> ModeSelectiveMppi<H, KS> {
         rng: &mut Gaussian,
         u_before: Vec2,
         previous: &[Vec2],
-        candidates: &[[Vec2; H]],
+        candidates: &[Vec2],
+        stride: usize,
         h: usize,
     ) -> Result<ModeChoice, Error> {
-        if candidates.is_empty() || h == 0 || KS == 0 {
+        if candidates.len() < h || h == 0 || KS == 0 {
             return Err(Error::EmptySequence);
         }
-        if h > H {
+        if h > H || h > stride {
             return Err(Error::BufferTooSmall);
         }
         // The KS lowest selection scores, ascending; ties keep the earlier candidate.
         let mut best: [(f32, usize); KS] = [(f32::INFINITY, usize::MAX); KS];
         let mut n = 0usize;
-        for (i, c) in candidates.iter().enumerate() {
-            let s = cost.selection_score(model, scene, &c[..h], u_before, previous);
+        let count = (candidates.len() - h) / stride + 1;
+        for i in 0..count {
+            let c = &candidates[i * stride..i * stride + h];
+            let s = cost.selection_score(model, scene, c, u_before, previous);
             if n < KS || s < best[KS - 1].0 {
                 let mut j = if n < KS { n } else { KS - 1 };
                 while j > 0 && s < best[j - 1].0 {
@@ -280,7 +285,7 @@ impl<const H: usize, const KS: usize> ModeSelectiveMppi<H, KS> {
             let idx = best[slot].1;
             self.chosen[slot] = idx;
             let seq = &mut self.refined[slot][..h];
-            seq.copy_from_slice(&candidates[idx][..h]);
+            seq.copy_from_slice(&candidates[idx * stride..idx * stride + h]);
             self.mppi.optimize(model, scene, cost, params, rng, u_before, seq)?;
             let c = cost.rollout_cost(model, scene, seq, u_before);
             self.refined_cost[slot] = c;

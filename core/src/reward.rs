@@ -80,28 +80,36 @@ pub struct GuidanceScene<const N: usize> {
 }
 
 impl<const N: usize> GuidanceScene<N> {
-    /// Expresses `scene` relative to the robot, scaled by `1/params.scale`.
+    /// Expresses `scene` relative to the robot, scaled by `1/params.scale`, world axes.
     ///
     /// # Errors
     /// [`Error::InvalidConfig`] when `params` is not valid or `origin_m` is not finite.
     pub fn new(scene: &Scene<N>, params: &GuidanceParams, origin_m: Vec2, lag: usize) -> Result<Self, Error> {
-        if !params.is_valid() || !(origin_m.x.is_finite() && origin_m.y.is_finite()) {
+        Self::in_frame(scene, params, origin_m, lag, 0.0)
+    }
+
+    /// Like [`GuidanceScene::new`], with the model's +x axis at angle `axis` (rad) in the
+    /// world: world vectors are rotated by `−axis` before scaling. `origin_m` is in world axes.
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] when `params` is not valid or `origin_m` or `axis` is not finite.
+    pub fn in_frame(scene: &Scene<N>, params: &GuidanceParams, origin_m: Vec2, lag: usize, axis: f32) -> Result<Self, Error> {
+        if !params.is_valid() || !(origin_m.x.is_finite() && origin_m.y.is_finite() && axis.is_finite()) {
             return Err(Error::InvalidConfig);
         }
-        let inv = 1.0 / params.scale;
+        let rot = WorldToModel::new(axis, params.scale);
         let robot = scene.robot().pos;
         let back = lag as f32 * params.dt;
         let mut humans = HVec::new();
         for h in scene.humans() {
-            let q = (h.pos - h.vel * back - robot) * inv;
             // `scene` holds at most N humans, so this push cannot fail.
-            let _ = humans.push(Human::new(q, h.vel * inv));
+            let _ = humans.push(Human::new(rot.apply(h.pos - h.vel * back - robot), rot.apply(h.vel)));
         }
         Ok(Self {
-            origin: origin_m * inv,
-            goal: (scene.goal() - robot) * inv,
+            origin: rot.apply(origin_m),
+            goal: rot.apply(scene.goal() - robot),
             humans,
-            radius: params.radius_m * inv,
+            radius: params.radius_m / params.scale,
             alpha: params.alpha,
             weights: params.top_weights,
             dt: params.dt,
@@ -121,6 +129,34 @@ impl<const N: usize> GuidanceScene<N> {
     /// The humans at the sequence's start time, scaled.
     pub fn humans(&self) -> &[Human] {
         &self.humans
+    }
+}
+
+/// The map from world vectors (m, m/s) to model vectors: rotate by `−axis`, divide by `scale`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WorldToModel {
+    cos: f32,
+    sin: f32,
+    inv_scale: f32,
+    scale: f32,
+}
+
+impl WorldToModel {
+    /// Model +x at angle `axis` (rad) in the world, lengths divided by `scale`.
+    pub fn new(axis: f32, scale: f32) -> Self {
+        Self { cos: libm::cosf(axis), sin: libm::sinf(axis), inv_scale: 1.0 / scale, scale }
+    }
+
+    /// World vector → model vector.
+    #[inline]
+    pub fn apply(&self, w: Vec2) -> Vec2 {
+        Vec2::new(self.cos * w.x + self.sin * w.y, -self.sin * w.x + self.cos * w.y) * self.inv_scale
+    }
+
+    /// Model vector → world vector.
+    #[inline]
+    pub fn invert(&self, m: Vec2) -> Vec2 {
+        Vec2::new(self.cos * m.x - self.sin * m.y, self.sin * m.x + self.cos * m.y) * self.scale
     }
 }
 

@@ -109,7 +109,7 @@ fn mode_selective_mppi_returns_the_cheapest_refined_mode() {
         cands[2][t] = Vec2::new(1.0, -side);
     }
     let mut ms = ModeSelectiveMppi::<60, 2>::new();
-    let choice = ms.refine(&robot, &s, &cost, &params, &mut Gaussian::new(5), Vec2::zeros(), &[], &cands, 60).unwrap();
+    let choice = ms.refine(&robot, &s, &cost, &params, &mut Gaussian::new(5), Vec2::zeros(), &[], cands.as_flattened(), 60, 60).unwrap();
     assert_eq!(ms.modes(), 2);
     let chosen: Vec<usize> = ms.mode_costs().map(|(i, _)| i).collect();
     assert!(chosen.contains(&1) && chosen.contains(&2), "refined {chosen:?}, expected the two detours");

@@ -93,7 +93,7 @@ fn mppi_and_plan_do_not_allocate() {
         }
         let scene = p.scene().clone();
         let params = MppiParams { samples: 50, ..MppiParams::default() };
-        let r = ms.refine(&kind.model(), &scene, &CostParams::default(), &params, &mut Gaussian::new(2), Vec2::zeros(), &[], &cands[..], 80);
+        let r = ms.refine(&kind.model(), &scene, &CostParams::default(), &params, &mut Gaussian::new(2), Vec2::zeros(), &[], cands.as_flattened(), 80, 80);
         std::hint::black_box(r.unwrap());
     });
     assert_eq!(n, 0);
