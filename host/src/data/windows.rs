@@ -4,7 +4,23 @@
 //! window a `u16` length L (1..=80) and L pairs of `f32` (v_x, v_y) in m/s at dt = 0.1 s, in
 //! the agent-centric frame (origin at the first position, initial heading on +x). The goal of
 //! a window is its end point `Σ u·dt`.
+//!
+//! # How windows are cut ([`WindowRule`], [`windows_from_piece`])
+//!
+//! Source: ETH `seq_eth` and `seq_hotel` `obsmat.txt` with 0.4 s per row
+//! ([`eth_training_windows`]), resampled to the absolute 10 Hz grid by linear interpolation,
+//! splitting a track at any gap over [`super::resample::MAX_GAP`] (1 s). On each gap-free
+//! piece of N positions (N − 1 velocities) a window starts at every `stride`-th grid step
+//! `s = 0, stride, 2·stride, …` (default every 0.1 s step) and takes the next
+//! `L = min(80, N − 1 − s)` velocities `u_t = (p_{t+1} − p_t)/dt`; it is kept when
+//! `L ≥ min_len` (default 10). So every window is 80 steps long except the last ones of each
+//! piece, which shrink to 10; a trainer drawing `L` uses the windows with at least `L` steps.
+//! Agent-centric frame: origin at `p_s`; the initial heading is the direction from `p_s` to
+//! the first later position of the window at least [`WindowRule::heading_min_dist`]
+//! (0.1 m) away, rotated onto +x; a window in which the agent never moves that far keeps the
+//! world orientation (heading 0).
 
+use super::{ewap, resample};
 use anyhow::{Context, Result, bail, ensure};
 use std::io::{Read, Write};
 use std::path::Path;
@@ -84,9 +100,138 @@ pub fn parse_windows(bytes: &[u8]) -> Result<Vec<TrainingWindow>> {
     Ok(out)
 }
 
+/// How [`windows_from_piece`] cuts a 10 Hz piece into training windows.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WindowRule {
+    /// Longest window, steps (80 = 8 s).
+    pub max_len: usize,
+    /// Shortest window kept, steps.
+    pub min_len: usize,
+    /// Steps between two window starts (1 = every 0.1 s).
+    pub stride: usize,
+    /// Distance the agent must have moved from the window's first position for the direction
+    /// to define the initial heading, metres.
+    pub heading_min_dist: f64,
+}
+
+impl Default for WindowRule {
+    fn default() -> Self {
+        Self { max_len: 80, min_len: 10, stride: 1, heading_min_dist: 0.1 }
+    }
+}
+
+/// The initial heading (rad) of the positions `pos`: direction from `pos[0]` to the first
+/// later position at least `min_dist` metres away; `None` when the agent never moves that far.
+pub fn initial_heading(pos: &[[f64; 2]], min_dist: f64) -> Option<f64> {
+    let p0 = *pos.first()?;
+    pos.iter().skip(1).find_map(|p| {
+        let d = [p[0] - p0[0], p[1] - p0[1]];
+        (d[0].hypot(d[1]) >= min_dist).then(|| d[1].atan2(d[0]))
+    })
+}
+
+/// Cuts one 10 Hz piece (positions in metres, `dt` = 0.1 s apart) into agent-centric windows
+/// by `rule` (see the module docs).
+pub fn windows_from_piece(pos: &[[f64; 2]], rule: &WindowRule) -> Vec<TrainingWindow> {
+    let dt = resample::DT;
+    let n_vel = pos.len().saturating_sub(1);
+    let mut out = Vec::new();
+    let mut s = 0;
+    let stride = rule.stride.max(1);
+    let max_len = rule.max_len.clamp(1, 80);
+    while s < n_vel && n_vel - s >= rule.min_len.max(1) {
+        let l = max_len.min(n_vel - s);
+        let seg = &pos[s..=s + l];
+        let th = initial_heading(seg, rule.heading_min_dist).unwrap_or(0.0);
+        let (c, sn) = (th.cos(), th.sin());
+        let vel = seg
+            .windows(2)
+            .map(|w| {
+                let u = [(w[1][0] - w[0][0]) / dt, (w[1][1] - w[0][1]) / dt];
+                [(c * u[0] + sn * u[1]) as f32, (-sn * u[0] + c * u[1]) as f32]
+            })
+            .collect();
+        out.push(TrainingWindow { vel });
+        s += stride;
+    }
+    out
+}
+
+/// What [`eth_training_windows`] built from one sequence.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WindowSource {
+    /// Sequence name (`"eth"`, `"hotel"`).
+    pub name: String,
+    /// Rows of its obsmat.txt.
+    pub rows: usize,
+    /// Agents (tracks).
+    pub tracks: usize,
+    /// Gap-free 10 Hz pieces.
+    pub pieces: usize,
+    /// 10 Hz positions over all pieces.
+    pub positions: usize,
+    /// Windows cut.
+    pub windows: usize,
+    /// Of which full length (`rule.max_len` steps).
+    pub full_windows: usize,
+    /// Median walking speed over all 10 Hz steps, m/s.
+    pub median_speed: f64,
+}
+
+/// Builds the training windows from `data_dir/eth/ewap/seq_{eth,hotel}/obsmat.txt` (0.4 s per
+/// row for both) by `rule`; returns them (eth first, then hotel, tracks in id order, windows
+/// in start order) and a summary per sequence.
+pub fn eth_training_windows(data_dir: &Path, rule: &WindowRule) -> Result<(Vec<TrainingWindow>, Vec<WindowSource>)> {
+    let mut all = Vec::new();
+    let mut report = Vec::new();
+    for (name, spf) in [("eth", ewap::ETH_SECONDS_PER_FRAME), ("hotel", ewap::HOTEL_SECONDS_PER_FRAME)] {
+        let path = data_dir.join(format!("eth/ewap/seq_{name}/obsmat.txt"));
+        let tracks = ewap::load_obsmat(&path, spf)?;
+        let pieces = resample::resample_all(&tracks, resample::DT, resample::MAX_GAP);
+        let mut speeds = Vec::new();
+        let before = all.len();
+        for p in &pieces {
+            speeds.extend(p.pos.windows(2).map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]) / resample::DT));
+            all.extend(windows_from_piece(&p.pos, rule));
+        }
+        speeds.sort_by(f64::total_cmp);
+        let new = &all[before..];
+        report.push(WindowSource {
+            name: name.to_string(),
+            rows: tracks.iter().map(|t| t.samples.len()).sum(),
+            tracks: tracks.len(),
+            pieces: pieces.len(),
+            positions: pieces.iter().map(|p| p.pos.len()).sum(),
+            windows: new.len(),
+            full_windows: new.iter().filter(|w| w.vel.len() == rule.max_len).count(),
+            median_speed: speeds.get(speeds.len() / 2).copied().unwrap_or(f64::NAN),
+        });
+    }
+    Ok((all, report))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn agent_centric_windows() {
+        // Walking at 1.2 m/s along +y (heading π/2), 30 positions = 29 velocities.
+        let pos: Vec<[f64; 2]> = (0..30).map(|i| [3.0, 1.0 + 0.12 * i as f64]).collect();
+        let rule = WindowRule { max_len: 20, min_len: 10, stride: 5, heading_min_dist: 0.1 };
+        let ws = windows_from_piece(&pos, &rule);
+        // Starts 0, 5, 10, 15 (lengths 20, 20, 19, 14); start 20 has 9 < 10 steps left.
+        assert_eq!(ws.iter().map(|w| w.vel.len()).collect::<Vec<_>>(), vec![20, 20, 19, 14]);
+        for w in &ws {
+            for v in &w.vel {
+                assert!((v[0] - 1.2).abs() < 1e-5 && v[1].abs() < 1e-5, "{v:?}");
+            }
+        }
+        let e = ws[0].end_point();
+        assert!((e[0] - 2.4).abs() < 1e-4 && e[1].abs() < 1e-5);
+        // Standing still: heading falls back to 0, velocities stay 0.
+        assert!(initial_heading(&[[1.0, 1.0], [1.05, 1.0]], 0.1).is_none());
+    }
 
     #[test]
     fn round_trip_and_corruption() {

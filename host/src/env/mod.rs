@@ -35,3 +35,5 @@ pub mod sfm;
 
 pub use sfm::{BarrierVelocity, SfmParams, SocialForceEnv};
 
+
+pub mod replay;
