@@ -121,12 +121,14 @@ pub fn run(c: DataCommand) -> Result<()> {
             };
             s.write(&a.out)?;
             println!("{}: {} -> {}", s.name, s.counts(), a.out.display());
+            println!("selection: {}", s.selection);
             Ok(())
         }
         DataCommand::SuiteInfo(a) => {
             let s = suite::read_suite(&a.suite)?;
             println!("{}: {}", s.name, s.counts());
             println!("rule: {}", s.rule);
+            println!("selection: {}", s.selection);
             Ok(())
         }
     }

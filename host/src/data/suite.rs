@@ -27,6 +27,7 @@
 //! flowmppi-suite 1
 //! name <suite name>
 //! rule <free text describing the rule>
+//! selection <free text: robot windows considered, rejected per condition>
 //! candidates <C>
 //! scenarios <S>
 //! # then S blocks:
@@ -153,6 +154,9 @@ pub struct Suite {
     pub name: String,
     /// The rule it was built by (free text).
     pub rule: String,
+    /// How the candidates were found: robot windows considered and rejected per condition
+    /// (free text).
+    pub selection: String,
     /// How many candidates the scenarios were picked from.
     pub candidates: usize,
     /// The scenarios.
@@ -230,6 +234,7 @@ impl Suite {
         let _ = writeln!(o, "flowmppi-suite 1");
         let _ = writeln!(o, "name {}", clean(&self.name));
         let _ = writeln!(o, "rule {}", self.rule.replace(['\n', '\r'], " "));
+        let _ = writeln!(o, "selection {}", self.selection.replace(['\n', '\r'], " "));
         let _ = writeln!(o, "candidates {}", self.candidates);
         let _ = writeln!(o, "scenarios {}", self.scenarios.len());
         for s in &self.scenarios {
@@ -298,6 +303,7 @@ fn parse_suite(path: &Path, s: &str) -> Result<Suite> {
     };
     let name = field(next("name")?, "name")?;
     let rule = field(next("rule")?, "rule")?;
+    let selection = field(next("selection")?, "selection")?;
     let cl = next("candidates")?;
     let candidates = text::int(path, cl.0, 2, &field(cl, "candidates")?)?;
     let sl = next("scenarios")?;
@@ -349,7 +355,7 @@ fn parse_suite(path: &Path, s: &str) -> Result<Suite> {
     if let Some((ln, l)) = it.next() {
         bail!("{d}:{ln}: unexpected line after {n} scenarios: {l:?}");
     }
-    Ok(Suite { name, rule, candidates: candidates as usize, scenarios })
+    Ok(Suite { name, rule, selection, candidates: candidates as usize, scenarios })
 }
 
 /// Rounds to 0.1 mm so that a built suite equals the suite read back from its file.
@@ -379,6 +385,20 @@ fn dist_to_polyline(p: [f64; 2], path: &[[f64; 2]]) -> f64 {
     best
 }
 
+/// Why a robot window is not a candidate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Reject {
+    /// The robot agent is not tracked over the whole window (cannot happen for the windows
+    /// [`Prepared::candidate_starts`] lists).
+    Gap = 0,
+    /// It moves less than `min_displacement`.
+    Displacement = 1,
+    /// Another agent is within `min_start_clearance` of the start at step 0.
+    Clearance = 2,
+    /// Fewer than `min_near_agents` agents come near its path.
+    NotInteractive = 3,
+}
+
 /// One recording resampled, with its pieces grouped by agent id.
 struct Prepared<'a> {
     name: &'a str,
@@ -398,14 +418,14 @@ impl<'a> Prepared<'a> {
     }
 
     /// The scenario with the robot on piece `pi` from grid index `k0`, if it passes the rule.
-    fn scenario(&self, pi: usize, k0: i64, rule: &SuiteRule) -> Option<Scenario> {
+    fn scenario(&self, pi: usize, k0: i64, rule: &SuiteRule) -> Result<Scenario, Reject> {
         let rp = &self.pieces[pi];
         let k1 = k0 + STEPS as i64;
         let robot_path: Vec<[f64; 2]> =
-            (k0..=k1).map(|k| rp.at(k).map(|p| [q4(p[0]), q4(p[1])])).collect::<Option<_>>()?;
+            (k0..=k1).map(|k| rp.at(k).map(|p| [q4(p[0]), q4(p[1])])).collect::<Option<_>>().ok_or(Reject::Gap)?;
         let (start, goal) = (robot_path[0], robot_path[STEPS]);
         if (goal[0] - start[0]).hypot(goal[1] - start[1]) < rule.min_displacement {
-            return None;
+            return Err(Reject::Displacement);
         }
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
         for p in &robot_path {
@@ -431,7 +451,7 @@ impl<'a> Prepared<'a> {
             if let Some(p) = pos[0]
                 && (p[0] - start[0]).hypot(p[1] - start[1]) < rule.min_start_clearance
             {
-                return None;
+                return Err(Reject::Clearance);
             }
             let is_near = pos.iter().flatten().any(|p| {
                 p[0] >= lo[0]
@@ -444,10 +464,10 @@ impl<'a> Prepared<'a> {
             agents.push(ReplayAgent { id, label: piece.label, pos });
         }
         if near < rule.min_near_agents {
-            return None;
+            return Err(Reject::NotInteractive);
         }
         let heading = q6(initial_heading(&robot_path, 0.1).unwrap_or(0.0));
-        Some(Scenario { source: self.name.to_string(), robot_id: rp.id, k0, start, heading, goal, robot_path, agents })
+        Ok(Scenario { source: self.name.to_string(), robot_id: rp.id, k0, start, heading, goal, robot_path, agents })
     }
 
     /// All `(piece, k0)` robot candidates, in (agent id, start) order.
@@ -476,10 +496,14 @@ impl<'a> Prepared<'a> {
 pub fn build_suite(name: &str, sources: &[Source], n: usize, rule: &SuiteRule) -> Suite {
     let prepared: Vec<Prepared> = sources.iter().map(|s| Prepared::new(s, rule)).collect();
     let mut candidates: Vec<(usize, usize, i64)> = Vec::new();
+    let mut rejected = [0usize; 4];
+    let mut windows = 0;
     for (si, p) in prepared.iter().enumerate() {
         for (pi, k0) in p.candidate_starts(rule) {
-            if p.scenario(pi, k0, rule).is_some() {
-                candidates.push((si, pi, k0));
+            windows += 1;
+            match p.scenario(pi, k0, rule) {
+                Ok(_) => candidates.push((si, pi, k0)),
+                Err(r) => rejected[r as usize] += 1,
             }
         }
     }
@@ -489,10 +513,18 @@ pub fn build_suite(name: &str, sources: &[Source], n: usize, rule: &SuiteRule) -
         .into_iter()
         .filter_map(|i| {
             let (si, pi, k0) = candidates[i];
-            prepared[si].scenario(pi, k0, rule)
+            prepared[si].scenario(pi, k0, rule).ok()
         })
         .collect();
-    Suite { name: name.to_string(), rule: rule.describe(), candidates: c, scenarios }
+    let selection = format!(
+        "robot_windows={windows} rejected_displacement={} rejected_start_clearance={} rejected_not_interactive={} \
+         candidates={c} picked={}",
+        rejected[Reject::Displacement as usize],
+        rejected[Reject::Clearance as usize],
+        rejected[Reject::NotInteractive as usize],
+        c.min(n)
+    );
+    Suite { name: name.to_string(), rule: rule.describe(), selection, candidates: c, scenarios }
 }
 
 /// The UCY suite: [`UCY_FILES`] under `data_dir/ucy/sgan/all_data/` (0.4 s per row).
