@@ -35,5 +35,4 @@ pub mod sfm;
 
 pub use sfm::{BarrierVelocity, SfmParams, SocialForceEnv};
 
-
 pub mod replay;
