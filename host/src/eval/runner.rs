@@ -186,7 +186,7 @@ pub struct EvalSpec {
 pub fn run_scenarios(spec: &EvalSpec, factory: PlannerFactory<'_>) -> Result<Vec<Episode>> {
     ensure!(spec.threads >= 1, "need at least one thread");
     let end = spec.first.checked_add(spec.count).context("scenario range overflows")?;
-    if let Some(n) = spec.env.len() {
+    if let Some(n) = spec.env.scenario_count() {
         ensure!(end <= n, "scenarios {}..{end} asked but {} has {n}", spec.first, spec.env.name());
     }
     let pool = rayon::ThreadPoolBuilder::new().num_threads(spec.threads).build().context("thread pool")?;

@@ -83,7 +83,7 @@ impl EnvSource {
     }
 
     /// How many scenarios exist (`None`: unbounded, any index is valid).
-    pub fn len(&self) -> Option<usize> {
+    pub fn scenario_count(&self) -> Option<usize> {
         match self {
             EnvSource::Sfm { .. } => None,
         }
@@ -94,7 +94,7 @@ impl EnvSource {
     /// # Errors
     /// An index past the end of a suite, or a crowd that cannot be drawn.
     pub fn build(&self, i: usize) -> Result<Box<dyn Environment>> {
-        if let Some(n) = self.len()
+        if let Some(n) = self.scenario_count()
             && i >= n
         {
             bail!("scenario {i} is past the end of the {} scenarios of {}", n, self.name());

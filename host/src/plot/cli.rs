@@ -1,10 +1,63 @@
-//! `flowmppi plot`.
+//! `flowmppi plot`: runs one episode and writes it as an SVG.
+
+use super::episode::{PlotOptions, render_svg};
+use crate::eval::cli::Dynamics;
+use crate::eval::runner::{EpisodeConfig, Record, run_episode};
+use crate::eval::scenario::{EnvArgs, EnvSource};
+use crate::planners;
+use anyhow::{Context, Result};
+use std::path::PathBuf;
 
 /// Arguments of `flowmppi plot`.
 #[derive(clap::Args, Debug)]
-pub struct PlotArgs {}
+pub struct PlotArgs {
+    #[command(flatten)]
+    pub env: EnvArgs,
+    /// Robot model.
+    #[arg(long, value_enum)]
+    pub dynamics: Dynamics,
+    /// Planner name.
+    #[arg(long)]
+    pub planner: String,
+    /// Scenario index (its seed).
+    #[arg(long, default_value_t = 0)]
+    pub scenario: usize,
+    /// Steps at which to draw the planned sequence, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "0,20,40")]
+    pub steps: Vec<usize>,
+    /// Output SVG.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Trained CFM model for the CFM planners (accepted, not used yet).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+}
 
 /// Runs `flowmppi plot`.
-pub fn run(_a: PlotArgs) -> anyhow::Result<()> {
-    anyhow::bail!("plot is not built yet")
+///
+/// # Errors
+/// Bad arguments, an unknown planner, an environment that cannot be built, or I/O.
+pub fn run(a: PlotArgs) -> Result<()> {
+    let kind = a.dynamics.kind();
+    let source = EnvSource::from_args(&a.env, a.scenario.saturating_add(1))?;
+    let mut env = source.build(a.scenario)?;
+    let mut planner = planners::build(&a.planner, kind.model(), a.scenario as u64)?;
+    let cfg = EpisodeConfig { record: Record { trajectory: true, plan_steps: a.steps.clone() }, ..Default::default() };
+    let ep = run_episode(a.scenario, env.as_mut(), kind.model(), planner.as_mut(), &cfg, None);
+    let m = &ep.metrics;
+    let title = format!(
+        "{} / {} / {} — scenario {}: reach {:.2} m, min dist {:.2} m{}",
+        source.name(),
+        kind.name(),
+        planner.name(),
+        a.scenario,
+        m.reach_m,
+        m.min_dist_m,
+        if m.collision { ", COLLISION" } else { "" }
+    );
+    let traj = ep.trajectory.context("the runner recorded no trajectory")?;
+    let svg = render_svg(&traj, &PlotOptions { title, ..Default::default() });
+    std::fs::write(&a.out, svg).with_context(|| format!("cannot write {}", a.out.display()))?;
+    eprintln!("wrote {}", a.out.display());
+    Ok(())
 }

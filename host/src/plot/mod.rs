@@ -1,3 +1,4 @@
-//! SVG figures.
+//! SVG figures: [`episode`] renders one closed-loop episode; [`cli`] is `flowmppi plot`.
 
 pub mod cli;
+pub mod episode;
