@@ -52,6 +52,7 @@ pub mod planner;
 pub mod real;
 pub mod reward;
 pub mod rng;
+pub mod sampler;
 pub mod robot;
 pub mod scene;
 

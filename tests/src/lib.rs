@@ -1,1 +1,48 @@
-//! Cross-crate tests of flowmppi live in `tests/tests/`; this library holds their helpers.
+//! Helpers of the cross-crate tests in `tests/tests/`.
+
+use flowmppi_core::{Error, Vec2, field::VelocityField};
+
+/// The exact conditional-OT velocity field of a Gaussian data distribution: data
+/// `x1 ~ N(μ, s²I)` with `μ_t = mean` at every step, noise `x0 ~ N(0, I)`. For
+/// `z = τ x1 + (1 − τ) x0`, `v(z, τ) = E[x1 − x0 | z] = μ + k(τ)(z − τμ)` with
+/// `k = (τs² − (1 − τ)) / (τ²s² + (1 − τ)²)`. Smooth on [0, 1]; the goal is ignored.
+///
+/// A field whose flow is known in closed form, so sampler tests need no trained model.
+#[derive(Debug, Clone, Copy)]
+pub struct GaussianField {
+    /// Mean scaled velocity at every step.
+    pub mean: Vec2,
+    /// Standard deviation of the data around the mean (scaled units).
+    pub spread: f32,
+    /// Longest sequence.
+    pub max_len: usize,
+}
+
+impl VelocityField for GaussianField {
+    fn max_len(&self) -> usize {
+        self.max_len
+    }
+    fn scratch_len(&self, _len: usize) -> usize {
+        0
+    }
+    fn eval_batch(&self, z: &[Vec2], len: usize, goal: Vec2, tau: f32, out: &mut [Vec2], _s: &mut [f32]) -> Result<(), Error> {
+        if len == 0 {
+            return Err(Error::EmptySequence);
+        }
+        if len > self.max_len {
+            return Err(Error::InvalidConfig);
+        }
+        if z.len() % len != 0 || out.len() != z.len() {
+            return Err(Error::BufferTooSmall);
+        }
+        if !(tau.is_finite() && goal.x.is_finite() && goal.y.is_finite()) {
+            return Err(Error::NonFiniteInput);
+        }
+        let s2 = self.spread * self.spread;
+        let k = (tau * s2 - (1.0 - tau)) / (tau * tau * s2 + (1.0 - tau) * (1.0 - tau));
+        for (o, x) in out.iter_mut().zip(z) {
+            *o = self.mean + (x - self.mean * tau) * k;
+        }
+        Ok(())
+    }
+}

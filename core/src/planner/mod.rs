@@ -36,10 +36,17 @@ pub trait Planner {
 
     /// A short stable name, used on command lines and in results ("mppi", "cfm-mppi-star").
     fn name(&self) -> &'static str;
+
+    /// Visits the candidate control sequences of the last step, each with a group index
+    /// (for the CFM planners the guidance block, i.e. the index into `w_safe`). For plots
+    /// and diagnostics; planners without candidates visit nothing.
+    fn candidates(&self, _visit: &mut dyn FnMut(usize, &[Vec2])) {}
 }
 
+mod cfm;
 mod mppi;
 
+pub use self::cfm::{CfmPlanner, CfmPlannerConfig, FrameAxis, MAX_HISTORY, Refinement, WarmSource};
 pub use self::mppi::{MppiPlanner, MppiPlannerConfig};
 
 /// Shifts a plan by one step for the next control period: `seq[t] ← seq[t+1]`, the last

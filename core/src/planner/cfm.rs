@@ -1,0 +1,385 @@
+//! The CFM planners: "cfm", "cfm-mppi" and "cfm-mppi-star" (the released method).
+//!
+//! One step: build the guided sampler's frame from the observation (origin where the robot
+//! was `n_h` steps ago, model +x along [`FrameAxis`]), generate `S` guided velocity sequences
+//! (cold the first time, warm from the previous winner after that), convert each into robot
+//! controls by closed-loop tracking from the current state, then
+//! - [`Refinement::None`] ("cfm"): execute the cheapest sample under the MPPI cost;
+//! - [`Refinement::Joint`] ("cfm-mppi"): one MPPI update whose samples are the `S` CFM
+//!   sequences (softmax-weighted mean of their controls);
+//! - [`Refinement::ModeSelective`] ("cfm-mppi-star"): the `K*` = `KS` best by the selection
+//!   score, each refined by its own MPPI run, the cheapest refined one executed.
+//!
+//! The warm start keeps the winning CFM sample (before refinement, as the reference) or,
+//! with [`WarmSource::Refined`], the single-integrator velocities of the refined plan (as
+//! the paper's text says). The history pushed each step is the robot's observed velocity.
+
+use super::{Plan, Planner};
+use crate::{
+    DT, Error, Observation, Robot, RobotKind, RobotModel, Scene, Vec2,
+    cost::CostParams,
+    field::{Scratch, VelocityField},
+    mppi::{HorizonMode, ModeSelectiveMppi, MppiParams},
+    reward::{GuidanceScene, WorldToModel},
+    rng::Gaussian,
+    sampler::{GuidedSampler, SamplerConfig, Start},
+};
+use heapless::Deque;
+
+/// Most history slots a planner keeps (the sampler uses `SamplerConfig::history` of them).
+pub const MAX_HISTORY: usize = 16;
+
+/// What follows sampling.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Refinement {
+    /// "cfm": the cheapest guided sample.
+    None,
+    /// "cfm-mppi": one MPPI update over all guided samples.
+    Joint,
+    /// "cfm-mppi-star": mode-selective MPPI on the `K*` best.
+    ModeSelective,
+}
+
+impl Refinement {
+    /// The planner name for this refinement.
+    pub const fn planner_name(self) -> &'static str {
+        match self {
+            Refinement::None => "cfm",
+            Refinement::Joint => "cfm-mppi",
+            Refinement::ModeSelective => "cfm-mppi-star",
+        }
+    }
+}
+
+/// Which sequence warm-starts the next step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WarmSource {
+    /// The winning CFM sample before refinement (the reference code).
+    CfmSample,
+    /// The refined plan, converted back to single-integrator velocities (the paper's text).
+    Refined,
+}
+
+/// Direction of the model frame's +x axis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FrameAxis {
+    /// World +x (positions are only translated).
+    World,
+    /// The robot's heading for the unicycle; for the other models the direction of motion,
+    /// or towards the goal when slower than 0.05 m/s. Matches the agent-centric training data.
+    Heading,
+}
+
+/// Configuration of [`CfmPlanner`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct CfmPlannerConfig {
+    /// Guided sampling.
+    pub sampler: SamplerConfig,
+    /// Per-mode MPPI (samples per mode, λ, σ); also λ of the joint update.
+    pub mppi: MppiParams,
+    /// MPPI costs and the selection score.
+    pub cost: CostParams,
+    /// Horizon rule.
+    pub horizon: HorizonMode,
+    /// What follows sampling.
+    pub refinement: Refinement,
+    /// Warm-start source; `None` samples cold at every step.
+    pub warm: Option<WarmSource>,
+    /// Model-frame axis.
+    pub axis: FrameAxis,
+}
+
+impl CfmPlannerConfig {
+    /// The reference configuration for `kind` and `refinement`: reference sampler, 200
+    /// perturbations per mode, λ = 0.1, σ per model, shrinking 80-step horizon, warm start
+    /// from the CFM sample, heading-aligned frame.
+    pub fn reference(kind: RobotKind, refinement: Refinement) -> Self {
+        Self {
+            sampler: SamplerConfig::default(),
+            mppi: MppiParams { samples: 200, sigma: MppiParams::sigma_for(kind), ..MppiParams::default() },
+            cost: CostParams::default(),
+            horizon: HorizonMode::Shrinking { episode_steps: crate::HORIZON },
+            refinement,
+            warm: Some(WarmSource::CfmSample),
+            axis: FrameAxis::Heading,
+        }
+    }
+}
+
+/// A CFM planner with `S` samples, horizon capacity `H`, `KS` refined modes, up to `N`
+/// humans and `W` floats of field scratch.
+pub struct CfmPlanner<V, const N: usize, const S: usize, const H: usize, const KS: usize, const W: usize> {
+    field: V,
+    robot: Robot,
+    cfg: CfmPlannerConfig,
+    scene: Scene<N>,
+    sampler: GuidedSampler<S, H>,
+    controls: [[Vec2; H]; S],
+    costs: [f32; S],
+    modes: ModeSelectiveMppi<H, KS>,
+    scratch: Scratch<W>,
+    rng: Gaussian,
+    history: Deque<Vec2, MAX_HISTORY>,
+    hist_model: [Vec2; MAX_HISTORY],
+    warm: [Vec2; H],
+    prev_world: [Vec2; H],
+    prev_len: usize,
+    prev_opt: [Vec2; H],
+    prev_opt_len: usize,
+    solution: [Vec2; H],
+    tmp: [Vec2; H],
+    horizon: usize,
+    step: usize,
+}
+
+impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS: usize, const W: usize>
+    CfmPlanner<V, N, S, H, KS, W>
+{
+    /// A planner for `robot` with the velocity field `field`, seeded with `seed`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] when the sampler configuration is invalid or asks for more
+    /// history than [`MAX_HISTORY`], [`Error::BufferTooSmall`] when `W` is less than the field
+    /// needs at its longest sequence.
+    pub fn new(field: V, robot: Robot, cfg: CfmPlannerConfig, seed: u64) -> Result<Self, Error> {
+        if !cfg.sampler.is_valid() || cfg.sampler.history > MAX_HISTORY {
+            return Err(Error::InvalidConfig);
+        }
+        if field.scratch_len(field.max_len().min(H)) > W {
+            return Err(Error::BufferTooSmall);
+        }
+        let z = [Vec2::new(0.0, 0.0); H];
+        Ok(Self {
+            field,
+            robot,
+            cfg,
+            scene: Scene::empty(),
+            sampler: GuidedSampler::new(),
+            controls: [z; S],
+            costs: [f32::INFINITY; S],
+            modes: ModeSelectiveMppi::new(),
+            scratch: Scratch::new(),
+            rng: Gaussian::new(seed),
+            history: Deque::new(),
+            hist_model: [Vec2::new(0.0, 0.0); MAX_HISTORY],
+            warm: z,
+            prev_world: z,
+            prev_len: 0,
+            prev_opt: z,
+            prev_opt_len: 0,
+            solution: z,
+            tmp: z,
+            horizon: 0,
+            step: 0,
+        })
+    }
+
+    /// The model-frame axis (rad, world) for the current scene.
+    fn axis(&self) -> f32 {
+        let s = self.scene.robot();
+        match (self.cfg.axis, self.robot.kind()) {
+            (FrameAxis::World, _) => 0.0,
+            (FrameAxis::Heading, RobotKind::Unicycle) => s.heading,
+            (FrameAxis::Heading, _) if s.vel.norm() > 0.05 => libm::atan2f(s.vel.y, s.vel.x),
+            (FrameAxis::Heading, _) => {
+                let d = self.scene.goal() - s.pos;
+                if d.norm() > 1e-6 { libm::atan2f(d.y, d.x) } else { 0.0 }
+            }
+        }
+    }
+
+    /// The robot controls of guided sample `b` at the last step (the horizon long).
+    pub fn sample_controls(&self, b: usize) -> Option<&[Vec2]> {
+        self.controls.get(b).map(|c| &c[..self.horizon])
+    }
+
+    /// The guided sampler of the last step (model-frame sequences).
+    pub fn sampler(&self) -> &GuidedSampler<S, H> {
+        &self.sampler
+    }
+
+    /// The scene of the last step.
+    pub fn scene(&self) -> &Scene<N> {
+        &self.scene
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &CfmPlannerConfig {
+        &self.cfg
+    }
+
+    fn plan_inner(&mut self, obs: &Observation<'_>) -> Result<f32, Error> {
+        let t = self.step;
+        self.step += 1;
+        self.scene.update(obs)?;
+        if t > 0 {
+            let v = obs.robot.vel;
+            if self.history.is_full() {
+                self.history.pop_front();
+            }
+            // Capacity was just ensured; the robot state is finite (checked by the scene).
+            let _ = self.history.push_back(v);
+        }
+        let cap = H.min(self.field.max_len());
+        let nh = self.history.len().min(self.cfg.sampler.history).min(cap.saturating_sub(1));
+        let h = self.cfg.horizon.horizon(t, H).min(cap - nh);
+        let len = nh + h;
+        self.horizon = h;
+        let axis = self.axis();
+        let w2m = WorldToModel::new(axis, self.cfg.sampler.guidance.scale);
+
+        // History, oldest first, and the sequence origin (where the robot was nh steps ago).
+        let skip = self.history.len() - nh;
+        let mut origin = Vec2::zeros();
+        for (k, v) in self.history.iter().skip(skip).enumerate() {
+            self.hist_model[k] = w2m.apply(*v);
+            origin -= v * DT;
+        }
+        let gscene = GuidanceScene::in_frame(&self.scene, &self.cfg.sampler.guidance, origin, nh, axis)?;
+
+        let start = match self.cfg.warm {
+            Some(_) if self.prev_len > 0 => {
+                self.warm[..nh].copy_from_slice(&self.hist_model[..nh]);
+                let last = self.prev_world[self.prev_len - 1];
+                for k in 0..h {
+                    let w = if k + 1 < self.prev_len { self.prev_world[k + 1] } else { last };
+                    self.warm[nh + k] = w2m.apply(w);
+                }
+                Start::Warm(&self.warm[..len])
+            }
+            _ => Start::Cold,
+        };
+        self.sampler.sample(
+            &self.field,
+            &gscene,
+            &self.cfg.sampler,
+            &self.hist_model[..nh],
+            len,
+            start,
+            &mut self.rng,
+            &mut self.scratch.buf,
+        )?;
+
+        // Robot controls of every sample, tracked in closed loop from the current state.
+        let state = *self.scene.robot();
+        for b in 0..S {
+            let seq = self.sampler.sequence(b).ok_or(Error::BufferTooSmall)?;
+            for (w, m) in self.tmp[..h].iter_mut().zip(&seq[nh..len]) {
+                *w = w2m.invert(*m);
+            }
+            self.robot.track(&state, &self.tmp[..h], &mut self.controls[b][..h])?;
+        }
+
+        let cost = &self.cfg.cost;
+        let (winner, plan_cost) = match self.cfg.refinement {
+            Refinement::None | Refinement::Joint => {
+                let mut best = (0usize, f32::INFINITY);
+                for b in 0..S {
+                    let c = cost.rollout_cost(&self.robot, &self.scene, &self.controls[b][..h], Vec2::zeros());
+                    self.costs[b] = c;
+                    if c < best.1 {
+                        best = (b, c);
+                    }
+                }
+                if self.cfg.refinement == Refinement::None || !best.1.is_finite() {
+                    self.solution[..h].copy_from_slice(&self.controls[best.0][..h]);
+                    best
+                } else {
+                    let inv_lambda = 1.0 / self.cfg.mppi.lambda;
+                    let mut wsum = 0.0f32;
+                    for u in self.solution[..h].iter_mut() {
+                        *u = Vec2::zeros();
+                    }
+                    for b in 0..S {
+                        if !self.costs[b].is_finite() {
+                            continue;
+                        }
+                        let w = libm::expf(-(self.costs[b] - best.1) * inv_lambda);
+                        wsum += w;
+                        for (u, c) in self.solution[..h].iter_mut().zip(&self.controls[b][..h]) {
+                            *u += c * w;
+                        }
+                    }
+                    let lim = self.robot.limits();
+                    for u in self.solution[..h].iter_mut() {
+                        *u = lim.clamp(*u / wsum);
+                    }
+                    (best.0, cost.rollout_cost(&self.robot, &self.scene, &self.solution[..h], Vec2::zeros()))
+                }
+            }
+            Refinement::ModeSelective => {
+                let prev_n = self.prev_opt_len.saturating_sub(1);
+                let previous = &self.prev_opt[1..1 + prev_n.min(H - 1)];
+                let choice = self.modes.refine(
+                    &self.robot,
+                    &self.scene,
+                    cost,
+                    &self.cfg.mppi,
+                    &mut self.rng,
+                    Vec2::zeros(),
+                    previous,
+                    self.controls.as_flattened(),
+                    H,
+                    h,
+                )?;
+                let refined = self.modes.refined(choice.slot).ok_or(Error::BufferTooSmall)?;
+                self.solution[..h].copy_from_slice(&refined[..h]);
+                (choice.candidate, choice.cost)
+            }
+        };
+
+        // Remember for the next step.
+        self.prev_opt[..h].copy_from_slice(&self.solution[..h]);
+        self.prev_opt_len = h;
+        match self.cfg.warm {
+            Some(WarmSource::Refined) => {
+                let mut s = state;
+                let mut p = self.robot.tracked_point(&s);
+                for k in 0..h {
+                    s = self.robot.step(&s, self.solution[k]);
+                    let q = self.robot.tracked_point(&s);
+                    self.prev_world[k] = (q - p) / DT;
+                    p = q;
+                }
+            }
+            _ => {
+                let seq = self.sampler.sequence(winner).ok_or(Error::BufferTooSmall)?;
+                for (w, m) in self.prev_world[..h].iter_mut().zip(&seq[nh..len]) {
+                    *w = w2m.invert(*m);
+                }
+            }
+        }
+        self.prev_len = h;
+        Ok(plan_cost)
+    }
+}
+
+impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS: usize, const W: usize> Planner
+    for CfmPlanner<V, N, S, H, KS, W>
+{
+    fn plan(&mut self, obs: &Observation<'_>) -> Result<Plan<'_>, Error> {
+        let cost = self.plan_inner(obs)?;
+        let seq = &self.solution[..self.horizon];
+        Ok(Plan { control: seq[0], sequence: seq, cost })
+    }
+
+    fn reset(&mut self, seed: u64) {
+        self.rng.reseed(seed);
+        self.scene = Scene::empty();
+        self.history.clear();
+        self.prev_len = 0;
+        self.prev_opt_len = 0;
+        self.horizon = 0;
+        self.step = 0;
+    }
+
+    fn name(&self) -> &'static str {
+        self.cfg.refinement.planner_name()
+    }
+
+    fn candidates(&self, visit: &mut dyn FnMut(usize, &[Vec2])) {
+        for b in 0..S {
+            visit(GuidedSampler::<S, H>::block_of(b, self.cfg.sampler.w_safe.len()), &self.controls[b][..self.horizon]);
+        }
+    }
+}

@@ -1,0 +1,324 @@
+//! Reward-guided CFM sampling: Algorithm 1 as the reference implements it, with warm start.
+//!
+//! All sequences here are **scaled single-integrator velocity sequences in the model frame**
+//! (see [`crate::reward`]): a sequence of length `L` starts with the `n_h` most recent
+//! executed velocities (the inpainted history) followed by `L − n_h` planned ones, and its
+//! positions are measured from where the robot was `n_h` steps ago.
+//!
+//! One flow step from `τ_i` to `τ_{i+1}` (reference §3):
+//! 1. inpaint the history into the first `n_h` slots of `z`;
+//! 2. `v = v_θ(z, goal, τ_i)` for the whole batch;
+//! 3. one-jump estimate `ẑ1 = z + (1 − τ_i)·v`, history re-inpainted;
+//! 4. gradients of the CBF and goal rewards with respect to `ẑ1` (not through the network),
+//!    history slots zeroed;
+//! 5. each gradient rescaled to the size of `v`, `ĝ = g·‖v‖/(‖g‖ + 1e-8)`, both norms over
+//!    the whole batch ([`GradRescale::BatchNorm`]);
+//! 6. `ṽ = v + w_goal·ĝ_goal + w_safe[b]·m_t·ĝ_cbf` with the markup `m_t = μ^(L−1−t)`;
+//! 7. `z ← z + (τ_{i+1} − τ_i)·ṽ`.
+//!
+//! Samples are split into equal blocks, block `b` guided with `w_safe[b]` (the last block
+//! takes any remainder). Cold start: `z ~ N(0, I)` over the cold schedule. Warm start from a
+//! previous sequence `u`: `z = τ_0·u + (1 − τ_0)·ε` over the warm schedule starting at `τ_0`
+//! (0.8 in the reference, so `z = 0.8·u + 0.2·ε`).
+//!
+//! Draw order (determinism): sample by sample, step by step, x before y.
+
+use crate::{
+    Error, Vec2,
+    field::VelocityField,
+    reward::{GuidanceParams, GuidanceScene, cbf_reward_grad, goal_reward_grad},
+    rng::Gaussian,
+};
+use heapless::Vec as HVec;
+
+/// Most entries of a flow-time schedule.
+pub const MAX_SCHEDULE: usize = 16;
+/// Most guidance blocks (distinct `w_safe` values).
+pub const MAX_BLOCKS: usize = 8;
+
+/// How guidance gradients are scaled before they are added to the velocity.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GradRescale {
+    /// The reference: `ĝ = g·‖v‖/(‖g‖ + 1e-8)`, norms over the whole batch.
+    BatchNorm,
+    /// Raw gradients (the weights then carry the units).
+    Raw,
+}
+
+/// Configuration of [`GuidedSampler`]; [`Default`] is the reference.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SamplerConfig {
+    /// Cold-start flow times, increasing from 0 to 1.
+    pub cold_schedule: HVec<f32, MAX_SCHEDULE>,
+    /// Warm-start flow times, increasing from `τ_0` to 1.
+    pub warm_schedule: HVec<f32, MAX_SCHEDULE>,
+    /// Safety weight of each block of samples.
+    pub w_safe: HVec<f32, MAX_BLOCKS>,
+    /// Weight of the goal gradient (0.1).
+    pub goal_weight: f32,
+    /// Base μ of the per-step markup `μ^(L−1−t)` of the CBF gradient (1.01).
+    pub markup: f32,
+    /// Gradient scaling rule.
+    pub rescale: GradRescale,
+    /// Most executed velocities inpainted at the start of each sequence (10).
+    pub history: usize,
+    /// Reward parameters (scale, radius, α, top-k weights).
+    pub guidance: GuidanceParams,
+}
+
+fn hvec<const C: usize>(xs: &[f32]) -> HVec<f32, C> {
+    let mut v = HVec::new();
+    for &x in xs.iter().take(C) {
+        let _ = v.push(x);
+    }
+    v
+}
+
+impl Default for SamplerConfig {
+    fn default() -> Self {
+        Self {
+            cold_schedule: hvec(&[0.0, 0.5, 0.8, 0.85, 0.9, 0.92, 0.94, 0.96, 0.98, 1.0]),
+            warm_schedule: hvec(&[0.8, 0.85, 0.9, 0.92, 0.94, 0.96, 0.98, 1.0]),
+            w_safe: hvec(&[0.1, 0.3, 0.5, 0.7, 0.9]),
+            goal_weight: 0.1,
+            markup: 1.01,
+            rescale: GradRescale::BatchNorm,
+            history: 10,
+            guidance: GuidanceParams::default(),
+        }
+    }
+}
+
+impl SamplerConfig {
+    /// `true` when both schedules increase strictly within [0, 1], have ≥ 2 entries and end
+    /// at 1, there is at least one block, and every weight is finite.
+    pub fn is_valid(&self) -> bool {
+        let sched_ok = |s: &[f32]| {
+            s.len() >= 2
+                && s.iter().all(|t| t.is_finite() && (0.0..=1.0).contains(t))
+                && s.windows(2).all(|w| w[0] < w[1])
+                && s[s.len() - 1] == 1.0
+        };
+        sched_ok(&self.cold_schedule)
+            && sched_ok(&self.warm_schedule)
+            && !self.w_safe.is_empty()
+            && self.w_safe.iter().all(|w| w.is_finite())
+            && self.goal_weight.is_finite()
+            && self.markup.is_finite()
+            && self.markup > 0.0
+            && self.guidance.is_valid()
+    }
+}
+
+/// The guided sampler's working memory for `S` samples of up to `H` steps: the batch `z`,
+/// the velocities `v`, the CBF gradients, and two sequences of scratch.
+#[derive(Debug, Clone)]
+pub struct GuidedSampler<const S: usize, const H: usize> {
+    z: [[Vec2; H]; S],
+    v: [[Vec2; H]; S],
+    g_cbf: [[Vec2; H]; S],
+    g_goal: [Vec2; S],
+    tmp: [Vec2; H],
+    tmp2: [Vec2; H],
+    len: usize,
+}
+
+impl<const S: usize, const H: usize> Default for GuidedSampler<S, H> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// How a batch is started.
+#[derive(Debug, Clone, Copy)]
+pub enum Start<'a> {
+    /// From noise at τ = `cold_schedule[0]`.
+    Cold,
+    /// From a previous sequence (model frame, scaled, at least the batch length long),
+    /// noised to τ = `warm_schedule[0]`.
+    Warm(&'a [Vec2]),
+}
+
+impl<const S: usize, const H: usize> GuidedSampler<S, H> {
+    /// Zeroed working memory.
+    pub const fn new() -> Self {
+        let z = [Vec2::new(0.0, 0.0); H];
+        Self { z: [z; S], v: [z; S], g_cbf: [z; S], g_goal: [Vec2::new(0.0, 0.0); S], tmp: z, tmp2: z, len: 0 }
+    }
+
+    /// The block (index into `w_safe`) of sample `b` for `blocks` blocks.
+    pub fn block_of(b: usize, blocks: usize) -> usize {
+        let per = (S / blocks.max(1)).max(1);
+        (b / per).min(blocks.max(1) - 1)
+    }
+
+    /// Generates `S` guided sequences of length `len`, each beginning with `history`.
+    ///
+    /// `scene` must be built with the sequence origin `n_h = history.len()` steps back and
+    /// `lag = n_h` (see [`GuidanceScene::in_frame`]); the field is conditioned on the goal
+    /// relative to that origin. `scratch` is the field's working memory
+    /// ([`VelocityField::scratch_len`]).
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] for an invalid `cfg`, [`Error::BufferTooSmall`] when `len > H`
+    /// or `len` exceeds the field's `max_len`, [`Error::EmptySequence`] when `len` is 0 or not
+    /// longer than the history, [`Error::NonFiniteInput`] when the history, warm sequence or
+    /// field output is not finite, and the field's own errors.
+    #[allow(clippy::too_many_arguments)]
+    pub fn sample<V: VelocityField + ?Sized, const N: usize>(
+        &mut self,
+        field: &V,
+        scene: &GuidanceScene<N>,
+        cfg: &SamplerConfig,
+        history: &[Vec2],
+        len: usize,
+        start: Start<'_>,
+        rng: &mut Gaussian,
+        scratch: &mut [f32],
+    ) -> Result<(), Error> {
+        if !cfg.is_valid() {
+            return Err(Error::InvalidConfig);
+        }
+        if len > H || len > field.max_len() {
+            return Err(Error::BufferTooSmall);
+        }
+        let nh = history.len();
+        if len == 0 || nh >= len {
+            return Err(Error::EmptySequence);
+        }
+        if history.iter().any(|h| !(h.x.is_finite() && h.y.is_finite())) {
+            return Err(Error::NonFiniteInput);
+        }
+        let schedule: &[f32] = match start {
+            Start::Cold => {
+                for row in self.z.iter_mut() {
+                    for x in row[..len].iter_mut() {
+                        *x = Vec2::new(rng.standard(), rng.standard());
+                    }
+                }
+                &cfg.cold_schedule
+            }
+            Start::Warm(prev) => {
+                if prev.len() < len {
+                    return Err(Error::BufferTooSmall);
+                }
+                if prev[..len].iter().any(|h| !(h.x.is_finite() && h.y.is_finite())) {
+                    return Err(Error::NonFiniteInput);
+                }
+                let t0 = cfg.warm_schedule[0];
+                for row in self.z.iter_mut() {
+                    for (x, p) in row[..len].iter_mut().zip(prev) {
+                        let e = Vec2::new(rng.standard(), rng.standard());
+                        *x = p * t0 + e * (1.0 - t0);
+                    }
+                }
+                &cfg.warm_schedule
+            }
+        };
+        self.len = len;
+        let goal = scene.goal() - scene.origin();
+        let blocks = cfg.w_safe.len();
+        for i in 0..schedule.len() - 1 {
+            let tau = schedule[i];
+            let dtau = schedule[i + 1] - tau;
+            for row in self.z.iter_mut() {
+                row[..nh].copy_from_slice(history);
+            }
+            self.eval_field(field, goal, tau, scratch)?;
+            let (mut v2, mut gc2, mut gg2) = (0.0f32, 0.0f32, 0.0f32);
+            for b in 0..S {
+                let (z, v) = (&self.z[b][..len], &self.v[b][..len]);
+                for t in 0..len {
+                    self.tmp[t] = z[t] + v[t] * (1.0 - tau);
+                    v2 += v[t].norm_squared();
+                }
+                self.tmp[..nh].copy_from_slice(history);
+                let gc = &mut self.g_cbf[b][..len];
+                cbf_reward_grad(scene, &self.tmp[..len], gc)?;
+                goal_reward_grad(scene, &self.tmp[..len], &mut self.tmp2[..len])?;
+                // The goal gradient is the same at every step (reward module docs).
+                self.g_goal[b] = self.tmp2[len - 1];
+                for g in gc[..nh].iter_mut() {
+                    *g = Vec2::zeros();
+                }
+                gc2 += gc.iter().map(|g| g.norm_squared()).sum::<f32>();
+                gg2 += (len - nh) as f32 * self.g_goal[b].norm_squared();
+            }
+            let (kc, kg) = match cfg.rescale {
+                GradRescale::BatchNorm => {
+                    let vn = libm::sqrtf(v2);
+                    (vn / (libm::sqrtf(gc2) + 1e-8), vn / (libm::sqrtf(gg2) + 1e-8))
+                }
+                GradRescale::Raw => (1.0, 1.0),
+            };
+            for b in 0..S {
+                let ws = cfg.w_safe[Self::block_of(b, blocks)] * kc;
+                let gg = self.g_goal[b] * (cfg.goal_weight * kg);
+                let mut markup = 1.0f32;
+                for t in (0..len).rev() {
+                    let goal_term = if t >= nh { gg } else { Vec2::zeros() };
+                    let vt = self.v[b][t] + goal_term + self.g_cbf[b][t] * (ws * markup);
+                    self.z[b][t] += vt * dtau;
+                    markup *= cfg.markup;
+                }
+            }
+        }
+        for row in self.z.iter_mut() {
+            row[..nh].copy_from_slice(history);
+        }
+        Ok(())
+    }
+
+    fn eval_field<V: VelocityField + ?Sized>(&mut self, field: &V, goal: Vec2, tau: f32, scratch: &mut [f32]) -> Result<(), Error> {
+        let len = self.len;
+        // The field wants a dense B×len batch; rows here are H long, so pack and unpack in
+        // place when len < H (row b moves to offset b·len, which never overtakes row b's data).
+        if len == H {
+            let r = field.eval_batch(self.z.as_flattened(), len, goal, tau, self.v.as_flattened_mut(), scratch);
+            return self.check_v(r);
+        }
+        let zf = self.z.as_flattened_mut();
+        for b in 1..S {
+            zf.copy_within(b * H..b * H + len, b * len);
+        }
+        let r = field.eval_batch(&zf[..S * len], len, goal, tau, &mut self.v.as_flattened_mut()[..S * len], scratch);
+        for b in (1..S).rev() {
+            zf.copy_within(b * len..b * len + len, b * H);
+        }
+        let vf = self.v.as_flattened_mut();
+        for b in (1..S).rev() {
+            vf.copy_within(b * len..b * len + len, b * H);
+        }
+        self.check_v(r)
+    }
+
+    fn check_v(&self, r: Result<(), Error>) -> Result<(), Error> {
+        r?;
+        let len = self.len;
+        if self.v.iter().any(|row| row[..len].iter().any(|x| !(x.x.is_finite() && x.y.is_finite()))) {
+            return Err(Error::NonFiniteInput);
+        }
+        Ok(())
+    }
+
+    /// Sample `b` of the last batch (model frame, scaled, the batch length long, history
+    /// included); `None` past `S`.
+    pub fn sequence(&self, b: usize) -> Option<&[Vec2]> {
+        self.z.get(b).map(|row| &row[..self.len])
+    }
+
+    /// Length of the sequences of the last batch.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// `true` before the first batch.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Number of samples `S`.
+    pub const fn samples(&self) -> usize {
+        S
+    }
+}
