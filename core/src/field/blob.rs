@@ -349,7 +349,8 @@ impl<'a> Cursor<'a> {
                     return Err(Error::InvalidModel);
                 }
                 if (0..rows).any(|r| {
-                    let s = f32::from_le_bytes([scales[4 * r], scales[4 * r + 1], scales[4 * r + 2], scales[4 * r + 3]]);
+                    let s =
+                        f32::from_le_bytes([scales[4 * r], scales[4 * r + 1], scales[4 * r + 2], scales[4 * r + 3]]);
                     !s.is_finite()
                 }) {
                     return Err(Error::InvalidModel);

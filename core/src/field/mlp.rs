@@ -161,4 +161,3 @@ impl VelocityField for Mlp<'_> {
         Ok(())
     }
 }
-

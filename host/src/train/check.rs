@@ -1,0 +1,224 @@
+//! `flowmppi model-check`: unguided sampling quality of a model blob on held-out windows.
+//!
+//! For every held-out window at least L long (the validation split of
+//! [`super::trainer::is_validation`]), the model is conditioned on the window's end point
+//! after L steps and draws N samples from N(0, I) with Euler steps over a schedule (the
+//! reference cold schedule and 20 uniform steps). Figures, in metres and m/s:
+//! - **goal error**: mean ‖Σ u·dt − goal‖ of the generated sequences;
+//! - **smoothness**: mean ‖u_{t+1} − u_t‖ (the real windows' value is printed alongside);
+//! - **minADE**: best-of-N average displacement of the positions from the real window's;
+//! - **MMD²**: unbiased squared maximum mean discrepancy with an RBF kernel (bandwidth: median
+//!   real–real distance) between the positions of one generated sample per window and the
+//!   real held-out windows; `real` is the same figure for training windows vs held-out
+//!   windows (the floor that finite samples give).
+
+use super::cli::{ModelCheckArgs, load_windows};
+use super::trainer::{mix, split};
+use crate::data::windows::TrainingWindow;
+use anyhow::{Result, bail};
+use flowmppi_core::field::{COLD_SCHEDULE, Field, SCALE, VelocityField, goal_of};
+use flowmppi_core::rng::Gaussian;
+use flowmppi_core::{DT, Vec2};
+
+/// One model's figures at one length and schedule.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Quality {
+    /// Mean end-point error, m.
+    pub goal_err: f64,
+    /// Mean ‖u_{t+1} − u_t‖ of the samples, m/s.
+    pub smooth: f64,
+    /// Same for the real windows, m/s.
+    pub smooth_real: f64,
+    /// Best-of-N ADE, m.
+    pub min_ade: f64,
+    /// MMD² (positions, RBF) generated vs real.
+    pub mmd: f64,
+    /// MMD² training windows vs held-out windows (floor).
+    pub mmd_real: f64,
+    /// Held-out windows used.
+    pub windows: usize,
+}
+
+/// The 20-step uniform schedule.
+pub fn uniform_schedule(n: usize) -> Vec<f32> {
+    (0..=n).map(|i| i as f32 / n as f32).collect()
+}
+
+/// Unguided Euler sampling of `n` sequences of length `len` toward scaled `goal`; returns
+/// the B·len scaled velocities.
+pub fn sample(field: &Field, len: usize, goal: Vec2, n: usize, schedule: &[f32], seed: u64) -> Result<Vec<Vec2>> {
+    let mut g = Gaussian::new(seed);
+    let mut z: Vec<Vec2> = (0..n * len).map(|_| Vec2::new(g.standard(), g.standard())).collect();
+    let mut v = vec![Vec2::zeros(); n * len];
+    let mut scratch = vec![0.0f32; field.scratch_len(len)];
+    for w in schedule.windows(2) {
+        field.eval_batch(&z, len, goal, w[0], &mut v, &mut scratch).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let h = w[1] - w[0];
+        for (zi, vi) in z.iter_mut().zip(&v) {
+            *zi += vi * h;
+        }
+    }
+    Ok(z)
+}
+
+fn positions(u: &[Vec2]) -> Vec<f32> {
+    let mut p = Vec2::zeros();
+    let mut out = Vec::with_capacity(2 * u.len());
+    for v in u {
+        p += v * DT;
+        out.push(p.x);
+        out.push(p.y);
+    }
+    out
+}
+
+fn smoothness(u: &[Vec2]) -> f64 {
+    if u.len() < 2 {
+        return 0.0;
+    }
+    u.windows(2).map(|w| (w[1] - w[0]).norm() as f64).sum::<f64>() / (u.len() - 1) as f64
+}
+
+fn sqd(a: &[f32], b: &[f32]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| ((x - y) as f64).powi(2)).sum()
+}
+
+/// Unbiased MMD² with an RBF kernel of bandwidth `h` (exp(−d²/(2h²))).
+pub fn mmd2(x: &[Vec<f32>], y: &[Vec<f32>], h: f64) -> f64 {
+    let k = |a: &[f32], b: &[f32]| (-sqd(a, b) / (2.0 * h * h)).exp();
+    let (m, n) = (x.len() as f64, y.len() as f64);
+    let mut kxx = 0.0;
+    for i in 0..x.len() {
+        for j in 0..x.len() {
+            if i != j {
+                kxx += k(&x[i], &x[j]);
+            }
+        }
+    }
+    let mut kyy = 0.0;
+    for i in 0..y.len() {
+        for j in 0..y.len() {
+            if i != j {
+                kyy += k(&y[i], &y[j]);
+            }
+        }
+    }
+    let mut kxy = 0.0;
+    for a in x {
+        for b in y {
+            kxy += k(a, b);
+        }
+    }
+    kxx / (m * (m - 1.0)) + kyy / (n * (n - 1.0)) - 2.0 * kxy / (m * n)
+}
+
+fn median_dist(x: &[Vec<f32>]) -> f64 {
+    let mut d = Vec::new();
+    for i in 0..x.len() {
+        for j in i + 1..x.len() {
+            d.push(sqd(&x[i], &x[j]).sqrt());
+        }
+    }
+    d.sort_by(|a, b| a.total_cmp(b));
+    d.get(d.len() / 2).copied().unwrap_or(1.0).max(1e-6)
+}
+
+/// Evenly spaced pick of at most `k` windows at least `len` long.
+fn pick<'a>(ws: &[&'a TrainingWindow], len: usize, k: usize) -> Vec<&'a TrainingWindow> {
+    let elig: Vec<&TrainingWindow> = ws.iter().copied().filter(|w| w.vel.len() >= len).collect();
+    if elig.len() <= k {
+        return elig;
+    }
+    (0..k).map(|i| elig[i * elig.len() / k]).collect()
+}
+
+/// Checks one model at one length and schedule.
+pub fn quality(
+    field: &Field,
+    val: &[&TrainingWindow],
+    train: &[&TrainingWindow],
+    len: usize,
+    schedule: &[f32],
+    n: usize,
+    max_windows: usize,
+    seed: u64,
+) -> Result<Quality> {
+    let ws = pick(val, len, max_windows);
+    if ws.len() < 2 {
+        bail!("fewer than 2 held-out windows are {len} steps long");
+    }
+    let mut q = Quality { windows: ws.len(), ..Default::default() };
+    let mut gen_pos = Vec::new();
+    let mut real_pos = Vec::new();
+    for (wi, w) in ws.iter().enumerate() {
+        let real: Vec<Vec2> = w.vel[..len].iter().map(|v| Vec2::new(v[0], v[1])).collect();
+        let real_scaled: Vec<Vec2> = real.iter().map(|v| v / SCALE).collect();
+        let goal_s = goal_of(&real_scaled);
+        let goal_m = goal_s * SCALE;
+        let rp = positions(&real);
+        let z = sample(field, len, goal_s, n, schedule, mix(seed, wi as u64, len as u64))?;
+        let mut best = f64::INFINITY;
+        for (si, zs) in z.chunks_exact(len).enumerate() {
+            let u: Vec<Vec2> = zs.iter().map(|v| v * SCALE).collect();
+            let p = positions(&u);
+            let end = Vec2::new(p[2 * len - 2], p[2 * len - 1]);
+            q.goal_err += (end - goal_m).norm() as f64;
+            q.smooth += smoothness(&u);
+            let ade =
+                (0..len).map(|t| sqd(&p[2 * t..2 * t + 2], &rp[2 * t..2 * t + 2]).sqrt()).sum::<f64>() / len as f64;
+            best = best.min(ade);
+            if si == 0 {
+                gen_pos.push(p);
+            }
+        }
+        q.min_ade += best;
+        q.smooth_real += smoothness(&real);
+        real_pos.push(rp);
+    }
+    let (nw, ns) = (ws.len() as f64, (ws.len() * n) as f64);
+    q.goal_err /= ns;
+    q.smooth /= ns;
+    q.smooth_real /= nw;
+    q.min_ade /= nw;
+    let h = median_dist(&real_pos);
+    q.mmd = mmd2(&gen_pos, &real_pos, h);
+    let tr: Vec<Vec<f32>> = pick(train, len, ws.len())
+        .iter()
+        .map(|w| positions(&w.vel[..len].iter().map(|v| Vec2::new(v[0], v[1])).collect::<Vec<_>>()))
+        .collect();
+    q.mmd_real = if tr.len() >= 2 { mmd2(&tr, &real_pos, h) } else { f64::NAN };
+    Ok(q)
+}
+
+/// Runs `flowmppi model-check`.
+pub fn run(a: &ModelCheckArgs) -> Result<()> {
+    let windows = load_windows(a.windows.as_deref())?;
+    let (train, val) = split(&windows);
+    println!(
+        "| model | weights | L | schedule | goal err m | smooth m/s (real) | minADE@{} m | MMD² (real floor) | windows |",
+        a.samples
+    );
+    println!("|---|---|---|---|---|---|---|---|---|");
+    for path in &a.model {
+        let bytes = std::fs::read(path)?;
+        let field = Field::from_blob(&bytes).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        for &len in &a.lens {
+            for (sname, sched) in [("cold9", COLD_SCHEDULE.to_vec()), ("uniform20", uniform_schedule(20))] {
+                let q = quality(&field, &val, &train, len, &sched, a.samples, a.max_windows, a.seed)?;
+                println!(
+                    "| {} | {} | {len} | {sname} | {:.3} | {:.4} ({:.4}) | {:.3} | {:.4} ({:.4}) | {} |",
+                    path.file_name().map(|s| s.to_string_lossy()).unwrap_or_default(),
+                    if field.is_int8() { "int8" } else { "f32" },
+                    q.goal_err,
+                    q.smooth,
+                    q.smooth_real,
+                    q.min_ade,
+                    q.mmd,
+                    q.mmd_real,
+                    q.windows
+                );
+            }
+        }
+    }
+    Ok(())
+}

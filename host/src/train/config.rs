@@ -1,0 +1,202 @@
+//! The model/training configuration file (`models/<name>.toml`).
+//!
+//! ```toml
+//! name = "mlp-h128"
+//! arch = "mlp"            # or "transformer"
+//! seed = 1
+//! [mlp]                   # only for arch = "mlp"
+//! hidden = 128
+//! layers = 3
+//! n_freq = 8
+//! [transformer]           # only for arch = "transformer"
+//! d_model = 32
+//! layers = 2
+//! heads = 2
+//! d_ff = 64
+//! n_freq = 8
+//! d_time = 64
+//! [train]
+//! steps = 20000
+//! batch = 256
+//! lr = 1e-3               # peak; cosine decay to lr_final over `steps`
+//! lr_final = 1e-4
+//! warmup = 200
+//! weight_decay = 0.0
+//! val_every = 1000
+//! checkpoint_every = 2000
+//! ```
+
+use anyhow::{Context, Result, bail};
+use serde::Deserialize;
+use std::path::Path;
+
+/// Longest sequence every model is built for (the reference horizon).
+pub const MAX_LEN: usize = 80;
+/// Shortest training length (the reference draws L from 10..=80).
+pub const MIN_LEN: usize = 10;
+
+/// The whole configuration.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    /// Model name (file stem of the blob and the model card).
+    pub name: String,
+    /// `"mlp"` or `"transformer"`.
+    pub arch: String,
+    /// Seed of initialisation, batches, noise and flow times.
+    #[serde(default = "one")]
+    pub seed: u64,
+    /// MLP sizes.
+    pub mlp: Option<MlpConfig>,
+    /// Transformer sizes.
+    pub transformer: Option<TransformerConfig>,
+    /// Optimisation.
+    pub train: TrainConfig,
+}
+
+fn one() -> u64 {
+    1
+}
+
+/// Sizes of the MLP.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MlpConfig {
+    /// Hidden width.
+    pub hidden: usize,
+    /// Hidden layers.
+    pub layers: usize,
+    /// Flow-time frequencies.
+    pub n_freq: usize,
+}
+
+/// Sizes of the transformer.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TransformerConfig {
+    /// Token width.
+    pub d_model: usize,
+    /// Encoder layers.
+    pub layers: usize,
+    /// Attention heads.
+    pub heads: usize,
+    /// Feed-forward width.
+    pub d_ff: usize,
+    /// Flow-time frequencies.
+    pub n_freq: usize,
+    /// Hidden width of the flow-time MLP.
+    pub d_time: usize,
+}
+
+/// Optimisation settings.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrainConfig {
+    /// Optimiser steps.
+    pub steps: u64,
+    /// Batch size.
+    #[serde(default = "d_batch")]
+    pub batch: usize,
+    /// Peak learning rate (AdamW).
+    #[serde(default = "d_lr")]
+    pub lr: f64,
+    /// Final learning rate of the cosine decay.
+    #[serde(default = "d_lr_final")]
+    pub lr_final: f64,
+    /// Linear warm-up steps.
+    #[serde(default = "d_warmup")]
+    pub warmup: u64,
+    /// Decoupled weight decay.
+    #[serde(default)]
+    pub weight_decay: f64,
+    /// Validation every this many steps.
+    #[serde(default = "d_val")]
+    pub val_every: u64,
+    /// Checkpoint every this many steps.
+    #[serde(default = "d_ckpt")]
+    pub checkpoint_every: u64,
+}
+
+fn d_batch() -> usize {
+    256
+}
+fn d_lr() -> f64 {
+    1e-3
+}
+fn d_lr_final() -> f64 {
+    1e-4
+}
+fn d_warmup() -> u64 {
+    200
+}
+fn d_val() -> u64 {
+    1000
+}
+fn d_ckpt() -> u64 {
+    2000
+}
+
+/// The architecture with its sizes.
+#[derive(Debug, Clone, Copy)]
+pub enum Arch {
+    /// See [`MlpConfig`].
+    Mlp(MlpConfig),
+    /// See [`TransformerConfig`].
+    Transformer(TransformerConfig),
+}
+
+impl Config {
+    /// Reads and checks a config file.
+    pub fn load(path: &Path) -> Result<Self> {
+        let s = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        let c: Config = toml::from_str(&s).with_context(|| format!("parsing {}", path.display()))?;
+        c.arch()?;
+        Ok(c)
+    }
+
+    /// Parses and checks a config from TOML text.
+    pub fn parse(s: &str) -> Result<Self> {
+        let c: Config = toml::from_str(s)?;
+        c.arch()?;
+        Ok(c)
+    }
+
+    /// The architecture section that `arch` names.
+    pub fn arch(&self) -> Result<Arch> {
+        match (self.arch.as_str(), self.mlp, self.transformer) {
+            ("mlp", Some(m), _) => {
+                if m.hidden == 0 || m.layers == 0 || m.layers > flowmppi_core::field::MAX_LAYERS || m.n_freq == 0 {
+                    bail!("mlp sizes out of range");
+                }
+                Ok(Arch::Mlp(m))
+            }
+            ("transformer", _, Some(t)) => {
+                if t.d_model % t.heads != 0 || t.d_model % 2 != 0 || t.layers > flowmppi_core::field::MAX_LAYERS {
+                    bail!("d_model must be even and divisible by heads; at most 8 layers");
+                }
+                Ok(Arch::Transformer(t))
+            }
+            (a, _, _) => bail!("arch {a:?} needs its [{a}] section (mlp or transformer)"),
+        }
+    }
+
+    /// Architecture tag and hyper-parameters in blob order.
+    pub fn blob_hparams(&self) -> Result<(u8, Vec<u32>)> {
+        use flowmppi_core::field::blob;
+        Ok(match self.arch()? {
+            Arch::Mlp(m) => (blob::ARCH_MLP, vec![MAX_LEN as u32, m.hidden as u32, m.layers as u32, m.n_freq as u32]),
+            Arch::Transformer(t) => (
+                blob::ARCH_TRANSFORMER,
+                vec![
+                    MAX_LEN as u32,
+                    t.d_model as u32,
+                    t.layers as u32,
+                    t.heads as u32,
+                    t.d_ff as u32,
+                    t.n_freq as u32,
+                    t.d_time as u32,
+                ],
+            ),
+        })
+    }
+}

@@ -1,0 +1,464 @@
+//! The training loop: conditional flow matching on training windows, AdamW, validation,
+//! atomic checkpoints and exact resume.
+//!
+//! ## Determinism
+//! Everything random (initial weights, which windows form a batch, the length L, flow times
+//! τ, noise z0) comes from the core's portable xoshiro128++/Gaussian generators, seeded from
+//! `(seed, step)`: step `s` draws the same batch whether or not the run was resumed. candle's
+//! CPU kernels are deterministic with one thread (`RAYON_NUM_THREADS=1`, what our runs use):
+//! two runs of the same config give the same loss bits, and a resumed run continues with the
+//! bits an uninterrupted one would have (the optimiser moments are checkpointed too). With more
+//! threads the matrix products split differently and the last bits may differ.
+//!
+//! ## Validation split
+//! `flowmppi data build-train` cuts overlapping windows (a new one every step) along each
+//! track, so neighbouring windows share most of their steps. The split therefore holds out
+//! whole **tracks**: consecutive windows form one group while each is the previous one shifted
+//! by 1..=16 steps (exactly equal velocities), and a group is held out when
+//! `fnv1a(group index) % 10 == 0` (about 10 % of the tracks). See [`groups`] and [`split`].
+
+use super::config::{Arch, Config, MAX_LEN, MIN_LEN};
+use super::model::{Cond, Net};
+use crate::data::windows::TrainingWindow;
+use anyhow::{Context, Result, bail};
+use candle_core::{DType, Device, Tensor, Var};
+use candle_nn::{VarBuilder, VarMap};
+use flowmppi_core::field::{SCALE, blob::fnv1a32};
+use flowmppi_core::rng::{Gaussian, Xoshiro128pp};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+/// Longest shift (steps) between consecutive windows of one track that [`groups`] recognises.
+pub const MAX_SHIFT: usize = 16;
+
+fn is_shift_of(prev: &TrainingWindow, cur: &TrainingWindow) -> bool {
+    (1..=MAX_SHIFT.min(prev.vel.len().saturating_sub(1))).any(|k| {
+        let m = (prev.vel.len() - k).min(cur.vel.len());
+        m > 0 && prev.vel[k..k + m] == cur.vel[..m]
+    })
+}
+
+/// Track group of every window: consecutive windows that continue one another share a group.
+pub fn groups(windows: &[TrainingWindow]) -> Vec<usize> {
+    let mut g = Vec::with_capacity(windows.len());
+    let mut id = 0usize;
+    for (i, w) in windows.iter().enumerate() {
+        if i > 0 && !is_shift_of(&windows[i - 1], w) {
+            id += 1;
+        }
+        g.push(id);
+    }
+    g
+}
+
+/// `true` when track group `group` belongs to the held-out validation split.
+pub fn is_validation(group: usize) -> bool {
+    fnv1a32(&(group as u64).to_le_bytes()) % 10 == 0
+}
+
+/// Splits windows into (train, validation) by track group (see the module docs).
+pub fn split(windows: &[TrainingWindow]) -> (Vec<&TrainingWindow>, Vec<&TrainingWindow>) {
+    let mut tr = Vec::new();
+    let mut va = Vec::new();
+    for (w, g) in windows.iter().zip(groups(windows)) {
+        if is_validation(g) { va.push(w) } else { tr.push(w) }
+    }
+    (tr, va)
+}
+
+/// Windows sorted by decreasing length: those of length ≥ L are a prefix.
+pub struct Pool<'a> {
+    sorted: Vec<&'a TrainingWindow>,
+    /// `count[l]` = windows of length ≥ l.
+    count: [usize; MAX_LEN + 1],
+}
+
+impl<'a> Pool<'a> {
+    /// Builds the pool.
+    pub fn new(ws: &[&'a TrainingWindow]) -> Self {
+        let mut sorted: Vec<&TrainingWindow> = ws.to_vec();
+        sorted.sort_by_key(|w| std::cmp::Reverse(w.vel.len()));
+        let mut count = [0usize; MAX_LEN + 1];
+        for (l, c) in count.iter_mut().enumerate() {
+            *c = sorted.iter().filter(|w| w.vel.len() >= l).count();
+        }
+        Self { sorted, count }
+    }
+
+    /// Number of windows.
+    pub fn len(&self) -> usize {
+        self.sorted.len()
+    }
+
+    /// `true` without windows.
+    pub fn is_empty(&self) -> bool {
+        self.sorted.is_empty()
+    }
+}
+
+/// One training batch in model space.
+pub struct Batch {
+    /// Sequence length.
+    pub len: usize,
+    /// z_τ, (B, L, 2).
+    pub z_tau: Tensor,
+    /// Target z1 − z0, (B, L, 2).
+    pub target: Tensor,
+    /// Conditioning.
+    pub cond: Cond,
+}
+
+/// Mixes a seed and a counter into one `u64` seed.
+pub fn mix(seed: u64, a: u64, b: u64) -> u64 {
+    let mut h = seed ^ 0x9E37_79B9_7F4A_7C15;
+    for v in [a, b] {
+        h ^= v.wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        h = h.rotate_left(27).wrapping_mul(0x94D0_49BB_1331_11EB);
+    }
+    h
+}
+
+/// Draws a batch: one L (from `len` or uniformly in 10..=80 among lengths some window has),
+/// `batch` windows with replacement among those at least L long, τ ~ U(0,1), z0 ~ N(0, I).
+pub fn draw_batch(
+    pool: &Pool,
+    arch: &Arch,
+    batch: usize,
+    seed: u64,
+    len: Option<usize>,
+    dev: &Device,
+) -> Result<Batch> {
+    let mut u = Xoshiro128pp::from_u64(seed);
+    let mut g = Gaussian::new(mix(seed, 1, 0));
+    let len = match len {
+        Some(l) => l,
+        None => {
+            let longest = (MIN_LEN..=MAX_LEN).rev().find(|&l| pool.count[l] > 0).unwrap_or(MIN_LEN);
+            MIN_LEN + (u.next_word() as usize) % (longest - MIN_LEN + 1)
+        }
+    };
+    let n = pool.count[len.min(MAX_LEN)];
+    if n == 0 {
+        bail!("no training window is {len} steps long");
+    }
+    let mut zt = Vec::with_capacity(batch * len * 2);
+    let mut tg = Vec::with_capacity(batch * len * 2);
+    let mut goals = Vec::with_capacity(batch);
+    let mut taus = Vec::with_capacity(batch);
+    for _ in 0..batch {
+        let w = pool.sorted[(u.next_word() as usize) % n];
+        let tau = u.uniform(0.0, 1.0);
+        let mut p = [0.0f32; 2];
+        for v in &w.vel[..len] {
+            let z1 = [v[0] / SCALE, v[1] / SCALE];
+            p[0] += z1[0] * flowmppi_core::DT;
+            p[1] += z1[1] * flowmppi_core::DT;
+            for k in 0..2 {
+                let z0 = g.standard();
+                zt.push(tau * z1[k] + (1.0 - tau) * z0);
+                tg.push(z1[k] - z0);
+            }
+        }
+        goals.push(p);
+        taus.push(tau);
+    }
+    Ok(Batch {
+        len,
+        z_tau: Tensor::from_vec(zt, (batch, len, 2), dev)?,
+        target: Tensor::from_vec(tg, (batch, len, 2), dev)?,
+        cond: Cond::new(arch, &goals, &taus, len, dev)?,
+    })
+}
+
+/// Flow-matching MSE of `net` on a batch.
+pub fn batch_loss(net: &Net, b: &Batch) -> candle_core::Result<Tensor> {
+    let pred = net.forward(&b.z_tau, &b.cond)?;
+    (pred - &b.target)?.sqr()?.mean_all()
+}
+
+/// Names and variables of a VarMap, sorted by name.
+pub fn sorted_vars(vm: &VarMap) -> Vec<(String, Var)> {
+    let data = vm.data().lock().expect("varmap lock");
+    let mut v: Vec<(String, Var)> = data.iter().map(|(k, v)| (k.clone(), v.clone())).collect();
+    v.sort_by(|a, b| a.0.cmp(&b.0));
+    v
+}
+
+/// A new network with weights drawn from the seeded generator: weight matrices
+/// U(±1/√fan_in) (PyTorch's default bound), biases 0, norms 1/0.
+pub fn init_net(arch: &Arch, seed: u64, dev: &Device) -> Result<(VarMap, Net)> {
+    let vm = VarMap::new();
+    let vb = VarBuilder::from_varmap(&vm, DType::F32, dev);
+    let net = Net::new(arch, vb)?;
+    let mut u = Xoshiro128pp::from_u64(mix(seed, 0xFEED, 0));
+    for (name, var) in sorted_vars(&vm) {
+        let dims = var.dims().to_vec();
+        let t = match dims.as_slice() {
+            [o, i] => {
+                let bound = 1.0 / (*i as f32).sqrt();
+                let v: Vec<f32> = (0..o * i).map(|_| u.uniform(-bound, bound)).collect();
+                Tensor::from_vec(v, (*o, *i), dev)?
+            }
+            [n] if name.ends_with("bias") => Tensor::zeros(*n, DType::F32, dev)?,
+            [n] => Tensor::ones(*n, DType::F32, dev)?,
+            _ => bail!("unexpected variable shape {dims:?} of {name}"),
+        };
+        var.set(&t)?;
+    }
+    Ok((vm, net))
+}
+
+/// AdamW with decoupled weight decay (β = 0.9, 0.999, ε = 1e-8), moments checkpointable.
+pub struct AdamW {
+    vars: Vec<(String, Var)>,
+    m: Vec<Tensor>,
+    v: Vec<Tensor>,
+    /// Steps taken.
+    pub t: u64,
+    wd: f64,
+}
+
+impl AdamW {
+    /// Zero moments for every variable of `vm`.
+    pub fn new(vm: &VarMap, wd: f64) -> Result<Self> {
+        let vars = sorted_vars(vm);
+        let m = vars.iter().map(|(_, v)| v.zeros_like()).collect::<candle_core::Result<Vec<_>>>()?;
+        let v = m.clone();
+        Ok(Self { vars, m, v, t: 0, wd })
+    }
+
+    /// One step at learning rate `lr` on the gradients of `loss`.
+    pub fn step(&mut self, loss: &Tensor, lr: f64) -> Result<()> {
+        let grads = loss.backward()?;
+        self.t += 1;
+        let (b1, b2, eps) = (0.9f64, 0.999f64, 1e-8f64);
+        let c1 = 1.0 - b1.powi(self.t as i32);
+        let c2 = 1.0 - b2.powi(self.t as i32);
+        for (i, (_, var)) in self.vars.iter().enumerate() {
+            let Some(g) = grads.get(var) else { continue };
+            let m = ((&self.m[i] * b1)? + (g * (1.0 - b1))?)?;
+            let v = ((&self.v[i] * b2)? + (g.sqr()? * (1.0 - b2))?)?;
+            let upd = ((&m / c1)? / ((&v / c2)?.sqrt()? + eps)?)?;
+            let w = var.as_tensor();
+            let nw = ((w * (1.0 - lr * self.wd))? - (upd * lr)?)?;
+            var.set(&nw)?;
+            self.m[i] = m;
+            self.v[i] = v;
+        }
+        Ok(())
+    }
+
+    fn tensors(&self) -> HashMap<String, Tensor> {
+        let mut h = HashMap::new();
+        for (i, (n, _)) in self.vars.iter().enumerate() {
+            h.insert(format!("m.{n}"), self.m[i].clone());
+            h.insert(format!("v.{n}"), self.v[i].clone());
+        }
+        h
+    }
+
+    fn load(&mut self, h: &HashMap<String, Tensor>, t: u64) -> Result<()> {
+        for (i, (n, _)) in self.vars.iter().enumerate() {
+            self.m[i] = h.get(&format!("m.{n}")).with_context(|| format!("optimiser state lacks m.{n}"))?.clone();
+            self.v[i] = h.get(&format!("v.{n}")).with_context(|| format!("optimiser state lacks v.{n}"))?.clone();
+        }
+        self.t = t;
+        Ok(())
+    }
+}
+
+/// Learning rate at `step` (0-based): linear warm-up, then cosine from `lr` to `lr_final`.
+pub fn lr_at(c: &super::config::TrainConfig, step: u64) -> f64 {
+    if step < c.warmup {
+        return c.lr * (step + 1) as f64 / c.warmup as f64;
+    }
+    let span = c.steps.saturating_sub(c.warmup).max(1) as f64;
+    let x = ((step - c.warmup) as f64 / span).min(1.0);
+    c.lr_final + 0.5 * (c.lr - c.lr_final) * (1.0 + (std::f64::consts::PI * x).cos())
+}
+
+/// Lengths of the fixed validation batches.
+pub const VAL_LENS: [usize; 8] = [10, 20, 30, 40, 50, 60, 70, 80];
+
+/// Mean flow-matching loss on fixed validation batches (same draws every call).
+pub fn validate(net: &Net, pool: &Pool, arch: &Arch, seed: u64, batch: usize, dev: &Device) -> Result<f32> {
+    let mut s = 0.0f32;
+    let mut k = 0;
+    for (i, &l) in VAL_LENS.iter().enumerate() {
+        if pool.count[l] == 0 {
+            continue;
+        }
+        let b = draw_batch(pool, arch, batch, mix(seed, 0x7A1, i as u64), Some(l), dev)?;
+        s += batch_loss(net, &b)?.to_scalar::<f32>()?;
+        k += 1;
+    }
+    if k == 0 {
+        bail!("validation split is empty");
+    }
+    Ok(s / k as f32)
+}
+
+/// Checkpoint file paths in a run directory.
+pub struct CkptPaths {
+    /// Weights (safetensors, VarMap names).
+    pub weights: PathBuf,
+    /// Optimiser moments.
+    pub optim: PathBuf,
+    /// Step and loss history (TOML).
+    pub state: PathBuf,
+}
+
+impl CkptPaths {
+    /// Paths under `dir`.
+    pub fn new(dir: &Path) -> Self {
+        Self {
+            weights: dir.join("model.safetensors"),
+            optim: dir.join("optim.safetensors"),
+            state: dir.join("state.toml"),
+        }
+    }
+}
+
+/// What a run has done so far (the `state.toml` of a checkpoint).
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
+pub struct RunState {
+    /// Optimiser steps done.
+    pub step: u64,
+    /// Seconds of training so far (all sessions).
+    pub seconds: f64,
+    /// (step, mean training loss since the previous record, validation loss).
+    pub history: Vec<(u64, f32, f32)>,
+    /// Windows in the training / validation splits.
+    pub n_train: usize,
+    /// Windows in the validation split.
+    pub n_val: usize,
+    /// Config name.
+    pub name: String,
+    /// Best validation loss so far and its step (its weights are `best.safetensors`).
+    pub best: Option<(u64, f32)>,
+}
+
+fn atomic<F: FnOnce(&Path) -> Result<()>>(path: &Path, f: F) -> Result<()> {
+    let tmp = path.with_extension("tmp");
+    f(&tmp)?;
+    std::fs::rename(&tmp, path).with_context(|| format!("renaming into {}", path.display()))?;
+    Ok(())
+}
+
+/// Writes a checkpoint atomically, file by file (weights and moments first, the state last,
+/// so a state file never points at newer weights than exist).
+pub fn save_checkpoint(dir: &Path, vm: &VarMap, opt: &AdamW, st: &RunState) -> Result<()> {
+    std::fs::create_dir_all(dir)?;
+    let p = CkptPaths::new(dir);
+    atomic(&p.weights, |t| Ok(vm.save(t)?))?;
+    atomic(&p.optim, |t| Ok(candle_core::safetensors::save(&opt.tensors(), t)?))?;
+    atomic(&p.state, |t| Ok(std::fs::write(t, toml::to_string(st)?)?))?;
+    Ok(())
+}
+
+/// Loads the weights of a checkpoint into a network of `arch`.
+pub fn load_net(arch: &Arch, weights: &Path, dev: &Device) -> Result<(VarMap, Net)> {
+    let mut vm = VarMap::new();
+    let vb = VarBuilder::from_varmap(&vm, DType::F32, dev);
+    let net = Net::new(arch, vb)?;
+    vm.load(weights).with_context(|| format!("loading {}", weights.display()))?;
+    Ok((vm, net))
+}
+
+/// Options of one training run.
+pub struct RunOptions {
+    /// Run directory (checkpoints, loss log).
+    pub dir: PathBuf,
+    /// Continue from the checkpoint in `dir`.
+    pub resume: bool,
+    /// Show a progress bar.
+    pub progress: bool,
+    /// Stop after this many steps in this session (tests), whatever the config says.
+    pub max_steps: Option<u64>,
+    /// Stop (with a checkpoint) after this many minutes of this session.
+    pub max_minutes: Option<f64>,
+}
+
+/// Trains `cfg` on `windows`; returns the final state (also written to `dir`).
+pub fn run(cfg: &Config, windows: &[TrainingWindow], o: &RunOptions) -> Result<RunState> {
+    let dev = Device::Cpu;
+    let arch = cfg.arch()?;
+    let tc = cfg.train;
+    let (tr, va) = split(windows);
+    let (pool, vpool) = (Pool::new(&tr), Pool::new(&va));
+    if pool.is_empty() || vpool.is_empty() {
+        bail!("need windows in both splits (train {}, validation {})", pool.len(), vpool.len());
+    }
+    let p = CkptPaths::new(&o.dir);
+    let (vm, net, mut opt, mut st) = if o.resume && p.state.exists() {
+        let st: RunState = toml::from_str(&std::fs::read_to_string(&p.state)?)?;
+        let (vm, net) = load_net(&arch, &p.weights, &dev)?;
+        let mut opt = AdamW::new(&vm, tc.weight_decay)?;
+        opt.load(&candle_core::safetensors::load(&p.optim, &dev)?, st.step)?;
+        (vm, net, opt, st)
+    } else {
+        let (vm, net) = init_net(&arch, cfg.seed, &dev)?;
+        let opt = AdamW::new(&vm, tc.weight_decay)?;
+        let st = RunState { n_train: pool.len(), n_val: vpool.len(), name: cfg.name.clone(), ..Default::default() };
+        (vm, net, opt, st)
+    };
+    std::fs::create_dir_all(&o.dir)?;
+    let end = match o.max_steps {
+        Some(m) => (st.step + m).min(tc.steps),
+        None => tc.steps,
+    };
+    let bar = if o.progress { indicatif::ProgressBar::new(tc.steps) } else { indicatif::ProgressBar::hidden() };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} eta {eta} {msg}")
+            .expect("template")
+            .progress_chars("=> "),
+    );
+    bar.set_position(st.step);
+    let t0 = std::time::Instant::now();
+    let secs0 = st.seconds;
+    let (mut acc, mut nacc) = (0.0f64, 0u64);
+    let mut last_val = st.history.last().map(|h| h.2).unwrap_or(f32::NAN);
+    while st.step < end {
+        let b = draw_batch(&pool, &arch, tc.batch, mix(cfg.seed, 0xBA7C, st.step), None, &dev)?;
+        let loss = batch_loss(&net, &b)?;
+        let lv = loss.to_scalar::<f32>()?;
+        if !lv.is_finite() {
+            bail!("loss became {lv} at step {}", st.step);
+        }
+        opt.step(&loss, lr_at(&tc, st.step))?;
+        st.step += 1;
+        acc += lv as f64;
+        nacc += 1;
+        bar.set_position(st.step);
+        if st.step % 50 == 0 {
+            bar.set_message(format!("loss {:.4} val {:.4}", acc / nacc as f64, last_val));
+        }
+        let val_now = st.step % tc.val_every == 0 || st.step == end;
+        if val_now {
+            last_val = validate(&net, &vpool, &arch, cfg.seed, tc.batch, &dev)?;
+            st.history.push((st.step, (acc / nacc.max(1) as f64) as f32, last_val));
+            (acc, nacc) = (0.0, 0);
+            if st.best.is_none_or(|b| last_val < b.1) {
+                st.best = Some((st.step, last_val));
+                atomic(&o.dir.join("best.safetensors"), |t| Ok(vm.save(t)?))?;
+            }
+            if !o.progress {
+                let h = st.history.last().expect("pushed");
+                eprintln!("step {} train {:.5} val {:.5} ({:.0} s)", h.0, h.1, h.2, t0.elapsed().as_secs_f64());
+            }
+        }
+        let out_of_time = o.max_minutes.is_some_and(|m| t0.elapsed().as_secs_f64() > 60.0 * m);
+        if st.step % tc.checkpoint_every == 0 || st.step == end || out_of_time {
+            st.seconds = secs0 + t0.elapsed().as_secs_f64();
+            save_checkpoint(&o.dir, &vm, &opt, &st)?;
+        }
+        if out_of_time {
+            eprintln!("stopping at step {} after --max-minutes", st.step);
+            break;
+        }
+    }
+    bar.finish();
+    st.seconds = secs0 + t0.elapsed().as_secs_f64();
+    save_checkpoint(&o.dir, &vm, &opt, &st)?;
+    Ok(st)
+}
