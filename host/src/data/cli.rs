@@ -145,7 +145,7 @@ fn stats(dir: &Path) -> Result<()> {
     }
     for scene in ["zara01", "zara02", "students03"] {
         let f = dir.join(format!("ucy/ewap_format/{scene}/obsmat.txt"));
-        show(dir, &f, &LoadCounts::of(&ewap::load_obsmat(&f, ewap::HOTEL_SECONDS_PER_FRAME)?));
+        show(dir, &f, &LoadCounts::of(&ewap::load_obsmat(&f, ewap::UCY_SECONDS_PER_FRAME)?));
     }
     for sub in ["eth/sgan/all_data", "ucy/sgan/all_data"] {
         let mut files = list(&dir.join(sub), "txt")?;

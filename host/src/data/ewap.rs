@@ -9,7 +9,8 @@
 //! `seq_eth` is annotated every 6 frames and one row is **0.4 s** (the authors' info.txt,
 //! their velocity column and the walking speeds agree), so one frame is 0.4/6 s;
 //! `seq_hotel` and the UCY obsmat files step 10 frames at 25 fps = 0.4 s, so one frame is
-//! 0.04 s. Use [`ETH_SECONDS_PER_FRAME`] or [`HOTEL_SECONDS_PER_FRAME`].
+//! 0.04 s. Use [`ETH_SECONDS_PER_FRAME`], [`HOTEL_SECONDS_PER_FRAME`] or
+//! [`UCY_SECONDS_PER_FRAME`].
 
 use super::{AgentLabel, Track, group_tracks, text};
 use anyhow::Result;
@@ -19,6 +20,8 @@ use std::path::Path;
 pub const ETH_SECONDS_PER_FRAME: f64 = 0.4 / 6.0;
 /// `seq_hotel` and the UCY `ewap_format` obsmat files: 25 fps, 0.04 s per frame.
 pub const HOTEL_SECONDS_PER_FRAME: f64 = 0.04;
+/// UCY `ewap_format/*/obsmat.txt`: 25 fps, 0.04 s per frame (10 frames = 0.4 s per row).
+pub const UCY_SECONDS_PER_FRAME: f64 = 0.04;
 
 /// Loads an `obsmat.txt`; `t = frame · seconds_per_frame` (s), positions `(pos_x, pos_y)` (m).
 /// All agents are [`AgentLabel::Pedestrian`].

@@ -14,12 +14,17 @@
 //! enters or leaves the view is present only while tracked. A candidate is kept when the
 //! robot agent moves ≥ 2 m start-to-goal, ≥ 3 other agents come within 2 m of its recorded
 //! path (the polyline) at some instant, and no agent is within 1 m of the robot's start at
-//! step 0 (so no collision is unavoidable). Candidates are sorted by (source file in a fixed
-//! order, agent id, start step) and 300 are taken evenly spaced: number `⌊i·C/300⌋` for
-//! `i = 0 … 299` of the `C` candidates. UCY uses the Social-GAN files (metres, 0.4 s rows) of
-//! zara01, zara02, students001 and students003; SDD uses the raw annotations of every video
-//! whose scale certainty is > 0 (hyang 13/14 are guesses and left out), boxes' centres in
-//! metres, `lost` rows dropped, labels kept, so bicyclists, skaters and carts replay too.
+//! step 0 (an episode should not begin inside or next to a collision). Candidates are sorted
+//! by (source file in a fixed order, agent id, start step) and 300 are taken evenly spaced:
+//! number `⌊i·C/300⌋` for `i = 0 … 299` of the `C` candidates, so each source contributes in
+//! proportion to its candidates. No randomness is involved. UCY uses the Social-GAN files
+//! (metres, 0.4 s rows) of zara01, zara02, students001 and students003: they are the vsp
+//! splines linearly interpolated (0.1 mm median difference on zara01), already in metres and
+//! in the benchmark's frame. SDD uses the raw annotations of every video whose scale certainty
+//! is > 0 (hyang 13/14 are guesses and left out), boxes' centres in metres, `lost` rows
+//! dropped, labels kept, so bicyclists, skaters, carts and cars replay too (the robot agent is
+//! always a Pedestrian). The replay shows the planner each agent tracked at the current
+//! instant with its backward-difference velocity (see [`crate::env::replay`]).
 //!
 //! # File format (text, version 1)
 //!
@@ -30,7 +35,7 @@
 //! selection <free text: robot windows considered, rejected per condition>
 //! candidates <C>
 //! scenarios <S>
-//! # then S blocks:
+//! # then S blocks (this comment line is not part of the file):
 //! scenario <source> <robot_id> <k0> <start_x> <start_y> <heading> <goal_x> <goal_y> <n_agents>
 //! path <x_0> <y_0> … <x_80> <y_80>
 //! agent <id> <label> <x_0> <y_0> … <x_80> <y_80>      # n_agents lines; "- -" = not present
