@@ -29,3 +29,26 @@ fn bad_arguments_are_errors() {
         assert!(!err.contains("panicked"), "{a:?}: {err}");
     }
 }
+
+#[test]
+fn replay_needs_its_file() {
+    let dir = std::env::temp_dir().join(format!("flowmppi-eval-cli-r-{}", std::process::id()));
+    let out = dir.join("x.csv");
+    let out = out.to_str().unwrap();
+    let base = ["--dynamics", "unicycle", "--planner", "mppi", "--out", out];
+    let cases: &[(&[&str], &str)] = &[
+        (&["--env", "ucy"], "--suite"),
+        (&["--env", "sdd"], "--suite"),
+        (&["--env", "replay"], "--data"),
+        (&["--env", "ucy", "--suite", "/nonexistent/suite.txt"], "/nonexistent/suite.txt"),
+        (&["--env", "replay", "--data", "/nonexistent/sgan.txt"], "/nonexistent/sgan.txt"),
+    ];
+    for (args, msg) in cases {
+        let mut a: Vec<&str> = args.to_vec();
+        a.extend_from_slice(&base);
+        let (ok, err) = eval(&a);
+        assert!(!ok, "{a:?} should fail");
+        assert!(err.contains(msg), "{a:?}: {err}");
+        assert!(!err.contains("panicked"), "{a:?}: {err}");
+    }
+}

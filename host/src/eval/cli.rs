@@ -81,7 +81,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
     let threads = a.threads.unwrap_or_else(default_threads);
     ensure!(threads >= 1, "--threads must be at least 1");
     let kind = a.dynamics.kind();
-    let env = EnvSource::from_args(&a.env, a.scenarios)?;
+    let env = EnvSource::from_args(&a.env)?;
     // Fail early (before any thread starts) on an unknown planner name.
     let name = planners::build(&a.planner, kind.model(), 0)?.name();
     let spec = EvalSpec {

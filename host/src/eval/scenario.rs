@@ -1,9 +1,11 @@
 //! Which environment a scenario index builds: the social-force crowd (with or without
 //! observation noise) or a dataset replay suite.
 
+use crate::data::suite::{self, Suite};
 use crate::env::{Environment, SfmParams, SocialForceEnv};
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
 use std::path::PathBuf;
+use std::sync::Arc;
 
 /// The environment names of the command line.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -39,10 +41,11 @@ pub struct EnvArgs {
     /// Environment.
     #[arg(long, value_enum)]
     pub env: EnvKind,
-    /// Replay suite file (for `--env ucy|sdd`).
+    /// Replay suite file (for `--env ucy|sdd|replay`; make one with `flowmppi data build-suite`).
     #[arg(long)]
     pub suite: Option<PathBuf>,
-    /// Social-GAN-format trajectory file (for `--env replay`).
+    /// Social-GAN-format trajectory file (for `--env replay` without `--suite`): a suite of
+    /// `data::suite::SUITE_SIZE` (300) scenarios is built from it by the suite rule.
     #[arg(long)]
     pub data: Option<PathBuf>,
 }
@@ -57,28 +60,56 @@ pub enum EnvSource {
         /// Crowd parameters.
         params: SfmParams,
     },
+    /// A dataset replay suite; scenario `i` is the suite's `i`-th scenario.
+    Replay {
+        /// `ucy`, `sdd` or `replay`.
+        name: &'static str,
+        /// The scenarios.
+        suite: Arc<Suite>,
+    },
 }
 
 impl EnvSource {
-    /// The source the arguments describe. `scenarios` is the number of scenarios wanted
-    /// (used to size a suite built from `--data`).
+    /// The source the arguments describe.
+    ///
+    /// `--env ucy|sdd` read `--suite FILE`; `--env replay` reads `--suite FILE` or builds a
+    /// suite of [`suite::SUITE_SIZE`] scenarios from the Social-GAN file `--data FILE` (always
+    /// that size, whatever the number of scenarios asked, so that scenario `i` does not depend
+    /// on `--scenarios` or `--seed-offset`).
     ///
     /// # Errors
-    /// Missing or unreadable files, or environments not available in this build.
-    pub fn from_args(a: &EnvArgs, _scenarios: usize) -> Result<Self> {
+    /// A missing flag, a missing or unreadable file.
+    pub fn from_args(a: &EnvArgs) -> Result<Self> {
+        let name = a.env.name();
+        let read = |p: &PathBuf| -> Result<Self> {
+            let s = suite::read_suite(p).with_context(|| format!("reading suite {}", p.display()))?;
+            Ok(Self::Replay { name, suite: Arc::new(s) })
+        };
         match a.env {
-            EnvKind::Sfm => Ok(Self::Sfm { name: "sfm", params: SfmParams::default() }),
-            EnvKind::SfmNoisy => Ok(Self::Sfm { name: "sfm-noisy", params: SfmParams::noisy() }),
-            EnvKind::Ucy | EnvKind::Sdd | EnvKind::Replay => {
-                bail!("--env {} is not available yet: dataset replay is not wired into eval", a.env.name())
-            }
+            EnvKind::Sfm => Ok(Self::Sfm { name, params: SfmParams::default() }),
+            EnvKind::SfmNoisy => Ok(Self::Sfm { name, params: SfmParams::noisy() }),
+            EnvKind::Ucy | EnvKind::Sdd => match &a.suite {
+                Some(p) => read(p),
+                None => bail!(
+                    "--env {name} needs --suite FILE (make one with `flowmppi data build-suite --env {name} --out FILE`)"
+                ),
+            },
+            EnvKind::Replay => match (&a.suite, &a.data) {
+                (Some(p), _) => read(p),
+                (None, Some(d)) => {
+                    let s = suite::build_suite_from_sgan_file(d, suite::SUITE_SIZE)
+                        .with_context(|| format!("building a replay suite from {}", d.display()))?;
+                    Ok(Self::Replay { name, suite: Arc::new(s) })
+                }
+                (None, None) => bail!("--env replay needs --data FILE (Social-GAN format) or --suite FILE"),
+            },
         }
     }
 
     /// The environment name.
     pub fn name(&self) -> &str {
         match self {
-            EnvSource::Sfm { name, .. } => name,
+            EnvSource::Sfm { name, .. } | EnvSource::Replay { name, .. } => name,
         }
     }
 
@@ -86,6 +117,7 @@ impl EnvSource {
     pub fn scenario_count(&self) -> Option<usize> {
         match self {
             EnvSource::Sfm { .. } => None,
+            EnvSource::Replay { suite, .. } => Some(suite.len()),
         }
     }
 
@@ -101,6 +133,8 @@ impl EnvSource {
         }
         match self {
             EnvSource::Sfm { params, .. } => Ok(Box::new(SocialForceEnv::new(*params, i as u64)?)),
+            // In range: checked above.
+            EnvSource::Replay { suite, .. } => Ok(Box::new(suite.env(i))),
         }
     }
 }

@@ -39,7 +39,7 @@ pub struct PlotArgs {
 /// Bad arguments, an unknown planner, an environment that cannot be built, or I/O.
 pub fn run(a: PlotArgs) -> Result<()> {
     let kind = a.dynamics.kind();
-    let source = EnvSource::from_args(&a.env, a.scenario.saturating_add(1))?;
+    let source = EnvSource::from_args(&a.env)?;
     let mut env = source.build(a.scenario)?;
     let mut planner = planners::build(&a.planner, kind.model(), a.scenario as u64)?;
     let cfg = EpisodeConfig { record: Record { trajectory: true, plan_steps: a.steps.clone() }, ..Default::default() };
