@@ -16,6 +16,8 @@ use crate::env::Environment;
 use anyhow::{Context, Result, ensure};
 use flowmppi_core::{Human, Planner, Robot, RobotKind, RobotModel, RobotState, Vec2};
 use rayon::prelude::*;
+use std::io::IsTerminal;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 /// What to record of an episode besides its metrics.
@@ -172,7 +174,7 @@ pub struct EvalSpec {
     pub threads: usize,
     /// Per-episode settings.
     pub episode: EpisodeConfig,
-    /// Show a progress bar on stderr (drawn only when stderr is a terminal).
+    /// Show a progress bar on stderr when it is a terminal, else a line every tenth of the run.
     pub progress: bool,
 }
 
@@ -199,6 +201,10 @@ pub fn run_scenarios(spec: &EvalSpec, factory: PlannerFactory<'_>) -> Result<Vec
     }
     bar.set_prefix(format!("{} {}", spec.env.name(), spec.robot.name()));
     let robot = spec.robot.model();
+    // Without a terminal the bar is hidden: log every tenth of the run instead.
+    let log_plain = spec.progress && !std::io::stderr().is_terminal();
+    let tenth = (spec.count / 10).max(1);
+    let finished = AtomicUsize::new(0);
     let out: Result<Vec<Episode>> = pool.install(|| {
         (spec.first..end)
             .into_par_iter()
@@ -207,6 +213,10 @@ pub fn run_scenarios(spec: &EvalSpec, factory: PlannerFactory<'_>) -> Result<Vec
                 let mut planner = factory(i as u64).with_context(|| format!("scenario {i}: planner"))?;
                 let ep = run_episode(i, env.as_mut(), robot, planner.as_mut(), &spec.episode, None);
                 bar.inc(1);
+                let done = finished.fetch_add(1, Ordering::Relaxed) + 1;
+                if log_plain && (done.is_multiple_of(tenth) || done == spec.count) {
+                    eprintln!("{}: {done}/{} scenarios", bar.prefix(), spec.count);
+                }
                 Ok(ep)
             })
             .collect()
