@@ -59,8 +59,18 @@ pub struct PlanSnapshot {
     /// The chosen sequence rolled out through the robot model: robot centre at times
     /// `k·dt, (k+1)·dt, …` (first entry = the current position).
     pub path: Vec<Vec2>,
-    /// Candidate sequences rolled out the same way (empty unless a [`CandidateHook`] gave some).
-    pub candidates: Vec<Vec<Vec2>>,
+    /// The planner's candidate sequences at that step ([`Planner::candidates`], or what a
+    /// [`CandidateHook`] gave), rolled out the same way.
+    pub candidates: Vec<Candidate>,
+}
+
+/// One candidate sequence of a planning step, as a path.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Candidate {
+    /// The planner's group index (for the CFM planners the guidance block).
+    pub group: usize,
+    /// Robot centre at times `k·dt, (k+1)·dt, …`, m.
+    pub path: Vec<Vec2>,
 }
 
 /// The paths of one episode, world frame, metres.
@@ -89,10 +99,17 @@ pub struct Episode {
 }
 
 /// Called at each step of [`Record::plan_steps`] after `plan` returned (outside the timing),
-/// with the step and the planner; returns candidate control sequences (robot units) that the
-/// runner rolls out from the state planned from. Until the `Planner` trait has a candidate
-/// accessor this can only be served by planners the caller knows the concrete type of.
-pub type CandidateHook<'h> = &'h mut dyn FnMut(usize, &dyn Planner) -> Vec<Vec<Vec2>>;
+/// with the step and the planner; returns `(group, control sequence)` pairs (robot units) that
+/// the runner rolls out from the state planned from. Without a hook the runner asks
+/// [`planner_candidates`].
+pub type CandidateHook<'h> = &'h mut dyn FnMut(usize, &dyn Planner) -> Vec<(usize, Vec<Vec2>)>;
+
+/// The candidates of the planner's last step through [`Planner::candidates`], copied.
+pub fn planner_candidates(planner: &dyn Planner) -> Vec<(usize, Vec<Vec2>)> {
+    let mut out = Vec::new();
+    planner.candidates(&mut |group, seq| out.push((group, seq.to_vec())));
+    out
+}
 
 fn rollout_path(robot: &Robot, start: &RobotState, controls: &[Vec2]) -> Vec<Vec2> {
     let mut states = vec![*start; controls.len()];
@@ -135,12 +152,18 @@ pub fn run_episode(
         m.record_plan(ms, result.is_err());
         let _ = result; // ends the borrow of the planner before the candidate hook
         if let (Some(t), Some(controls)) = (traj.as_mut(), chosen) {
-            let cands = candidates.as_mut().map(|h| h(k, &*planner)).unwrap_or_default();
+            let cands = match candidates.as_mut() {
+                Some(h) => h(k, &*planner),
+                None => planner_candidates(&*planner),
+            };
             t.snapshots.push(PlanSnapshot {
                 step: k,
                 state,
                 path: rollout_path(&robot, &state, &controls),
-                candidates: cands.iter().map(|c| rollout_path(&robot, &state, c)).collect(),
+                candidates: cands
+                    .iter()
+                    .map(|(group, c)| Candidate { group: *group, path: rollout_path(&robot, &state, c) })
+                    .collect(),
                 controls,
             });
         }
@@ -289,6 +312,10 @@ mod tests {
         fn name(&self) -> &'static str {
             "fixed"
         }
+        fn candidates(&self, visit: &mut dyn FnMut(usize, &[Vec2])) {
+            visit(0, &[Vec2::new(0.0, 0.0)]);
+            visit(3, &[Vec2::new(2.0, 0.0), Vec2::new(2.0, 0.0)]);
+        }
     }
 
     #[test]
@@ -316,6 +343,9 @@ mod tests {
         assert_eq!(t.snapshots.len(), 1);
         assert_eq!(t.snapshots[0].path.len(), 2);
         assert!((t.snapshots[0].path[1] - Vec2::new(0.1, 0.0)).norm() < 1e-6);
+        let c = &t.snapshots[0].candidates;
+        assert_eq!(c.iter().map(|c| (c.group, c.path.len())).collect::<Vec<_>>(), vec![(0, 2), (3, 3)]);
+        assert!((c[1].path[2] - Vec2::new(0.4, 0.0)).norm() < 1e-6, "rolled out from the planned-from state");
     }
 
     #[test]

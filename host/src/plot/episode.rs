@@ -29,6 +29,9 @@ impl Default for PlotOptions {
 const HUMAN_COLOURS: &[&str] =
     &["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"];
 
+/// Candidate colours by group (greys to violet: guidance blocks 0…4 of the CFM planners).
+const CANDIDATE_COLOURS: &[&str] = &["#9a9a9a", "#8a8ab0", "#7a7ac8", "#6a5acd", "#5a3ad8"];
+
 /// Escapes `& < > "` for XML text and attributes.
 pub fn xml_escape(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
@@ -77,7 +80,7 @@ pub fn render_svg(t: &Trajectory, opt: &PlotOptions) -> String {
     pts.extend(t.humans.iter().flatten().map(|h| h.pos));
     for s in &t.snapshots {
         pts.extend(s.path.iter().copied());
-        pts.extend(s.candidates.iter().flatten().copied());
+        pts.extend(s.candidates.iter().flat_map(|c| c.path.iter().copied()));
     }
     let pts: Vec<Vec2> = pts.into_iter().filter(finite).collect();
     let (mut lo, mut hi) = (Vec2::new(-1.0, -1.0), Vec2::new(1.0, 1.0));
@@ -163,7 +166,8 @@ pub fn render_svg(t: &Trajectory, opt: &PlotOptions) -> String {
             }
         }
         for c in &snap.candidates {
-            polyline(&mut out, &f, c, r##"stroke="#999" stroke-width="0.6" stroke-opacity="0.35""##);
+            let colour = CANDIDATE_COLOURS[c.group % CANDIDATE_COLOURS.len()];
+            polyline(&mut out, &f, &c.path, &format!(r#"stroke="{colour}" stroke-width="0.6" stroke-opacity="0.3""#));
         }
         polyline(&mut out, &f, &snap.path, r##"stroke="#ff8c00" stroke-width="2" stroke-dasharray="6 3""##);
         let (x, y) = f.px(snap.state.pos);
@@ -207,7 +211,7 @@ pub fn render_svg(t: &Trajectory, opt: &PlotOptions) -> String {
     let _ = writeln!(out, r#"<text x="8" y="22" font-size="15">{}</text>"#, xml_escape(&opt.title));
     let _ = writeln!(
         out,
-        r##"<text x="8" y="{:.0}" fill="#444">robot: blue (start ■, goal ✕, red ○ collision)  humans: thin lines, discs at plan steps  plan: orange dashed  candidates: grey  grid {step} m</text>"##,
+        r##"<text x="8" y="{:.0}" fill="#444">robot: blue (start ■, goal ✕, red ○ collision)  humans: thin lines, discs at plan steps  plan: orange dashed  candidates: grey/violet by group  grid {step} m</text>"##,
         h - 9.0
     );
     let _ = writeln!(out, "</svg>");
@@ -217,7 +221,7 @@ pub fn render_svg(t: &Trajectory, opt: &PlotOptions) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::eval::runner::PlanSnapshot;
+    use crate::eval::runner::{Candidate, PlanSnapshot};
     use flowmppi_core::{Human, RobotState};
 
     fn traj() -> Trajectory {
@@ -233,7 +237,7 @@ mod tests {
                 state: robot[1],
                 controls: vec![],
                 path: vec![Vec2::new(1.0, 1.0), Vec2::new(2.0, 2.5)],
-                candidates: vec![vec![Vec2::new(1.0, 1.0), Vec2::new(f32::NAN, 0.0)]],
+                candidates: vec![Candidate { group: 7, path: vec![Vec2::new(1.0, 1.0), Vec2::new(f32::NAN, 0.0)] }],
             }],
         }
     }
