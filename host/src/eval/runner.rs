@@ -179,6 +179,12 @@ pub fn run_episode(
     Episode { metrics: m.finish(goal), trajectory: traj }
 }
 
+/// Stack of each worker thread, bytes (64 MiB). The core planners keep their buffers inline
+/// (a paper-size CFM planner is ~0.7 MB, built on the stack before it is boxed) and unoptimised
+/// builds use far more stack than release ones; the default 2 MiB overflows. Only touched pages
+/// cost memory.
+pub const WORKER_STACK_BYTES: usize = 64 << 20;
+
 /// Makes the planner of one scenario from its seed (the scenario index).
 pub type PlannerFactory<'f> = &'f (dyn Fn(u64) -> Result<Box<dyn Planner + Send>> + Sync);
 
@@ -214,7 +220,11 @@ pub fn run_scenarios(spec: &EvalSpec, factory: PlannerFactory<'_>) -> Result<Vec
     if let Some(n) = spec.env.scenario_count() {
         ensure!(end <= n, "scenarios {}..{end} asked but {} has {n}", spec.first, spec.env.name());
     }
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(spec.threads).build().context("thread pool")?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(spec.threads)
+        .stack_size(WORKER_STACK_BYTES)
+        .build()
+        .context("thread pool")?;
     let bar =
         if spec.progress { indicatif::ProgressBar::new(spec.count as u64) } else { indicatif::ProgressBar::hidden() };
     if let Ok(style) =
