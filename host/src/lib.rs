@@ -8,6 +8,7 @@
 pub mod data;
 pub mod env;
 pub mod eval;
+pub mod firmware_scenario;
 pub mod planners;
 pub mod plot;
 pub mod train;

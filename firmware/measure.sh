@@ -1,0 +1,101 @@
+#!/usr/bin/env bash
+# Builds the firmware, runs every configuration under QEMU (mps2-an500, Cortex-M7), and checks
+# or rewrites what the runs measure.
+#
+#   firmware/measure.sh            check: each run exits 0, its output equals the committed
+#                                  golden firmware/expected/<config>.txt (controls, costs and
+#                                  instruction counts exactly: -icount is deterministic), the
+#                                  table in memory-budget.md equals the measured one, and the
+#                                  MCU configurations meet their targets
+#   firmware/measure.sh --write    rewrite the golden files and the table (after a core change)
+#
+# Fresh outputs go to $FLOWMPPI_FW_OUT (default firmware/target/fw-out), one <config>.txt each;
+# tests/tests/firmware_replay.rs compares the host's controls with them when that variable is
+# set. Needs qemu-system-arm (`apt-get install -y --no-install-recommends qemu-system-arm`) and
+# the thumbv7em-none-eabihf target.
+set -euo pipefail
+cd "$(dirname "$0")"
+FW=$(pwd)
+ROOT=$(cd .. && pwd)
+MODE=check
+case "${1:-}" in
+  "") ;;
+  --write) MODE=write ;;
+  *) echo "usage: $0 [--write]" >&2; exit 2 ;;
+esac
+
+# Configuration name, binary, and whether the MCU targets apply to it.
+CONFIGS=("mppi-mcu mcu" "mppi-paper paper")
+# MCU targets: instructions per plan() (≈100 ms at 480 MHz), RAM (static + stack), flash.
+MAX_INSTR=48000000
+MAX_RAM=$((256 * 1024))
+MAX_FLASH=$((1024 * 1024))
+
+OUT=${FLOWMPPI_FW_OUT:-$FW/target/fw-out}
+mkdir -p "$OUT"
+QEMU=(qemu-system-arm -machine mps2-an500 -cpu cortex-m7 -nographic -monitor none -serial none
+  -semihosting-config enable=on,target=native -icount shift=0 -kernel)
+
+command -v qemu-system-arm >/dev/null || { echo "measure.sh: qemu-system-arm not found" >&2; exit 1; }
+cargo build --release --locked --bins
+
+fail=0
+rows=()
+for entry in "${CONFIGS[@]}"; do
+  read -r name kind <<<"$entry"
+  elf=target/thumbv7em-none-eabihf/release/$name
+  rc=0
+  timeout 600 "${QEMU[@]}" "$elf" >"$OUT/$name.txt" || rc=$?
+  cat "$OUT/$name.txt"
+  if [ "$rc" != 0 ]; then
+    echo "measure.sh: $name exited with status $rc" >&2
+    fail=1
+    continue
+  fi
+  line=$(grep "^fw config=$name steps=" "$OUT/$name.txt") || { echo "measure.sh: $name printed no summary" >&2; fail=1; continue; }
+  get() { sed -n "s/.* $1=\([0-9]*\).*/\1/p" <<<"$line"; }
+  steps=$(get steps); med=$(get instr_median); max=$(get instr_max)
+  stack=$(get stack_bytes); sram=$(get static_ram); flash=$(get flash)
+  ram=$((sram + stack))
+  verdict="-"
+  if [ "$kind" = mcu ]; then
+    verdict="yes"
+    [ "$max" -le "$MAX_INSTR" ] || { verdict="no"; echo "measure.sh: $name: $max instructions > $MAX_INSTR" >&2; fail=1; }
+    [ "$ram" -le "$MAX_RAM" ] || { verdict="no"; echo "measure.sh: $name: RAM $ram > $MAX_RAM" >&2; fail=1; }
+    [ "$flash" -le "$MAX_FLASH" ] || { verdict="no"; echo "measure.sh: $name: flash $flash > $MAX_FLASH" >&2; fail=1; }
+  fi
+  kib() { awk -v b="$1" 'BEGIN { printf "%.1f", b / 1024 }'; }
+  rows+=("| $name | $steps | $med | $max | $stack | $sram | $ram ($(kib "$ram") KiB) | $flash ($(kib "$flash") KiB) | $verdict |")
+  golden=expected/$name.txt
+  if [ "$MODE" = write ]; then
+    cp "$OUT/$name.txt" "$golden"
+  elif ! diff -u "$golden" "$OUT/$name.txt"; then
+    echo "measure.sh: $name output differs from $golden (run firmware/measure.sh --write after an intended core change)" >&2
+    fail=1
+  fi
+done
+
+table=$(
+  echo "| config | steps | instr median | instr max | stack bytes | static RAM bytes | RAM total | flash | meets MCU targets |"
+  echo "|---|---|---|---|---|---|---|---|---|"
+  printf '%s\n' "${rows[@]}"
+)
+BEGIN='<!-- BEGIN measured by firmware/measure.sh; do not edit by hand -->'
+END='<!-- END measured -->'
+budget=$ROOT/memory-budget.md
+committed=$(awk -v begin="$BEGIN" -v end="$END" '$0 == end { inside = 0 } inside { print } $0 == begin { inside = 1 }' "$budget")
+if [ "$MODE" = write ]; then
+  tmp=$(mktemp)
+  awk -v begin="$BEGIN" -v end="$END" -v table="$table" '
+    $0 == begin { print; print table; skip = 1; next }
+    $0 == end { skip = 0 }
+    !skip { print }' "$budget" >"$tmp"
+  mv "$tmp" "$budget"
+  echo "measure.sh: wrote firmware/expected/*.txt and the table in memory-budget.md"
+elif [ "$committed" != "$table" ]; then
+  echo "measure.sh: memory-budget.md does not match the measurement:" >&2
+  diff <(echo "$committed") <(echo "$table") >&2 || true
+  fail=1
+fi
+[ "$fail" = 0 ] && echo "measure.sh: ok ($MODE)"
+exit "$fail"
