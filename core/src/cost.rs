@@ -10,7 +10,7 @@
 //!
 //! A NaN anywhere makes a cost `+∞`, so such a rollout gets zero MPPI weight.
 
-use crate::{RobotModel, RobotState, Scene, Vec2};
+use crate::{RobotModel, RobotState, Vec2, scene::Prediction};
 
 /// Weights and shape of the MPPI costs. [`Default`] gives the reference values.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -62,53 +62,80 @@ impl CostParams {
     /// The stage cost of control `u` applied at plan step `t`, with `pos` the robot centre
     /// after it and `decay_t = γ^t` (passed in so a rollout needs no `powf`).
     #[inline]
-    pub fn stage<const N: usize>(
+    pub fn stage<const N: usize, const H: usize>(
         &self,
-        scene: &Scene<N>,
+        pred: &Prediction<N, H>,
         t: usize,
         decay_t: f32,
         pos: Vec2,
         u: Vec2,
         u_prev: Vec2,
     ) -> f32 {
-        let mut prox = 0.0;
-        for h in scene.humans() {
-            let d = (pos - h.predict(t + 1)).norm();
-            prox += proximity(d, self.beta, self.radius_m);
-        }
-        self.goal_weight * (pos - scene.goal()).norm()
-            + self.proximity_weight * (1.0 + decay_t) * prox
+        self.goal_weight * (pos - pred.goal()).norm()
+            + self.proximity_weight * (1.0 + decay_t) * self.crowd_proximity(pred, t, pos)
             + self.smooth_weight * (u - u_prev).norm()
+    }
+
+    /// `Σ_i min(1, exp(−β(‖p − q_i‖ − r)))` over the humans predicted at the end of control `t`.
+    ///
+    /// Beyond `r + 30/β` a term is below e^−30 ≈ 1e-13, under an f32 ulp of any stage cost,
+    /// so it is skipped; a first pass asks whether any human is that near (a loop the
+    /// compiler vectorises) and most steps end there.
+    #[inline]
+    pub fn crowd_proximity<const N: usize, const H: usize>(&self, pred: &Prediction<N, H>, t: usize, pos: Vec2) -> f32 {
+        let reach = self.radius_m + 30.0 / self.beta;
+        let reach2 = if reach.is_finite() && reach > 0.0 { reach * reach } else { f32::INFINITY };
+        let (xs, ys) = pred.slots(t);
+        let mut near = 0u32;
+        for i in 0..N {
+            let (dx, dy) = (pos.x - xs[i], pos.y - ys[i]);
+            near |= (dx * dx + dy * dy < reach2) as u32;
+        }
+        let (xs, ys) = pred.at(t);
+        if near == 0 {
+            return if pos.x.is_nan() || pos.y.is_nan() { f32::NAN } else { 0.0 };
+        }
+        let mut prox = 0.0;
+        for (x, y) in xs.iter().zip(ys) {
+            let (dx, dy) = (pos.x - x, pos.y - y);
+            let d2 = dx * dx + dy * dy;
+            if d2 < reach2 {
+                prox += proximity(libm::sqrtf(d2), self.beta, self.radius_m);
+            }
+        }
+        prox
     }
 
     /// The terminal cost of the final position `pos`.
     #[inline]
-    pub fn terminal<const N: usize>(&self, scene: &Scene<N>, pos: Vec2) -> f32 {
-        self.terminal_weight * (pos - scene.goal()).norm()
+    pub fn terminal<const N: usize, const H: usize>(&self, pred: &Prediction<N, H>, pos: Vec2) -> f32 {
+        self.terminal_weight * (pos - pred.goal()).norm()
     }
 
-    /// Rolls `controls` out from the scene's robot state and returns stage + terminal cost,
-    /// `+∞` if it is not finite. `u_before` is the control before the first one (`u_{−1}`).
-    /// An empty sequence costs the terminal cost of the current position.
-    pub fn rollout_cost<const N: usize, M: RobotModel + ?Sized>(
+    /// Rolls `controls` out from the prediction's robot state and returns stage + terminal
+    /// cost, `+∞` if it is not finite. `u_before` is the control before the first one
+    /// (`u_{−1}`). Only the first `H` controls count. An empty sequence costs the terminal
+    /// cost of the current position.
+    pub fn rollout_cost<const N: usize, const H: usize, M: RobotModel + ?Sized>(
         &self,
         model: &M,
-        scene: &Scene<N>,
+        pred: &Prediction<N, H>,
         controls: &[Vec2],
         u_before: Vec2,
     ) -> f32 {
-        let mut s: RobotState = *scene.robot();
+        let mut s: RobotState = *pred.robot();
         let mut u_prev = u_before;
         let mut decay = 1.0f32;
         let mut total = 0.0f32;
-        for (t, u) in controls.iter().enumerate() {
-            let u = model.limits().clamp(*u);
+        let limits = model.limits();
+        for (t, u) in controls.iter().take(H).enumerate() {
+            let u = limits.clamp(*u);
             s = model.step(&s, u);
-            total += self.stage(scene, t, decay, s.pos, u, u_prev);
+            total += self.stage(pred, t, decay, s.pos, u, u_prev);
             u_prev = u;
             decay *= self.proximity_decay;
         }
-        total += self.terminal(scene, s.pos);
+        total += self.terminal(pred, s.pos);
         if total.is_finite() { total } else { f32::INFINITY }
     }
 
@@ -119,15 +146,15 @@ impl CostParams {
     }
 
     /// The mode-selection score: rollout cost plus smoothness against the previous optimum.
-    pub fn selection_score<const N: usize, M: RobotModel + ?Sized>(
+    pub fn selection_score<const N: usize, const H: usize, M: RobotModel + ?Sized>(
         &self,
         model: &M,
-        scene: &Scene<N>,
+        pred: &Prediction<N, H>,
         controls: &[Vec2],
         u_before: Vec2,
         previous: &[Vec2],
     ) -> f32 {
-        let c = self.rollout_cost(model, scene, controls, u_before) + self.selection_smoothness(controls, previous);
+        let c = self.rollout_cost(model, pred, controls, u_before) + self.selection_smoothness(controls, previous);
         if c.is_finite() { c } else { f32::INFINITY }
     }
 }
@@ -150,7 +177,8 @@ mod tests {
     fn rollout_cost_prefers_clear_paths_and_is_finite() {
         let humans = [Human::new(Vec2::new(1.0, 0.0), Vec2::zeros())];
         let obs = Observation { robot: RobotState::AT_REST_ORIGIN, goal: Vec2::new(3.0, 0.0), humans: &humans };
-        let scene = Scene::<4>::from_observation(&obs).unwrap();
+        let scene = crate::Scene::<4>::from_observation(&obs).unwrap();
+        let scene = Prediction::<4, 30>::from_scene(&scene);
         let m = RobotKind::SingleIntegrator.model();
         let p = CostParams::default();
         let straight = [Vec2::new(1.0, 0.0); 30];

@@ -17,11 +17,7 @@
 //! Draw order (part of the determinism contract): sample by sample, step by step, the
 //! first control component before the second, all from the one [`Gaussian`] passed in.
 
-use crate::{
-    Error, RobotModel, Scene, Vec2,
-    cost::CostParams,
-    rng::Gaussian,
-};
+use crate::{Error, RobotModel, Vec2, cost::CostParams, rng::Gaussian, scene::Prediction};
 
 /// How the planning horizon evolves over an episode.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -126,7 +122,7 @@ impl<const H: usize> Mppi<H> {
     pub fn optimize<const N: usize, M: RobotModel + ?Sized>(
         &mut self,
         model: &M,
-        scene: &Scene<N>,
+        pred: &Prediction<N, H>,
         cost: &CostParams,
         params: &MppiParams,
         rng: &mut Gaussian,
@@ -157,7 +153,7 @@ impl<const H: usize> Mppi<H> {
                     let e = Vec2::new(rng.standard(), rng.standard());
                     *s = limits.clamp(n + params.sigma.component_mul(&e));
                 }
-                let c = cost.rollout_cost(model, scene, &self.sample[..h], u_before);
+                let c = cost.rollout_cost(model, pred, &self.sample[..h], u_before);
                 if !c.is_finite() {
                     continue;
                 }
@@ -246,7 +242,7 @@ impl<const H: usize, const KS: usize> ModeSelectiveMppi<H, KS> {
     pub fn refine<const N: usize, M: RobotModel + ?Sized>(
         &mut self,
         model: &M,
-        scene: &Scene<N>,
+        pred: &Prediction<N, H>,
         cost: &CostParams,
         params: &MppiParams,
         rng: &mut Gaussian,
@@ -268,7 +264,7 @@ impl<const H: usize, const KS: usize> ModeSelectiveMppi<H, KS> {
         let count = (candidates.len() - h) / stride + 1;
         for i in 0..count {
             let c = &candidates[i * stride..i * stride + h];
-            let s = cost.selection_score(model, scene, c, u_before, previous);
+            let s = cost.selection_score(model, pred, c, u_before, previous);
             if n < KS || s < best[KS - 1].0 {
                 let mut j = if n < KS { n } else { KS - 1 };
                 while j > 0 && s < best[j - 1].0 {
@@ -286,8 +282,8 @@ impl<const H: usize, const KS: usize> ModeSelectiveMppi<H, KS> {
             self.chosen[slot] = idx;
             let seq = &mut self.refined[slot][..h];
             seq.copy_from_slice(&candidates[idx * stride..idx * stride + h]);
-            self.mppi.optimize(model, scene, cost, params, rng, u_before, seq)?;
-            let c = cost.rollout_cost(model, scene, seq, u_before);
+            self.mppi.optimize(model, pred, cost, params, rng, u_before, seq)?;
+            let c = cost.rollout_cost(model, pred, seq, u_before);
             self.refined_cost[slot] = c;
             if c < winner.cost {
                 winner = ModeChoice { candidate: idx, slot, cost: c };

@@ -99,9 +99,10 @@ impl SeedableRng for Xoshiro128pp {
     }
 }
 
-/// Standard normal draws by the Box–Muller transform, two per pair of uniforms.
+/// Standard normal draws by Marsaglia's polar method, two per accepted pair of uniforms.
 ///
-/// Deterministic across targets: `libm`'s `logf`, `sqrtf`, `sinf` and `cosf` are pure Rust.
+/// Deterministic across targets: `libm`'s `logf` and `sqrtf` are pure Rust. About 21% of
+/// pairs are rejected; a draw needs one `logf` and one `sqrtf` per two normals.
 #[derive(Debug, Clone)]
 pub struct Gaussian {
     rng: Xoshiro128pp,
@@ -119,18 +120,23 @@ impl Gaussian {
         *self = Self::new(seed);
     }
 
-    /// One draw from N(0, 1). Always finite: |x| ≤ √(−2 ln 2⁻²⁴) ≈ 5.77.
+    /// One draw from N(0, 1). Always finite: `s ≥ 2⁻⁴⁶` bounds |x| below 8.
     #[inline]
     pub fn standard(&mut self) -> f32 {
         if let Some(z) = self.spare.take() {
             return z;
         }
-        let u1 = self.rng.uniform_open0();
-        let u2 = self.rng.uniform_open0();
-        let r = libm::sqrtf(-2.0 * libm::logf(u1));
-        let a = core::f32::consts::TAU * u2;
-        self.spare = Some(r * libm::sinf(a));
-        r * libm::cosf(a)
+        loop {
+            // Uniforms on (−1, 1) with 24 bits each.
+            let x = (self.rng.next_word() >> 8) as f32 * (2.0 / 16_777_216.0) - 1.0;
+            let y = (self.rng.next_word() >> 8) as f32 * (2.0 / 16_777_216.0) - 1.0;
+            let s = x * x + y * y;
+            if s < 1.0 && s > 1.0 / 70_368_744_177_664.0 {
+                let f = libm::sqrtf(-2.0 * libm::logf(s) / s);
+                self.spare = Some(y * f);
+                return x * f;
+            }
+        }
     }
 
     /// One draw from N(mean, sigma²).

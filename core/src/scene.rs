@@ -185,6 +185,98 @@ impl<const N: usize> Default for Scene<N> {
     }
 }
 
+/// Coordinate (m) of the unused slots of a [`Prediction`]: far enough that every distance
+/// to it is far beyond any cost's reach, small enough that its square stays finite in f32.
+pub const FAR_AWAY: f32 = 1.0e15;
+
+/// A scene's humans predicted at constant velocity for `H` steps, laid out for the MPPI cost:
+/// `x(t)[i], y(t)[i]` is human `i` at time `(t+1)·dt` (where control `t` ends), world frame,
+/// metres; plus the robot state and goal it was built with.
+#[derive(Debug, Clone)]
+pub struct Prediction<const N: usize, const H: usize> {
+    robot: RobotState,
+    goal: Vec2,
+    n: usize,
+    x: [[f32; N]; H],
+    y: [[f32; N]; H],
+}
+
+impl<const N: usize, const H: usize> Default for Prediction<N, H> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<const N: usize, const H: usize> Prediction<N, H> {
+    /// No humans, robot at rest at the origin, goal at the origin.
+    pub const fn new() -> Self {
+        Self { robot: RobotState::AT_REST_ORIGIN, goal: Vec2::new(0.0, 0.0), n: 0, x: [[FAR_AWAY; N]; H], y: [[FAR_AWAY; N]; H] }
+    }
+
+    /// Predicts every human of `scene` over all `H` steps.
+    pub fn update(&mut self, scene: &Scene<N>) {
+        self.robot = *scene.robot();
+        self.goal = scene.goal();
+        self.n = scene.humans().len();
+        for (t, (xs, ys)) in self.x.iter_mut().zip(self.y.iter_mut()).enumerate() {
+            let tau = (t + 1) as f32 * DT;
+            for (i, h) in scene.humans().iter().enumerate() {
+                xs[i] = h.pos.x + h.vel.x * tau;
+                ys[i] = h.pos.y + h.vel.y * tau;
+            }
+            // Unused slots hold a point so far away that no cost ever sees it, so that cost
+            // loops can run over all N slots (a fixed trip count vectorises).
+            xs[self.n..].fill(FAR_AWAY);
+            ys[self.n..].fill(FAR_AWAY);
+        }
+    }
+
+    /// All `N` slots at the end of control `t`; slots past [`Prediction::humans`] hold
+    /// [`FAR_AWAY`].
+    #[inline]
+    pub fn slots(&self, t: usize) -> (&[f32; N], &[f32; N]) {
+        let t = t.min(H.saturating_sub(1));
+        (&self.x[t], &self.y[t])
+    }
+
+    /// A prediction of `scene`.
+    pub fn from_scene(scene: &Scene<N>) -> Self {
+        let mut p = Self::new();
+        p.update(scene);
+        p
+    }
+
+    /// The humans' positions at the end of control `t` (`t < H`), as x and y slices.
+    #[inline]
+    pub fn at(&self, t: usize) -> (&[f32], &[f32]) {
+        let t = t.min(H.saturating_sub(1));
+        match (self.x.get(t), self.y.get(t)) {
+            (Some(x), Some(y)) => (&x[..self.n], &y[..self.n]),
+            _ => (&[], &[]),
+        }
+    }
+
+    /// The robot state the prediction starts from.
+    pub fn robot(&self) -> &RobotState {
+        &self.robot
+    }
+
+    /// The goal, metres, world frame.
+    pub fn goal(&self) -> Vec2 {
+        self.goal
+    }
+
+    /// Number of humans.
+    pub fn humans(&self) -> usize {
+        self.n
+    }
+
+    /// Steps predicted (`H`).
+    pub const fn steps(&self) -> usize {
+        H
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -2,6 +2,7 @@
 
 use flowmppi_core::{
     Human, Observation, Planner, Robot, RobotKind, RobotModel, RobotState, Scene, Vec2,
+    scene::Prediction,
     cost::CostParams,
     mppi::{HorizonMode, ModeSelectiveMppi, Mppi, MppiParams},
     planner::{MppiPlanner, MppiPlannerConfig},
@@ -15,7 +16,7 @@ fn scene(humans: &[Human], goal: Vec2) -> Scene<8> {
 #[test]
 fn mppi_lowers_the_cost_on_a_convex_problem() {
     let m = RobotKind::SingleIntegrator.model();
-    let s = scene(&[], Vec2::new(3.0, 1.0));
+    let s = Prediction::<8, 30>::from_scene(&scene(&[], Vec2::new(3.0, 1.0)));
     let cost = CostParams::default();
     let params = MppiParams { samples: 300, sigma: Vec2::new(0.5, 0.5), ..MppiParams::default() };
     let mut seq = [Vec2::zeros(); 30];
@@ -57,7 +58,7 @@ fn mppi_planner_steers_round_a_static_human() {
 fn one_pass_mean_equals_the_stored_softmax() {
     let robot = RobotKind::Unicycle.model();
     let hs = [Human::new(Vec2::new(1.0, 0.2), Vec2::new(-0.3, 0.0)), Human::new(Vec2::new(0.5, -0.6), Vec2::zeros())];
-    let s = scene(&hs, Vec2::new(4.0, 0.0));
+    let s = Prediction::<8, 25>::from_scene(&scene(&hs, Vec2::new(4.0, 0.0)));
     let cost = CostParams::default();
     let params = MppiParams { samples: 500, ..MppiParams::default() };
     let nominal: Vec<Vec2> = (0..25).map(|t| Vec2::new(0.8, 0.1 * (t as f32 * 0.3).sin())).collect();
@@ -97,7 +98,7 @@ fn one_pass_mean_equals_the_stored_softmax() {
 fn mode_selective_mppi_returns_the_cheapest_refined_mode() {
     let robot = RobotKind::SingleIntegrator.model();
     let hs = [Human::new(Vec2::new(3.0, 0.0), Vec2::zeros())];
-    let s = scene(&hs, Vec2::new(6.0, 0.0));
+    let s = Prediction::<8, 60>::from_scene(&scene(&hs, Vec2::new(6.0, 0.0)));
     let cost = CostParams::default();
     let params = MppiParams { samples: 100, sigma: Vec2::new(0.3, 0.3), ..MppiParams::default() };
     // Candidates: straight through the human, around the left, around the right, standing still.

@@ -70,6 +70,9 @@ fn rewards_gradients_and_costs_do_not_allocate() {
         let b = goal_reward_grad(&gs, &u, &mut g).unwrap();
         let c = CostParams::default();
         let m = RobotKind::Unicycle.model();
+        let mut pred = flowmppi_core::scene::Prediction::<20, 80>::new();
+        pred.update(&scene);
+        let scene = pred;
         let d = c.rollout_cost(&m, &scene, &controls, Vec2::zeros()) + c.selection_score(&m, &scene, &controls, Vec2::zeros(), &controls);
         std::hint::black_box((a, b, d));
     });
@@ -91,7 +94,7 @@ fn mppi_and_plan_do_not_allocate() {
             let plan = p.plan(&Observation { robot: s, goal: Vec2::new(6.0, 6.0), humans: &hs }).unwrap();
             s = flowmppi_core::RobotModel::step(&kind.model(), &s, plan.control);
         }
-        let scene = p.scene().clone();
+        let scene = flowmppi_core::scene::Prediction::<20, 80>::from_scene(p.scene());
         let params = MppiParams { samples: 50, ..MppiParams::default() };
         let r = ms.refine(&kind.model(), &scene, &CostParams::default(), &params, &mut Gaussian::new(2), Vec2::zeros(), &[], cands.as_flattened(), 80, 80);
         std::hint::black_box(r.unwrap());

@@ -23,6 +23,7 @@ use crate::{
     reward::{GuidanceScene, WorldToModel},
     rng::Gaussian,
     sampler::{GuidedSampler, SamplerConfig, Start},
+    scene::Prediction,
 };
 use heapless::Deque;
 
@@ -113,6 +114,7 @@ pub struct CfmPlanner<V, const N: usize, const S: usize, const H: usize, const K
     robot: Robot,
     cfg: CfmPlannerConfig,
     scene: Scene<N>,
+    pred: Prediction<N, H>,
     sampler: GuidedSampler<S, H>,
     controls: [[Vec2; H]; S],
     costs: [f32; S],
@@ -154,6 +156,7 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
             robot,
             cfg,
             scene: Scene::empty(),
+            pred: Prediction::new(),
             sampler: GuidedSampler::new(),
             controls: [z; S],
             costs: [f32::INFINITY; S],
@@ -212,6 +215,7 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         let t = self.step;
         self.step += 1;
         self.scene.update(obs)?;
+        self.pred.update(&self.scene);
         if t > 0 {
             let v = obs.robot.vel;
             if self.history.is_full() {
@@ -275,7 +279,7 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
             Refinement::None | Refinement::Joint => {
                 let mut best = (0usize, f32::INFINITY);
                 for b in 0..S {
-                    let c = cost.rollout_cost(&self.robot, &self.scene, &self.controls[b][..h], Vec2::zeros());
+                    let c = cost.rollout_cost(&self.robot, &self.pred, &self.controls[b][..h], Vec2::zeros());
                     self.costs[b] = c;
                     if c < best.1 {
                         best = (b, c);
@@ -304,7 +308,7 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
                     for u in self.solution[..h].iter_mut() {
                         *u = lim.clamp(*u / wsum);
                     }
-                    (best.0, cost.rollout_cost(&self.robot, &self.scene, &self.solution[..h], Vec2::zeros()))
+                    (best.0, cost.rollout_cost(&self.robot, &self.pred, &self.solution[..h], Vec2::zeros()))
                 }
             }
             Refinement::ModeSelective => {
@@ -312,7 +316,7 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
                 let previous = &self.prev_opt[1..1 + prev_n.min(H - 1)];
                 let choice = self.modes.refine(
                     &self.robot,
-                    &self.scene,
+                    &self.pred,
                     cost,
                     &self.cfg.mppi,
                     &mut self.rng,

@@ -6,6 +6,7 @@ use crate::{
     cost::CostParams,
     mppi::{HorizonMode, Mppi, MppiParams},
     rng::Gaussian,
+    scene::Prediction,
 };
 
 /// Configuration of [`MppiPlanner`]. [`MppiPlannerConfig::reference`] gives the paper's
@@ -41,6 +42,7 @@ pub struct MppiPlanner<const N: usize, const H: usize> {
     robot: Robot,
     config: MppiPlannerConfig,
     scene: Scene<N>,
+    pred: Prediction<N, H>,
     mppi: Mppi<H>,
     rng: Gaussian,
     solution: [Vec2; H],
@@ -55,6 +57,7 @@ impl<const N: usize, const H: usize> MppiPlanner<N, H> {
             robot,
             config,
             scene: Scene::empty(),
+            pred: Prediction::new(),
             mppi: Mppi::new(),
             rng: Gaussian::new(seed),
             solution: [Vec2::new(0.0, 0.0); H],
@@ -87,9 +90,10 @@ impl<const N: usize, const H: usize> Planner for MppiPlanner<N, H> {
         }
         self.len = h;
         self.scene.update(obs)?;
+        self.pred.update(&self.scene);
         let seq = &mut self.solution[..h];
-        self.mppi.optimize(&self.robot, &self.scene, &self.config.cost, &self.config.mppi, &mut self.rng, Vec2::zeros(), seq)?;
-        let cost = self.config.cost.rollout_cost(&self.robot, &self.scene, seq, Vec2::zeros());
+        self.mppi.optimize(&self.robot, &self.pred, &self.config.cost, &self.config.mppi, &mut self.rng, Vec2::zeros(), seq)?;
+        let cost = self.config.cost.rollout_cost(&self.robot, &self.pred, seq, Vec2::zeros());
         Ok(Plan { control: seq[0], sequence: seq, cost })
     }
 

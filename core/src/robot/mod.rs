@@ -245,6 +245,18 @@ pub fn wrap_angle(a: f32) -> f32 {
     if !a.is_finite() {
         return 0.0;
     }
+    // Fast paths: one control step turns by at most a few tenths of a radian.
+    if a > -PI && a <= PI {
+        return a;
+    }
+    if a > PI && a <= PI + TAU {
+        let w = a - TAU;
+        return if w <= -PI { w + TAU } else { w };
+    }
+    if a <= -PI && a > -PI - TAU {
+        let w = a + TAU;
+        return if w > PI { w - TAU } else { w };
+    }
     let mut w = libm::fmodf(a + PI, TAU);
     if w < 0.0 {
         w += TAU;

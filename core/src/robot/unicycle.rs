@@ -31,7 +31,7 @@ impl Unicycle {
     #[inline]
     pub fn velocity_to_control(&self, heading: f32, vel: Vec2) -> Vec2 {
         let d = if self.offset.is_finite() && self.offset > 0.0 { self.offset } else { 0.1 };
-        let (s, c) = (libm::sinf(heading), libm::cosf(heading));
+        let (s, c) = libm::sincosf(heading);
         Vec2::new(vel.x * c + vel.y * s, (-vel.x * s + vel.y * c) / d)
     }
 }
@@ -40,7 +40,7 @@ impl RobotModel for Unicycle {
     #[inline]
     fn step(&self, st: &RobotState, u: Vec2) -> RobotState {
         let u = self.limits.clamp(u);
-        let (s, c) = (libm::sinf(st.heading), libm::cosf(st.heading));
+        let (s, c) = libm::sincosf(st.heading);
         let vel = Vec2::new(u.x * c, u.x * s);
         RobotState { pos: st.pos + vel * DT, heading: wrap_angle(st.heading + u.y * DT), vel }
     }
