@@ -2,7 +2,7 @@
 //! module that owns them; this file only wires them together.
 
 use clap::{Parser, Subcommand};
-use flowmppi_host::{data, eval, firmware_scenario, plot, train};
+use flowmppi_host::{bench, data, eval, firmware_scenario, plot, train};
 
 #[derive(Parser)]
 #[command(name = "flowmppi", version, about = "CFM-MPPI social navigation: train, replay, simulate, evaluate, plot")]
@@ -26,6 +26,8 @@ enum Command {
     Export(train::cli::ExportArgs),
     /// Quality of a trained model without guidance, on held-out windows.
     ModelCheck(train::cli::ModelCheckArgs),
+    /// Time one planning step of each planner in the paper configuration, on one core.
+    Bench(bench::BenchArgs),
     /// Record a few crowd steps as the scenario file the firmware replays (`firmware/scenario.bin`).
     FirmwareScenario(firmware_scenario::FirmwareScenarioArgs),
 }
@@ -39,6 +41,7 @@ fn main() -> anyhow::Result<()> {
         Command::Train(a) => train::cli::train(a),
         Command::Export(a) => train::cli::export(a),
         Command::ModelCheck(a) => train::cli::model_check(a),
+        Command::Bench(a) => bench::run(a),
         Command::FirmwareScenario(a) => firmware_scenario::run(a),
     }
 }
