@@ -277,8 +277,7 @@ impl<const H: usize, const KS: usize> ModeSelectiveMppi<H, KS> {
         }
         self.n_modes = n;
         let mut winner = ModeChoice { candidate: best[0].1, slot: 0, cost: f32::INFINITY };
-        for slot in 0..n {
-            let idx = best[slot].1;
+        for (slot, &(_, idx)) in best.iter().enumerate().take(n) {
             self.chosen[slot] = idx;
             let seq = &mut self.refined[slot][..h];
             seq.copy_from_slice(&candidates[idx * stride..idx * stride + h]);

@@ -4,16 +4,10 @@ use super::{ControlLimits, RobotModel, RobotState, check_track_args};
 use crate::{DT, Error, Vec2};
 
 /// Single integrator: the control is the world-frame velocity (m/s), `p += u·dt`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SingleIntegrator {
     /// Limits on (v_x, v_y), m/s.
     pub limits: ControlLimits,
-}
-
-impl Default for SingleIntegrator {
-    fn default() -> Self {
-        Self { limits: ControlLimits::default() }
-    }
 }
 
 impl RobotModel for SingleIntegrator {
