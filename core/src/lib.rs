@@ -44,16 +44,16 @@
 #![warn(missing_docs)]
 
 pub mod cost;
-pub mod mppi;
 pub mod error;
 pub mod field;
+pub mod mppi;
 
 pub mod planner;
 pub mod real;
 pub mod reward;
 pub mod rng;
-pub mod sampler;
 pub mod robot;
+pub mod sampler;
 pub mod scene;
 
 pub use error::Error;

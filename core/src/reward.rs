@@ -93,7 +93,13 @@ impl<const N: usize> GuidanceScene<N> {
     ///
     /// # Errors
     /// [`Error::InvalidConfig`] when `params` is not valid or `origin_m` or `axis` is not finite.
-    pub fn in_frame(scene: &Scene<N>, params: &GuidanceParams, origin_m: Vec2, lag: usize, axis: f32) -> Result<Self, Error> {
+    pub fn in_frame(
+        scene: &Scene<N>,
+        params: &GuidanceParams,
+        origin_m: Vec2,
+        lag: usize,
+        axis: f32,
+    ) -> Result<Self, Error> {
         if !(params.is_valid() && origin_m.x.is_finite() && origin_m.y.is_finite() && axis.is_finite()) {
             return Err(Error::InvalidConfig);
         }

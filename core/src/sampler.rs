@@ -269,7 +269,13 @@ impl<const S: usize, const H: usize> GuidedSampler<S, H> {
         Ok(())
     }
 
-    fn eval_field<V: VelocityField + ?Sized>(&mut self, field: &V, goal: Vec2, tau: f32, scratch: &mut [f32]) -> Result<(), Error> {
+    fn eval_field<V: VelocityField + ?Sized>(
+        &mut self,
+        field: &V,
+        goal: Vec2,
+        tau: f32,
+        scratch: &mut [f32],
+    ) -> Result<(), Error> {
         let len = self.len;
         // The field wants a dense B×len batch; rows here are H long, so pack and unpack in
         // place when len < H (row b moves to offset b·len, which never overtakes row b's data).

@@ -210,7 +210,13 @@ impl<const N: usize, const H: usize> Default for Prediction<N, H> {
 impl<const N: usize, const H: usize> Prediction<N, H> {
     /// No humans, robot at rest at the origin, goal at the origin.
     pub const fn new() -> Self {
-        Self { robot: RobotState::AT_REST_ORIGIN, goal: Vec2::new(0.0, 0.0), n: 0, x: [[FAR_AWAY; N]; H], y: [[FAR_AWAY; N]; H] }
+        Self {
+            robot: RobotState::AT_REST_ORIGIN,
+            goal: Vec2::new(0.0, 0.0),
+            n: 0,
+            x: [[FAR_AWAY; N]; H],
+            y: [[FAR_AWAY; N]; H],
+        }
     }
 
     /// Predicts every human of `scene` over all `H` steps.

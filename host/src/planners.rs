@@ -71,7 +71,12 @@ pub fn build(name: &str, robot: Robot, seed: u64) -> Result<Box<dyn Planner + Se
 
 /// Builds the planner called `name`; the CFM planners use `model` (a blob) or, when `None`,
 /// the shipped default model.
-pub fn build_with_model(name: &str, robot: Robot, seed: u64, model: Option<&'static [u8]>) -> Result<Box<dyn Planner + Send>> {
+pub fn build_with_model(
+    name: &str,
+    robot: Robot,
+    seed: u64,
+    model: Option<&'static [u8]>,
+) -> Result<Box<dyn Planner + Send>> {
     let refinement = match name {
         "mppi" => {
             let cfg = MppiPlannerConfig::reference(robot.kind());

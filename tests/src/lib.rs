@@ -25,7 +25,15 @@ impl VelocityField for GaussianField {
     fn scratch_len(&self, _len: usize) -> usize {
         0
     }
-    fn eval_batch(&self, z: &[Vec2], len: usize, goal: Vec2, tau: f32, out: &mut [Vec2], _s: &mut [f32]) -> Result<(), Error> {
+    fn eval_batch(
+        &self,
+        z: &[Vec2],
+        len: usize,
+        goal: Vec2,
+        tau: f32,
+        out: &mut [Vec2],
+        _s: &mut [f32],
+    ) -> Result<(), Error> {
         if len == 0 {
             return Err(Error::EmptySequence);
         }

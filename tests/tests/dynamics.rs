@@ -1,27 +1,30 @@
 //! Robot models: tracking of single-integrator velocity sequences, settling, limits.
 
-use flowmppi_core::{
-    ControlLimits, DoubleIntegrator, RobotModel, RobotState, SingleIntegrator, Unicycle, Vec2, DT,
-};
+use flowmppi_core::{ControlLimits, DT, DoubleIntegrator, RobotModel, RobotState, SingleIntegrator, Unicycle, Vec2};
 use proptest::prelude::*;
 
 /// Integrates the desired velocities from the tracked point's start: where it should be.
 fn ideal_path(start: Vec2, vel: &[Vec2]) -> Vec<Vec2> {
     let mut p = start;
-    vel.iter().map(|v| {
-        p += v * DT;
-        p
-    }).collect()
+    vel.iter()
+        .map(|v| {
+            p += v * DT;
+            p
+        })
+        .collect()
 }
 
 fn tracked_path<M: RobotModel>(m: &M, start: &RobotState, vel: &[Vec2]) -> Vec<Vec2> {
     let mut controls = vec![Vec2::zeros(); vel.len()];
     m.track(start, vel, &mut controls).unwrap();
     let mut s = *start;
-    controls.iter().map(|u| {
-        s = m.step(&s, *u);
-        m.tracked_point(&s)
-    }).collect()
+    controls
+        .iter()
+        .map(|u| {
+            s = m.step(&s, *u);
+            m.tracked_point(&s)
+        })
+        .collect()
 }
 
 #[test]
@@ -41,10 +44,12 @@ fn unicycle_control_point_follows_a_turn() {
     // Tolerance: Euler adds ≈ d·ω²·dt²/2 = 1.25e-4 m per step; over 80 steps ≤ 1 cm plus the
     // unmodelled lag, so we require ≤ 2 cm everywhere.
     let m = Unicycle::default();
-    let vel: Vec<Vec2> = (0..80).map(|t| {
-        let a = 0.5 * t as f32 * DT;
-        Vec2::new(a.cos(), a.sin())
-    }).collect();
+    let vel: Vec<Vec2> = (0..80)
+        .map(|t| {
+            let a = 0.5 * t as f32 * DT;
+            Vec2::new(a.cos(), a.sin())
+        })
+        .collect();
     let start = RobotState::AT_REST_ORIGIN;
     let got = tracked_path(&m, &start, &vel);
     let want = ideal_path(m.tracked_point(&start), &vel);

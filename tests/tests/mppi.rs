@@ -2,11 +2,11 @@
 
 use flowmppi_core::{
     Human, Observation, Planner, Robot, RobotKind, RobotModel, RobotState, Scene, Vec2,
-    scene::Prediction,
     cost::CostParams,
     mppi::{HorizonMode, ModeSelectiveMppi, Mppi, MppiParams},
     planner::{MppiPlanner, MppiPlannerConfig},
     rng::Gaussian,
+    scene::Prediction,
 };
 
 fn scene(humans: &[Human], goal: Vec2) -> Scene<8> {
@@ -90,7 +90,11 @@ fn one_pass_mean_equals_the_stored_softmax() {
             m[0] += w[k] * u[t].x as f64 / total;
             m[1] += w[k] * u[t].y as f64 / total;
         }
-        assert!((seq[t].x as f64 - m[0]).abs() < 1e-5 && (seq[t].y as f64 - m[1]).abs() < 1e-5, "t {t}: {:?} vs {m:?}", seq[t]);
+        assert!(
+            (seq[t].x as f64 - m[0]).abs() < 1e-5 && (seq[t].y as f64 - m[1]).abs() < 1e-5,
+            "t {t}: {:?} vs {m:?}",
+            seq[t]
+        );
     }
 }
 
@@ -104,13 +108,21 @@ fn mode_selective_mppi_returns_the_cheapest_refined_mode() {
     // Candidates: straight through the human, around the left, around the right, standing still.
     let mut cands = [[Vec2::zeros(); 60]; 4];
     for t in 0..60 {
-        let side = if t < 10 { 1.5 } else if t >= 50 { -1.5 } else { 0.0 };
+        let side = if t < 10 {
+            1.5
+        } else if t >= 50 {
+            -1.5
+        } else {
+            0.0
+        };
         cands[0][t] = Vec2::new(1.0, 0.0);
         cands[1][t] = Vec2::new(1.0, side);
         cands[2][t] = Vec2::new(1.0, -side);
     }
     let mut ms = ModeSelectiveMppi::<60, 2>::new();
-    let choice = ms.refine(&robot, &s, &cost, &params, &mut Gaussian::new(5), Vec2::zeros(), &[], cands.as_flattened(), 60, 60).unwrap();
+    let choice = ms
+        .refine(&robot, &s, &cost, &params, &mut Gaussian::new(5), Vec2::zeros(), &[], cands.as_flattened(), 60, 60)
+        .unwrap();
     assert_eq!(ms.modes(), 2);
     let chosen: Vec<usize> = ms.mode_costs().map(|(i, _)| i).collect();
     assert!(chosen.contains(&1) && chosen.contains(&2), "refined {chosen:?}, expected the two detours");

@@ -73,7 +73,8 @@ fn rewards_gradients_and_costs_do_not_allocate() {
         let mut pred = flowmppi_core::scene::Prediction::<20, 80>::new();
         pred.update(&scene);
         let scene = pred;
-        let d = c.rollout_cost(&m, &scene, &controls, Vec2::zeros()) + c.selection_score(&m, &scene, &controls, Vec2::zeros(), &controls);
+        let d = c.rollout_cost(&m, &scene, &controls, Vec2::zeros())
+            + c.selection_score(&m, &scene, &controls, Vec2::zeros(), &controls);
         std::hint::black_box((a, b, d));
     });
     assert_eq!(n, 0);
@@ -96,8 +97,41 @@ fn mppi_and_plan_do_not_allocate() {
         }
         let scene = flowmppi_core::scene::Prediction::<20, 80>::from_scene(p.scene());
         let params = MppiParams { samples: 50, ..MppiParams::default() };
-        let r = ms.refine(&kind.model(), &scene, &CostParams::default(), &params, &mut Gaussian::new(2), Vec2::zeros(), &[], cands.as_flattened(), 80, 80);
+        let r = ms.refine(
+            &kind.model(),
+            &scene,
+            &CostParams::default(),
+            &params,
+            &mut Gaussian::new(2),
+            Vec2::zeros(),
+            &[],
+            cands.as_flattened(),
+            80,
+            80,
+        );
         std::hint::black_box(r.unwrap());
     });
     assert_eq!(n, 0);
+}
+
+#[test]
+fn cfm_planners_do_not_allocate_in_plan() {
+    use flowmppi_core::planner::{CfmPlanner, CfmPlannerConfig, Refinement};
+    use flowmppi_tests::GaussianField;
+    let hs = humans();
+    let field = GaussianField { mean: Vec2::new(0.07, 0.07), spread: 0.03, max_len: 80 };
+    for r in [Refinement::None, Refinement::Joint, Refinement::ModeSelective] {
+        let kind = RobotKind::Unicycle;
+        let mut cfg = CfmPlannerConfig::reference(kind, r);
+        cfg.mppi.samples = 20;
+        let mut p = Box::new(CfmPlanner::<_, 20, 40, 80, 4, 16>::new(field, kind.model(), cfg, 3).unwrap());
+        let n = allocations_in(|| {
+            let mut s = RobotState::AT_REST_ORIGIN;
+            for _ in 0..3 {
+                let plan = p.plan(&Observation { robot: s, goal: Vec2::new(6.0, 6.0), humans: &hs }).unwrap();
+                s = flowmppi_core::RobotModel::step(&kind.model(), &s, plan.control);
+            }
+        });
+        assert_eq!(n, 0, "{r:?}");
+    }
 }

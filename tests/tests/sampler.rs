@@ -1,7 +1,7 @@
 //! Reward-guided sampling: unguided limit, safety weight, warm start, two modes.
 
 use flowmppi_core::{
-    Human, Observation, RobotState, Scene, Vec2, DT,
+    DT, Human, Observation, RobotState, Scene, Vec2,
     field::VelocityField,
     reward::{GuidanceParams, GuidanceScene},
     rng::Gaussian,
@@ -18,16 +18,19 @@ fn field() -> GaussianField {
 }
 
 fn scene(humans: &[Human]) -> Scene<8> {
-    Scene::from_observation(&Observation { robot: RobotState::AT_REST_ORIGIN, goal: Vec2::new(4.0, 0.0), humans }).unwrap()
+    Scene::from_observation(&Observation { robot: RobotState::AT_REST_ORIGIN, goal: Vec2::new(4.0, 0.0), humans })
+        .unwrap()
 }
 
 fn positions(seq: &[Vec2]) -> Vec<Vec2> {
     // Metres, world frame (axis 0): scaled velocity × 10 × dt, summed.
     let mut p = Vec2::zeros();
-    seq.iter().map(|u| {
-        p += u * (10.0 * DT);
-        p
-    }).collect()
+    seq.iter()
+        .map(|u| {
+            p += u * (10.0 * DT);
+            p
+        })
+        .collect()
 }
 
 fn min_clearance(s: &GuidedSampler<S, L>, human: &Human) -> f32 {
@@ -55,7 +58,8 @@ fn without_guidance_the_sampler_is_the_plain_flow() {
 
     // Reference: Euler over the cold schedule with the same noise, no guidance.
     let mut rng = Gaussian::new(4);
-    let mut z: Vec<Vec<Vec2>> = (0..S).map(|_| (0..L).map(|_| Vec2::new(rng.standard(), rng.standard())).collect()).collect();
+    let mut z: Vec<Vec<Vec2>> =
+        (0..S).map(|_| (0..L).map(|_| Vec2::new(rng.standard(), rng.standard())).collect()).collect();
     let sched = &cfg.cold_schedule;
     let mut v = vec![Vec2::zeros(); L];
     for i in 0..sched.len() - 1 {

@@ -92,7 +92,15 @@ impl<const N: usize, const H: usize> Planner for MppiPlanner<N, H> {
         self.scene.update(obs)?;
         self.pred.update(&self.scene);
         let seq = &mut self.solution[..h];
-        self.mppi.optimize(&self.robot, &self.pred, &self.config.cost, &self.config.mppi, &mut self.rng, Vec2::zeros(), seq)?;
+        self.mppi.optimize(
+            &self.robot,
+            &self.pred,
+            &self.config.cost,
+            &self.config.mppi,
+            &mut self.rng,
+            Vec2::zeros(),
+            seq,
+        )?;
         let cost = self.config.cost.rollout_cost(&self.robot, &self.pred, seq, Vec2::zeros());
         Ok(Plan { control: seq[0], sequence: seq, cost })
     }

@@ -1,0 +1,116 @@
+//! The CFM planners in closed loop with an analytic prior: determinism, bad input, history.
+
+use flowmppi_core::{
+    Error, Human, Observation, Planner, RobotKind, RobotModel, RobotState, Vec2,
+    planner::{CfmPlanner, CfmPlannerConfig, Refinement, WarmSource},
+};
+use flowmppi_tests::GaussianField;
+
+type Small = CfmPlanner<GaussianField, 16, 40, 80, 4, 16>;
+
+fn field() -> GaussianField {
+    GaussianField { mean: Vec2::new(0.07, 0.07), spread: 0.03, max_len: 80 }
+}
+
+fn run(r: Refinement, warm: Option<WarmSource>, kind: RobotKind, seed: u64) -> (Vec<u32>, f32) {
+    let mut cfg = CfmPlannerConfig::reference(kind, r);
+    cfg.mppi.samples = 30;
+    cfg.warm = warm;
+    let robot = kind.model();
+    let mut p = Box::new(Small::new(field(), robot, cfg, seed).unwrap());
+    let hs =
+        [Human::new(Vec2::new(3.0, 3.0), Vec2::new(-0.3, -0.3)), Human::new(Vec2::new(1.0, 4.0), Vec2::new(0.2, -0.4))];
+    let mut s = RobotState::AT_REST_ORIGIN;
+    let mut bits = Vec::new();
+    let mut min_d = f32::INFINITY;
+    for t in 0..40 {
+        let now: Vec<Human> = hs.iter().map(|h| Human::new(h.predict(t), h.vel)).collect();
+        let plan = p.plan(&Observation { robot: s, goal: Vec2::new(6.0, 6.0), humans: &now }).unwrap();
+        assert_eq!(plan.sequence.len(), 80 - t, "shrinking horizon");
+        assert!(robot.limits().contains(plan.control));
+        bits.extend([plan.control.x.to_bits(), plan.control.y.to_bits()]);
+        s = robot.step(&s, plan.control);
+        for h in &hs {
+            min_d = min_d.min((s.pos - h.predict(t + 1)).norm());
+        }
+    }
+    (bits, min_d)
+}
+
+#[test]
+fn every_cfm_planner_is_deterministic_for_a_seed() {
+    for r in [Refinement::None, Refinement::Joint, Refinement::ModeSelective] {
+        for kind in [RobotKind::Unicycle, RobotKind::DoubleIntegrator] {
+            let (a, _) = run(r, Some(WarmSource::CfmSample), kind, 5);
+            let (b, _) = run(r, Some(WarmSource::CfmSample), kind, 5);
+            let (c, _) = run(r, Some(WarmSource::CfmSample), kind, 6);
+            assert_eq!(a, b, "{r:?} {kind:?}");
+            assert_ne!(a, c, "{r:?} {kind:?}: the seed must matter");
+        }
+    }
+}
+
+#[test]
+fn warm_start_options_and_cold_sampling_all_run() {
+    for warm in [None, Some(WarmSource::CfmSample), Some(WarmSource::Refined)] {
+        let (bits, min_d) = run(Refinement::ModeSelective, warm, RobotKind::Unicycle, 1);
+        assert_eq!(bits.len(), 80);
+        assert!(min_d.is_finite());
+    }
+}
+
+#[test]
+fn bad_observations_are_errors_and_the_planner_recovers() {
+    let kind = RobotKind::DoubleIntegrator;
+    let mut p = Box::new(
+        Small::new(field(), kind.model(), CfmPlannerConfig::reference(kind, Refinement::ModeSelective), 1).unwrap(),
+    );
+    let goal = Vec2::new(6.0, 6.0);
+    let s = RobotState::AT_REST_ORIGIN;
+    assert!(p.plan(&Observation { robot: s, goal, humans: &[] }).is_ok());
+    let nan_robot = RobotState { heading: f32::NAN, ..s };
+    assert_eq!(p.plan(&Observation { robot: nan_robot, goal, humans: &[] }).unwrap_err(), Error::InvalidRobotState);
+    assert_eq!(
+        p.plan(&Observation { robot: s, goal: Vec2::new(f32::INFINITY, 0.0), humans: &[] }).unwrap_err(),
+        Error::InvalidGoal
+    );
+    // A human exactly on the robot, NaN humans, and more humans than capacity: still a plan.
+    let mut crowd = vec![Human::new(Vec2::zeros(), Vec2::zeros()), Human::new(Vec2::new(f32::NAN, 1.0), Vec2::zeros())];
+    crowd.extend((0..40).map(|i| Human::new(Vec2::new(i as f32 * 0.3, 2.0), Vec2::new(0.0, -0.5))));
+    let plan = p.plan(&Observation { robot: s, goal, humans: &crowd }).unwrap();
+    assert!(plan.control.x.is_finite() && plan.control.y.is_finite());
+    assert_eq!(p.scene().report().invalid_position, 1);
+    assert_eq!(p.scene().humans().len(), 16);
+}
+
+#[test]
+fn a_field_too_big_for_the_scratch_is_refused() {
+    struct Greedy;
+    impl flowmppi_core::field::VelocityField for Greedy {
+        fn max_len(&self) -> usize {
+            80
+        }
+        fn scratch_len(&self, _: usize) -> usize {
+            1000
+        }
+        fn eval_batch(
+            &self,
+            _: &[Vec2],
+            _: usize,
+            _: Vec2,
+            _: f32,
+            _: &mut [Vec2],
+            _: &mut [f32],
+        ) -> Result<(), Error> {
+            Ok(())
+        }
+    }
+    let kind = RobotKind::Unicycle;
+    let r = CfmPlanner::<Greedy, 4, 8, 80, 2, 16>::new(
+        Greedy,
+        kind.model(),
+        CfmPlannerConfig::reference(kind, Refinement::None),
+        0,
+    );
+    assert_eq!(r.err(), Some(Error::BufferTooSmall));
+}
