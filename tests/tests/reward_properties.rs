@@ -168,3 +168,47 @@ fn a_switch_is_not_hidden_by_the_skip_rule() {
     let (err, skipped) = check_gradient(&|w| cbf_reward(&gs, w).unwrap(), &u, &g);
     assert!(err < 1e-3 && skipped == 0, "{err} {skipped}");
 }
+
+/// A fixed sweep of 300 random scenes (the core's own seeded generator), printing the largest
+/// relative gradient errors so that the figure can be quoted; fails above 1e-3.
+#[test]
+fn gradient_error_sweep() {
+    use flowmppi_core::rng::Xoshiro128pp;
+    let mut r = Xoshiro128pp::from_u64(2024);
+    let (mut worst_cbf, mut worst_goal, mut skipped, mut coords) = (0.0f64, 0.0f64, 0usize, 0usize);
+    for _ in 0..300 {
+        let n = (r.next_word() % 20) as usize;
+        let hs: Vec<Human> = (0..n)
+            .map(|_| {
+                let (a, d) = (
+                    r.uniform(0.0, 6.283),
+                    if r.next_word() % 2 == 0 { r.uniform(0.0, 0.7) } else { r.uniform(0.0, 4.0) },
+                );
+                Human::new(Vec2::new(d * a.cos(), d * a.sin()), Vec2::new(r.uniform(-1.5, 1.5), r.uniform(-1.5, 1.5)))
+            })
+            .collect();
+        let obs = Observation {
+            robot: RobotState::AT_REST_ORIGIN,
+            goal: Vec2::new(r.uniform(-5.0, 8.0), r.uniform(-5.0, 8.0)),
+            humans: &hs,
+        };
+        let scene = Scene::<N>::from_observation(&obs).unwrap();
+        let gs = GuidanceScene::new(&scene, &GuidanceParams::default(), Vec2::zeros(), 0).unwrap();
+        let len = 1 + (r.next_word() % 80) as usize;
+        let u: Vec<Vector2<f64>> =
+            (0..len).map(|_| Vector2::new(r.uniform(-0.2, 0.2) as f64, r.uniform(-0.2, 0.2) as f64)).collect();
+        let mut g = vec![Vector2::zeros(); len];
+        cbf_reward_grad(&gs, &u, &mut g).unwrap();
+        let (e, s) = check_gradient(&|w| cbf_reward(&gs, w).unwrap(), &u, &g);
+        worst_cbf = worst_cbf.max(e);
+        skipped += s;
+        coords += 2 * len;
+        goal_reward_grad(&gs, &u, &mut g).unwrap();
+        let (e, _) = check_gradient(&|w| goal_reward(&gs, w).unwrap(), &u, &g);
+        worst_goal = worst_goal.max(e);
+    }
+    println!(
+        "gradient sweep: max relative error cbf {worst_cbf:.2e} goal {worst_goal:.2e}; {skipped} of {coords} coordinates at a switch"
+    );
+    assert!(worst_cbf < 1e-3 && worst_goal < 1e-3);
+}
