@@ -21,7 +21,6 @@
 //! gradient is the one of the branch taken.
 
 use crate::{Error, Scene, Vec2, real::Real, scene::Human};
-use heapless::Vec as HVec;
 use nalgebra::Vector2;
 
 /// How many of the most violated humans count at each step.
@@ -71,8 +70,14 @@ impl GuidanceParams {
 pub struct GuidanceScene<const N: usize> {
     origin: Vec2,
     goal: Vec2,
-    /// Human positions at the sequence's start time and velocities, both scaled.
-    humans: HVec<Human, N>,
+    /// Humans, structure of arrays, scaled: positions at the sequence's start time and
+    /// velocities. Slots past `n` hold a far-away, standing human that never violates, so
+    /// the per-step loop runs over all `N` slots (a fixed trip count vectorises).
+    qx: [f32; N],
+    qy: [f32; N],
+    vx: [f32; N],
+    vy: [f32; N],
+    n: usize,
     radius: f32,
     alpha: f32,
     weights: [f32; TOP_K],
@@ -106,15 +111,21 @@ impl<const N: usize> GuidanceScene<N> {
         let rot = WorldToModel::new(axis, params.scale);
         let robot = scene.robot().pos;
         let back = lag as f32 * params.dt;
-        let mut humans = HVec::new();
-        for h in scene.humans() {
-            // `scene` holds at most N humans, so this push cannot fail.
-            let _ = humans.push(Human::new(rot.apply(h.pos - h.vel * back - robot), rot.apply(h.vel)));
+        let (mut qx, mut qy) = ([crate::scene::FAR_AWAY; N], [crate::scene::FAR_AWAY; N]);
+        let (mut vx, mut vy) = ([0.0; N], [0.0; N]);
+        for (i, h) in scene.humans().iter().enumerate() {
+            let q = rot.apply(h.pos - h.vel * back - robot);
+            let v = rot.apply(h.vel);
+            (qx[i], qy[i], vx[i], vy[i]) = (q.x, q.y, v.x, v.y);
         }
         Ok(Self {
             origin: rot.apply(origin_m),
             goal: rot.apply(scene.goal() - robot),
-            humans,
+            qx,
+            qy,
+            vx,
+            vy,
+            n: scene.humans().len(),
             radius: params.radius_m / params.scale,
             alpha: params.alpha,
             weights: params.top_weights,
@@ -132,9 +143,14 @@ impl<const N: usize> GuidanceScene<N> {
         self.goal
     }
 
-    /// The humans at the sequence's start time, scaled.
-    pub fn humans(&self) -> &[Human] {
-        &self.humans
+    /// Human `i` at the sequence's start time, scaled: (position, velocity).
+    pub fn human(&self, i: usize) -> Option<Human> {
+        (i < self.n).then(|| Human::new(Vec2::new(self.qx[i], self.qy[i]), Vec2::new(self.vx[i], self.vy[i])))
+    }
+
+    /// Number of humans.
+    pub fn human_count(&self) -> usize {
+        self.n
     }
 }
 
@@ -226,15 +242,19 @@ fn cbf_impl<F: Real, const N: usize>(
     for (t, ut) in u.iter().enumerate() {
         p += ut * dt;
         let tau = dt * F::of((t + 1) as f32);
-        // The TOP_K most negative constraint values at this step, most negative first.
+        // Constraint values of every slot (vectorisable), then the TOP_K most negative.
+        let mut cs = [zero; N];
+        for i in 0..N {
+            let (vx, vy) = (F::of(scene.vx[i]), F::of(scene.vy[i]));
+            let dx = p.x - (F::of(scene.qx[i]) + vx * tau);
+            let dy = p.y - (F::of(scene.qy[i]) + vy * tau);
+            let hv = dx * dx + dy * dy - r2;
+            let hdot = two * (dx * (ut.x - vx) + dy * (ut.y - vy));
+            cs[i] = hdot + alpha * hv;
+        }
         let mut worst: [(F, usize); TOP_K] = [(zero, usize::MAX); TOP_K];
         let mut n_worst = 0usize;
-        for (i, h) in scene.humans.iter().enumerate() {
-            let q = v::<F>(h.pos) + v::<F>(h.vel) * tau;
-            let d = p - q;
-            let hv = d.dot(&d) - r2;
-            let hdot = two * d.dot(&(ut - v::<F>(h.vel)));
-            let c = hdot + alpha * hv;
+        for (i, &c) in cs.iter().enumerate().take(scene.n) {
             if c < zero && (n_worst < TOP_K || c < worst[TOP_K - 1].0) {
                 // Insert keeping ascending order; on ties the earlier human stays ahead.
                 let mut j = if n_worst < TOP_K { n_worst } else { TOP_K - 1 };
@@ -252,11 +272,11 @@ fn cbf_impl<F: Real, const N: usize>(
             let w = F::of(scene.weights[j]);
             total += w * c;
             if grad.is_some() {
-                let h = &scene.humans[i];
-                let q = v::<F>(h.pos) + v::<F>(h.vel) * tau;
+                let hv = Vector2::new(F::of(scene.vx[i]), F::of(scene.vy[i]));
+                let q = Vector2::new(F::of(scene.qx[i]), F::of(scene.qy[i])) + hv * tau;
                 let d = p - q;
                 gu += d * (two * w);
-                gp += ((ut - v::<F>(h.vel)) * two + d * (two * alpha)) * w;
+                gp += ((ut - hv) * two + d * (two * alpha)) * w;
             }
         }
         if let Some(g) = grad.as_deref_mut() {
