@@ -30,8 +30,10 @@
 //! - **MLP** (`arch = 1`), hyper-parameters `[max_len, hidden, layers, n_freq]`, with
 //!   `E = 2·n_freq + 1` conditioning features: for `i` in `0..layers`:
 //!   `layers.i.weight` M (hidden × in_i, `in_0 = 2·max_len + 2`, else hidden),
-//!   `layers.i.bias` V (hidden), `layers.i.cond.weight` M (hidden × E); then
-//!   `out.weight` M (2·max_len × hidden), `out.bias` V (2·max_len).
+//!   `layers.i.bias` V (hidden), `layers.i.cond.weight` M (hidden × E),
+//!   `layers.i.gain.weight` M (hidden × E); then
+//!   `out.weight` M (2·max_len × hidden), `out.bias` V (2·max_len), `skip.weight` M
+//!   (2·max_len × E), `skip.bias` V (2·max_len).
 //! - **Transformer** (`arch = 2`), hyper-parameters
 //!   `[max_len, d_model, layers, heads, d_ff, n_freq, d_time]`: `traj_in`, `start_in`,
 //!   `goal_in` (each weight M d × 2, bias V d); `time1` (M d_time × 2·n_freq, V d_time);
@@ -122,9 +124,12 @@ pub fn tensor_specs(arch: u8, hp: &[u32], mut f: impl FnMut(TensorSpec)) -> Resu
                 f(TensorSpec::m(l, "weight", h.hidden as u32, cin as u32));
                 f(TensorSpec::v(l, "bias", h.hidden as u32));
                 f(TensorSpec::m(l, "cond.weight", h.hidden as u32, e as u32));
+                f(TensorSpec::m(l, "gain.weight", h.hidden as u32, e as u32));
             }
             f(TensorSpec::m(None, "out.weight", 2 * h.max_len as u32, h.hidden as u32));
             f(TensorSpec::v(None, "out.bias", 2 * h.max_len as u32));
+            f(TensorSpec::m(None, "skip.weight", 2 * h.max_len as u32, e as u32));
+            f(TensorSpec::v(None, "skip.bias", 2 * h.max_len as u32));
         }
         ARCH_TRANSFORMER => {
             let h = check_transformer(hp)?;

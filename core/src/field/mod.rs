@@ -11,13 +11,19 @@
 //! ## Architectures
 //! - [`Mlp`]: one fully connected network over the whole sequence, zero-padded to `max_len`.
 //!   Input `[z_0.x, z_0.y, …, z_{L−1}.y, 0, …, 0, goal.x, goal.y]` (2·max_len + 2); every
-//!   hidden layer `h_i = ReLU(W_i h_{i−1} + b_i + C_i e)` also sees the conditioning features
-//!   `e = [sin(π2^kτ), cos(π2^kτ)]_{k<n_freq} ++ [L / max_len]` through its own `C_i`; the
-//!   output layer gives 2·max_len values of which the first 2L are the velocity. Because the
+//!   hidden layer `h_i = ReLU((W_i h_{i−1} + b_i + C_i e) ⊙ (1 + G_i e))` sees the
+//!   conditioning features `e = [sin(π2^kτ), cos(π2^kτ)]_{k<n_freq} ++ [L / max_len]` through
+//!   its own shift `C_i` and gain `G_i` (FiLM); the
+//!   output layer gives 2·max_len values of which the first 2L are the velocity, plus a
+//!   conditioned linear skip `(S e + s) ⊙ z` (each input coordinate times a coefficient that
+//!   depends on τ and L): the bulk of the flow-matching target, `−z_τ/(1−τ)`-like, is a
+//!   per-coordinate linear map of the input that a hidden layer narrower than 2L cannot carry,
+//!   so the skip carries it and the hidden layers model the trajectory. Because the
 //!   padded inputs are zero and `τ`, `L` and the goal are shared by a whole batch, inference
-//!   computes `b_i + C_i e` (and the goal's share of layer 0) once per batch and only the
+//!   computes `b_i + C_i e`, `1 + G_i e` (and the goal's share of layer 0) once per batch and only the
 //!   first 2L columns of `W_0` and rows of the output layer per sample: cost per sample at
-//!   L = 80 is `hidden·160 + (layers−1)·hidden² + 160·hidden` multiply-adds.
+//!   L = 80 is `hidden·160 + (layers−1)·hidden² + 160·hidden + layers·hidden + 160`
+//!   multiply-adds.
 //! - [`Transformer`]: tokens `[start, u_0 … u_{L−1}, goal]`, each a Linear(2→d) (one per token
 //!   type), sinusoidal positional encoding on the trajectory tokens, a flow-time embedding
 //!   (sinusoidal → Linear → SiLU → Linear) added through a per-layer Linear(d→d) to every token

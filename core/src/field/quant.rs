@@ -5,7 +5,7 @@
 //! flash of a microcontroller). `f32` values are decoded from little-endian bytes in the hot
 //! loop (an unaligned load on x86_64 and on Cortex-M7), so the blob needs no alignment.
 //!
-//! Every kernel sums in one fixed order (eight interleaved partial sums, then a fixed tree),
+//! Every kernel sums in one fixed order (four interleaved partial sums, then a fixed tree),
 //! with separate multiplies and adds (no fused multiply-add), so the same input gives the same
 //! bits on every target.
 
@@ -39,49 +39,80 @@ fn f32_at(b: &[u8], i: usize) -> f32 {
     f32::from_le_bytes([b[4 * i], b[4 * i + 1], b[4 * i + 2], b[4 * i + 3]])
 }
 
+/// Partial sums per dot product (one SSE register; the sum order is part of the format's
+/// numerics, identical on every target).
+const LANES: usize = 4;
+
 #[inline(always)]
-fn reduce8(a: [f32; 8]) -> f32 {
-    ((a[0] + a[4]) + (a[1] + a[5])) + ((a[2] + a[6]) + (a[3] + a[7]))
+fn mul_add4(acc: [f32; LANES], w: [f32; LANES], x: &[f32]) -> [f32; LANES] {
+    let x: [f32; LANES] = [x[0], x[1], x[2], x[3]];
+    [acc[0] + w[0] * x[0], acc[1] + w[1] * x[1], acc[2] + w[2] * x[2], acc[3] + w[3] * x[3]]
+}
+
+#[inline(always)]
+fn reduce(a: [f32; LANES]) -> f32 {
+    (a[0] + a[2]) + (a[1] + a[3])
 }
 
 /// `Σ w_i x_i` with `w` as little-endian `f32` bytes (`w.len() ≥ 4·x.len()`).
 #[inline]
 pub(crate) fn dot_f32(w: &[u8], x: &[f32]) -> f32 {
-    let n = x.len();
+    dot_f32_g::<1>(w, [x])[0]
+}
+
+/// `G` dot products of one weight row with `G` inputs of equal length, loading each weight
+/// once. Each result has exactly the bits of [`dot_f32`] on that input alone.
+#[inline(always)]
+pub(crate) fn dot_f32_g<const G: usize>(w: &[u8], xs: [&[f32]; G]) -> [f32; G] {
+    let n = xs[0].len();
     let w = &w[..4 * n];
-    let mut acc = [0.0f32; 8];
-    let wc = w.chunks_exact(32);
-    let xc = x.chunks_exact(8);
-    let (wr, xr) = (wc.remainder(), xc.remainder());
-    for (wb, xb) in wc.zip(xc) {
-        for j in 0..8 {
-            acc[j] += f32_at(wb, j) * xb[j];
+    let xs: [&[f32]; G] = core::array::from_fn(|s| &xs[s][..n]);
+    let mut acc = [[0.0f32; LANES]; G];
+    let full = n / LANES;
+    for c in 0..full {
+        let wb = &w[4 * LANES * c..4 * LANES * (c + 1)];
+        let wv: [f32; LANES] = [f32_at(wb, 0), f32_at(wb, 1), f32_at(wb, 2), f32_at(wb, 3)];
+        for s in 0..G {
+            acc[s] = mul_add4(acc[s], wv, &xs[s][LANES * c..LANES * (c + 1)]);
         }
     }
-    for (j, &xv) in xr.iter().enumerate() {
-        acc[j] += f32_at(wr, j) * xv;
+    for j in 0..n - LANES * full {
+        let wv = f32_at(w, LANES * full + j);
+        for s in 0..G {
+            acc[s][j] += wv * xs[s][LANES * full + j];
+        }
     }
-    reduce8(acc)
+    core::array::from_fn(|s| reduce(acc[s]))
 }
 
 /// `Σ q_i x_i` with `q` as `int8` codes (`q.len() ≥ x.len()`); the caller multiplies by the scale.
 #[inline]
 pub(crate) fn dot_i8(q: &[u8], x: &[f32]) -> f32 {
-    let n = x.len();
+    dot_i8_g::<1>(q, [x])[0]
+}
+
+/// `G` int8 dot products sharing one row of codes (bits as [`dot_i8`] on each input alone).
+#[inline(always)]
+pub(crate) fn dot_i8_g<const G: usize>(q: &[u8], xs: [&[f32]; G]) -> [f32; G] {
+    let n = xs[0].len();
     let q = &q[..n];
-    let mut acc = [0.0f32; 8];
-    let qc = q.chunks_exact(8);
-    let xc = x.chunks_exact(8);
-    let (qr, xr) = (qc.remainder(), xc.remainder());
-    for (qb, xb) in qc.zip(xc) {
-        for j in 0..8 {
-            acc[j] += (qb[j] as i8) as f32 * xb[j];
+    let xs: [&[f32]; G] = core::array::from_fn(|s| &xs[s][..n]);
+    let mut acc = [[0.0f32; LANES]; G];
+    let full = n / LANES;
+    for c in 0..full {
+        let qb = &q[LANES * c..LANES * (c + 1)];
+        let wv: [f32; LANES] = [(qb[0] as i8) as f32, (qb[1] as i8) as f32, (qb[2] as i8) as f32, (qb[3] as i8) as f32];
+        for s in 0..G {
+            acc[s] = mul_add4(acc[s], wv, &xs[s][LANES * c..LANES * (c + 1)]);
         }
     }
-    for (j, &xv) in xr.iter().enumerate() {
-        acc[j] += (qr[j] as i8) as f32 * xv;
+    for j in 0..n - LANES * full {
+        let wv = (q[LANES * full + j] as i8) as f32;
+        for s in 0..G {
+            acc[s][j] += wv * xs[s][LANES * full + j];
+        }
     }
-    reduce8(acc)
+    core::array::from_fn(|s| reduce(acc[s]))
 }
 
 /// The stored form of a weight matrix.
@@ -121,6 +152,19 @@ impl Matrix<'_> {
         match self.w {
             Weights::F32(b) => dot_f32(&b[4 * at..], x),
             Weights::I8 { scales, codes } => dot_i8(&codes[at..], x) * f32_at(scales, r),
+        }
+    }
+
+    /// [`Matrix::row_dot`] of row `r` from column 0 with `G` inputs at once (same bits).
+    #[inline(always)]
+    pub(crate) fn row_dot_g<const G: usize>(&self, r: usize, xs: [&[f32]; G]) -> [f32; G] {
+        let at = r * self.cols;
+        match self.w {
+            Weights::F32(b) => dot_f32_g::<G>(&b[4 * at..], xs),
+            Weights::I8 { scales, codes } => {
+                let s = f32_at(scales, r);
+                dot_i8_g::<G>(&codes[at..], xs).map(|v| v * s)
+            }
         }
     }
 

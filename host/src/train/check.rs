@@ -190,6 +190,36 @@ pub fn quality(
     Ok(q)
 }
 
+/// CPU time of the calling thread in seconds (Linux `/proc/thread-self/schedstat`, so the
+/// figure does not count time the thread waited for a core), or wall time elsewhere.
+pub fn thread_cpu_seconds() -> f64 {
+    static T0: std::sync::OnceLock<std::time::Instant> = std::sync::OnceLock::new();
+    if let Ok(s) = std::fs::read_to_string("/proc/thread-self/schedstat")
+        && let Some(ns) = s.split_whitespace().next().and_then(|v| v.parse::<u64>().ok())
+    {
+        return ns as f64 * 1e-9;
+    }
+    T0.get_or_init(std::time::Instant::now).elapsed().as_secs_f64()
+}
+
+/// Mean CPU time (see [`thread_cpu_seconds`]) of one `eval_batch` over `b` sequences of
+/// length `len`, seconds.
+pub fn time_eval(field: &Field, b: usize, len: usize) -> Result<f64> {
+    let mut g = Gaussian::new(1);
+    let z: Vec<Vec2> = (0..b * len).map(|_| Vec2::new(g.standard(), g.standard())).collect();
+    let mut out = vec![Vec2::zeros(); b * len];
+    let mut scratch = vec![0.0f32; field.scratch_len(len)];
+    let goal = Vec2::new(0.9, 0.1);
+    field.eval_batch(&z, len, goal, 0.5, &mut out, &mut scratch).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let mut reps = 0u32;
+    let t0 = thread_cpu_seconds();
+    while reps < 3 || thread_cpu_seconds() - t0 < 0.5 {
+        field.eval_batch(&z, len, goal, 0.5, &mut out, &mut scratch).map_err(|e| anyhow::anyhow!("{e}"))?;
+        reps += 1;
+    }
+    Ok((thread_cpu_seconds() - t0) / reps as f64)
+}
+
 /// Runs `flowmppi model-check`.
 pub fn run(a: &ModelCheckArgs) -> Result<()> {
     let windows = load_windows(a.windows.as_deref())?;
@@ -199,9 +229,22 @@ pub fn run(a: &ModelCheckArgs) -> Result<()> {
         a.samples
     );
     println!("|---|---|---|---|---|---|---|---|---|");
+    let mut timings = Vec::new();
     for path in &a.model {
         let bytes = std::fs::read(path)?;
         let field = Field::from_blob(&bytes).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        let t = time_eval(&field, 200, 80)?;
+        timings.push(format!(
+            "{}: {} parameters, {} multiply-adds per evaluation at L=80, {:.1} KiB; eval_batch 200×80: {:.3} ms CPU \
+             ({:.2} µs per sequence; 9 cold steps {:.1} ms)",
+            path.display(),
+            field.param_count(),
+            field.macs(80),
+            bytes.len() as f64 / 1024.0,
+            t * 1e3,
+            t * 1e6 / 200.0,
+            9.0 * t * 1e3
+        ));
         for &len in &a.lens {
             for (sname, sched) in [("cold9", COLD_SCHEDULE.to_vec()), ("uniform20", uniform_schedule(20))] {
                 let q = quality(&field, &val, &train, len, &sched, a.samples, a.max_windows, a.seed)?;
@@ -219,6 +262,10 @@ pub fn run(a: &ModelCheckArgs) -> Result<()> {
                 );
             }
         }
+    }
+    println!();
+    for t in timings {
+        println!("{t}");
     }
     Ok(())
 }

@@ -39,8 +39,9 @@ impl Cond {
 
 /// The MLP velocity field (see `flowmppi_core::field` for the architecture).
 pub struct MlpNet {
-    layers: Vec<(Linear, Linear)>,
+    layers: Vec<(Linear, Linear, Linear)>,
     out: Linear,
+    skip: Linear,
 }
 
 impl MlpNet {
@@ -53,22 +54,27 @@ impl MlpNet {
             let vbi = vb.pp(format!("layers.{i}"));
             let lin = linear(cin, c.hidden, vbi.clone())?;
             let cond = linear_no_bias(e, c.hidden, vbi.pp("cond"))?;
-            layers.push((lin, cond));
+            let gain = linear_no_bias(e, c.hidden, vbi.pp("gain"))?;
+            layers.push((lin, cond, gain));
         }
         let out = linear(c.hidden, 2 * MAX_LEN, vb.pp("out"))?;
-        Ok(Self { layers, out })
+        let skip = linear(e, 2 * MAX_LEN, vb.pp("skip"))?;
+        Ok(Self { layers, out, skip })
     }
 
     /// `z`: (B, L, 2) scaled velocities → (B, L, 2) velocity field.
     pub fn forward(&self, z: &Tensor, cond: &Cond) -> Result<Tensor> {
         let (b, l, _) = z.dims3()?;
         let zp = if l < MAX_LEN { z.pad_with_zeros(1, 0, MAX_LEN - l)? } else { z.clone() };
-        let x = Tensor::cat(&[zp.reshape((b, 2 * MAX_LEN))?, cond.goal.clone()], 1)?;
+        let zf = zp.reshape((b, 2 * MAX_LEN))?;
+        let x = Tensor::cat(&[zf.clone(), cond.goal.clone()], 1)?;
         let mut h = x;
-        for (lin, c) in &self.layers {
-            h = (lin.forward(&h)? + c.forward(&cond.feats)?)?.relu()?;
+        for (lin, c, g) in &self.layers {
+            let gain = (g.forward(&cond.feats)? + 1.0)?;
+            h = ((lin.forward(&h)? + c.forward(&cond.feats)?)? * gain)?.relu()?;
         }
-        self.out.forward(&h)?.reshape((b, MAX_LEN, 2))?.narrow(1, 0, l)
+        let y = (self.out.forward(&h)? + (self.skip.forward(&cond.feats)? * zf)?)?;
+        y.reshape((b, MAX_LEN, 2))?.narrow(1, 0, l)
     }
 }
 
