@@ -61,7 +61,7 @@ pub struct EvalArgs {
     /// Leave the timing columns out of the CSV (a file identical from run to run).
     #[arg(long)]
     pub no_timing: bool,
-    /// Trained CFM model for the CFM planners (accepted, not used yet).
+    /// Model blob for the CFM planners (default: the shipped model).
     #[arg(long)]
     pub model: Option<PathBuf>,
 }
@@ -82,8 +82,9 @@ pub fn run(a: EvalArgs) -> Result<()> {
     ensure!(threads >= 1, "--threads must be at least 1");
     let kind = a.dynamics.kind();
     let env = EnvSource::from_args(&a.env)?;
+    let model = if planners::needs_model(&a.planner) { Some(planners::load_model(a.model.as_deref())?) } else { None };
     // Fail early (before any thread starts) on an unknown planner name.
-    let name = planners::build(&a.planner, kind.model(), 0)?.name();
+    let name = planners::build_with_model(&a.planner, kind.model(), 0, model)?.name();
     let spec = EvalSpec {
         env,
         robot: kind,
@@ -94,7 +95,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
         progress: true,
     };
     let planner = a.planner.clone();
-    let factory = move |seed: u64| planners::build(&planner, kind.model(), seed);
+    let factory = move |seed: u64| planners::build_with_model(&planner, kind.model(), seed, model);
     let episodes = run_scenarios(&spec, &factory)?;
     let metrics: Vec<_> = episodes.into_iter().map(|e| e.metrics).collect();
     let labels = RowLabels { env: spec.env.name(), dynamics: kind.name(), planner: name };
