@@ -31,6 +31,8 @@ MAX_INSTR=48000000
 MAX_RAM=$((256 * 1024))
 MAX_FLASH=$((1024 * 1024))
 
+# Where cargo puts the ELF files (CARGO_TARGET_DIR is honoured, relative to this directory).
+TARGET_DIR=${CARGO_TARGET_DIR:-target}
 OUT=${FLOWMPPI_FW_OUT:-$FW/target/fw-out}
 mkdir -p "$OUT"
 QEMU=(qemu-system-arm -machine mps2-an500 -cpu cortex-m7 -nographic -monitor none -serial none
@@ -43,7 +45,7 @@ fail=0
 rows=()
 for entry in "${CONFIGS[@]}"; do
   read -r name kind <<<"$entry"
-  elf=target/thumbv7em-none-eabihf/release/$name
+  elf=$TARGET_DIR/thumbv7em-none-eabihf/release/$name
   rc=0
   timeout 600 "${QEMU[@]}" "$elf" >"$OUT/$name.txt" || rc=$?
   cat "$OUT/$name.txt"
