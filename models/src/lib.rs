@@ -2,8 +2,34 @@
 //!
 //! Each model is a byte blob in the format that `flowmppi export` writes and that
 //! `flowmppi_core::field::Field::from_blob` loads (layout: `flowmppi_core::field::blob`);
-//! the model cards next to the blobs (`models/<name>.md`) say how each was made.
+//! the model cards next to the blobs (`models/<name>.md`) say how each was made, how big and
+//! fast each is, and how well it samples.
+//!
+//! - `mlp-h128`: the planner's model. 90 k parameters, 74 k multiply-adds per evaluation at
+//!   L = 80, 96 KiB as int8. Trained on ETH (eth + hotel).
+//! - `tf-d32`: a small transformer (d = 32, 2 layers, 2 heads) for comparison. 23 k
+//!   parameters but 2.2 M multiply-adds per evaluation at L = 80 (attention over 82 tokens).
 #![no_std]
 
+/// `mlp-h128`, int8 weights with per-channel scales (the default model).
+pub static MLP_H128_INT8: &[u8] = include_bytes!("../mlp-h128.fmb");
+/// `mlp-h128`, f32 weights.
+pub static MLP_H128_F32: &[u8] = include_bytes!("../mlp-h128.f32.fmb");
+/// `tf-d32`, int8 weights with per-channel scales.
+pub static TF_D32_INT8: &[u8] = include_bytes!("../tf-d32.fmb");
+/// `tf-d32`, f32 weights.
+pub static TF_D32_F32: &[u8] = include_bytes!("../tf-d32.f32.fmb");
+
 /// Every shipped model: (name, int8 blob, f32 blob).
-pub static ALL: &[(&str, &[u8], &[u8])] = &[];
+pub static ALL: &[(&str, &[u8], &[u8])] =
+    &[("mlp-h128", MLP_H128_INT8, MLP_H128_F32), ("tf-d32", TF_D32_INT8, TF_D32_F32)];
+
+/// The default model of the planner: `mlp-h128` with int8 weights.
+pub fn default_model() -> &'static [u8] {
+    MLP_H128_INT8
+}
+
+/// A shipped blob by name (`mlp-h128`, `tf-d32`) and precision.
+pub fn by_name(name: &str, int8: bool) -> Option<&'static [u8]> {
+    ALL.iter().find(|m| m.0 == name).map(|m| if int8 { m.1 } else { m.2 })
+}

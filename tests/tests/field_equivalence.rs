@@ -36,7 +36,7 @@ fn check(arch: Arch, name: &str) {
     let mut worst = 0.0f32;
     let mut worst8 = 0.0f32;
     for (k, (len, b, tau)) in
-        [(80, 3, 0.0), (80, 2, 0.93), (37, 4, 0.5), (10, 2, 0.98), (1, 3, 1.0)].into_iter().enumerate()
+        [(80, 11, 0.0), (80, 2, 0.93), (37, 9, 0.5), (10, 17, 0.98), (1, 3, 1.0)].into_iter().enumerate()
     {
         let (z, goal) = inputs(len, b, 100 + k as u64);
         let reference = candle_eval(&arch, &net, &z, len, goal, tau).unwrap();
@@ -44,7 +44,8 @@ fn check(arch: Arch, name: &str) {
         let e = rel_err(&ours, &reference);
         worst = worst.max(e);
         assert!(e <= 1e-5, "{name} L={len} τ={tau}: core f32 vs candle relative error {e:e}");
-        // The batch form equals one-by-one evaluation bit for bit.
+        // The batch form (groups of samples plus a remainder) equals one-by-one evaluation bit
+        // for bit.
         for (s, chunk) in z.chunks_exact(len).enumerate() {
             let one = core_eval(&f32m, chunk, len, goal, tau);
             assert_eq!(one, ours[s * len..(s + 1) * len], "{name}: batch vs single");
@@ -65,6 +66,15 @@ fn mlp_core_matches_candle() {
 #[test]
 fn transformer_core_matches_candle() {
     check(small_transformer(), "transformer");
+}
+
+#[test]
+fn default_model_is_the_int8_mlp_and_fits_the_budget() {
+    let f = Field::from_blob(flowmppi_models::default_model()).unwrap();
+    assert!(matches!(f, Field::Mlp(_)) && f.is_int8());
+    assert!(flowmppi_models::default_model().len() <= 512 * 1024);
+    assert!(f.macs(80) <= 100_000, "{} multiply-adds at L = 80", f.macs(80));
+    assert_eq!(f.max_len(), 80);
 }
 
 #[test]

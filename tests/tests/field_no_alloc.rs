@@ -40,14 +40,14 @@ fn eval_does_not_allocate() {
         let (vm, _) = random_net(&arch, 1).unwrap();
         for int8 in [false, true] {
             let bytes = blob_of(&arch, &vm, int8).unwrap();
-            let z = vec![Vec2::new(0.1, 0.02); 5 * 80];
-            let mut out = vec![Vec2::zeros(); 5 * 80];
+            let z = vec![Vec2::new(0.1, 0.02); 13 * 80];
+            let mut out = vec![Vec2::zeros(); 13 * 80];
             let mut scratch: Box<Scratch<40_000>> = Box::default();
             let before = allocs();
             let f = Field::from_blob(&bytes).unwrap();
             assert!(f.scratch_len(80) <= 40_000);
             for (len, tau) in [(80, 0.0), (80, 0.5), (33, 0.9), (1, 1.0)] {
-                f.eval_batch(&z[..5 * len], len, Vec2::new(0.6, 0.1), tau, &mut out[..5 * len], &mut scratch.buf)
+                f.eval_batch(&z[..13 * len], len, Vec2::new(0.6, 0.1), tau, &mut out[..13 * len], &mut scratch.buf)
                     .unwrap();
             }
             assert_eq!(allocs() - before, 0, "loading or evaluating allocated");

@@ -1,7 +1,7 @@
 //! The MLP velocity field (see the [module docs](super) for the architecture).
 
 use super::blob::{self, Cursor, Header, MlpHparams};
-use super::quant::{Linear, Matrix};
+use super::quant::{Linear, Matrix, Weights, f32_at};
 use super::{MAX_LAYERS, VelocityField, check_args, time_features};
 use crate::{Error, Vec2};
 
@@ -90,8 +90,13 @@ impl<'a> Mlp<'a> {
     }
 }
 
-/// Samples evaluated together (each weight row is loaded once per group).
-const GROUP: usize = 4;
+/// Samples evaluated together: each weight is loaded once per group and multiplies the
+/// group's inputs as one vector (inputs and activations are stored sample-interleaved,
+/// `x[i·G + s]`).
+const GROUP: usize = 8;
+
+/// Rows computed together (independent accumulators).
+const ROWS: usize = 4;
 
 /// Working buffers of one call.
 struct Bufs<'s> {
@@ -104,55 +109,117 @@ struct Bufs<'s> {
     y: &'s mut [f32],
 }
 
-fn split<const G: usize>(b: &[f32], n: usize) -> [&[f32]; G] {
-    core::array::from_fn(|s| &b[s * n..(s + 1) * n])
+/// `f(r, [Σ_{i<cols} W[r,i]·x_s[i]]_s)` for every row `r < rows`, `x` sample-interleaved.
+///
+/// The sum of every (row, sample) runs over `i` in order from 0.0, whatever `G` and however
+/// rows are blocked, so a sample gets the same bits alone or in a group; int8 rows are
+/// multiplied by their scale after the sum.
+#[inline(always)]
+fn matvec_g<const G: usize>(m: &Matrix<'_>, rows: usize, cols: usize, x: &[f32], mut f: impl FnMut(usize, &[f32; G])) {
+    let x = &x[..cols * G];
+    let mut r = 0;
+    while r < rows {
+        let nr = if r + ROWS <= rows { ROWS } else { 1 };
+        let mut acc = [[0.0f32; G]; ROWS];
+        match m.w {
+            Weights::F32(b) => {
+                if nr == ROWS {
+                    let w: [&[u8]; ROWS] =
+                        core::array::from_fn(|k| &b[4 * (r + k) * m.cols..4 * ((r + k) * m.cols + cols)]);
+                    for (i, xv) in x.chunks_exact(G).enumerate() {
+                        for k in 0..ROWS {
+                            let wk = f32_at(w[k], i);
+                            for s in 0..G {
+                                acc[k][s] += wk * xv[s];
+                            }
+                        }
+                    }
+                } else {
+                    let w = &b[4 * r * m.cols..4 * (r * m.cols + cols)];
+                    for (i, xv) in x.chunks_exact(G).enumerate() {
+                        let wk = f32_at(w, i);
+                        for s in 0..G {
+                            acc[0][s] += wk * xv[s];
+                        }
+                    }
+                }
+            }
+            Weights::I8 { scales, codes } => {
+                if nr == ROWS {
+                    let w: [&[u8]; ROWS] = core::array::from_fn(|k| &codes[(r + k) * m.cols..(r + k) * m.cols + cols]);
+                    for (i, xv) in x.chunks_exact(G).enumerate() {
+                        for k in 0..ROWS {
+                            let wk = (w[k][i] as i8) as f32;
+                            for s in 0..G {
+                                acc[k][s] += wk * xv[s];
+                            }
+                        }
+                    }
+                } else {
+                    let w = &codes[r * m.cols..r * m.cols + cols];
+                    for (xv, &q) in x.chunks_exact(G).zip(w) {
+                        let wk = (q as i8) as f32;
+                        for s in 0..G {
+                            acc[0][s] += wk * xv[s];
+                        }
+                    }
+                }
+                for (k, a) in acc.iter_mut().enumerate().take(nr) {
+                    let sc = f32_at(scales, r + k);
+                    a.iter_mut().for_each(|v| *v *= sc);
+                }
+            }
+        }
+        for (k, a) in acc.iter().enumerate().take(nr) {
+            f(r + k, a);
+        }
+        r += nr;
+    }
 }
 
 impl Mlp<'_> {
-    /// Evaluates `G` samples (`zs`: G·len) sharing every weight load; per sample the result is
-    /// bit-identical for any `G`.
+    /// Evaluates `G` samples (`zs`: G·len); per sample the result is bit-identical for any `G`.
     #[inline(always)]
     fn forward_group<const G: usize>(&self, len: usize, zs: &[Vec2], os: &mut [Vec2], b: &mut Bufs<'_>) {
         let hd = self.hp.hidden;
         let l2 = 2 * len;
-        for (pair, v) in b.x[..G * l2].chunks_exact_mut(2).zip(zs) {
-            pair[0] = v.x;
-            pair[1] = v.y;
-        }
-        let first = &self.layers[0];
-        {
-            let xs = split::<G>(b.x, l2);
-            for r in 0..hd {
-                let d = first.lin.w.row_dot_g::<G>(r, xs);
-                for s in 0..G {
-                    b.ha[s * hd + r] = relu((b.cb[r] + d[s]) * b.gn[r]);
-                }
+        for (s, z) in zs.chunks_exact(len).enumerate().take(G) {
+            for (t, v) in z.iter().enumerate() {
+                b.x[(2 * t) * G + s] = v.x;
+                b.x[(2 * t + 1) * G + s] = v.y;
             }
         }
+        let first = &self.layers[0];
+        let (cb, gn) = (b.cb, b.gn);
+        let ha = &mut *b.ha;
+        matvec_g::<G>(&first.lin.w, hd, l2, b.x, |r, d| {
+            for s in 0..G {
+                ha[r * G + s] = relu((cb[r] + d[s]) * gn[r]);
+            }
+        });
         let mut in_a = true;
         for (i, layer) in self.layers.iter().enumerate().skip(1) {
             let (src, dst) = if in_a { (&*b.ha, &mut *b.hb) } else { (&*b.hb, &mut *b.ha) };
-            let xs = split::<G>(src, hd);
-            let (cbi, gni) = (&b.cb[i * hd..(i + 1) * hd], &b.gn[i * hd..(i + 1) * hd]);
-            for r in 0..hd {
-                let d = layer.lin.w.row_dot_g::<G>(r, xs);
+            let (cbi, gni) = (&cb[i * hd..(i + 1) * hd], &gn[i * hd..(i + 1) * hd]);
+            matvec_g::<G>(&layer.lin.w, hd, hd, src, |r, d| {
                 for s in 0..G {
-                    dst[s * hd + r] = relu((cbi[r] + d[s]) * gni[r]);
+                    dst[r * G + s] = relu((cbi[r] + d[s]) * gni[r]);
                 }
-            }
+            });
             in_a = !in_a;
         }
         let h = if in_a { &*b.ha } else { &*b.hb };
-        let hs = split::<G>(h, hd);
-        for r in 0..l2 {
-            let d = self.out.w.row_dot_g::<G>(r, hs);
-            let bias = self.out.b.get(r);
+        let (y, x, sk) = (&mut *b.y, &*b.x, b.sk);
+        let ob = self.out.b;
+        matvec_g::<G>(&self.out.w, l2, hd, h, |r, d| {
             for s in 0..G {
-                b.y[s * l2 + r] = d[s] + bias + b.sk[r] * b.x[s * l2 + r];
+                y[r * G + s] = d[s] + ob.get(r) + sk[r] * x[r * G + s];
             }
-        }
-        for (o, pair) in os[..G * len].iter_mut().zip(b.y[..G * l2].chunks_exact(2)) {
-            *o = Vec2::new(pair[0], pair[1]);
+        });
+        for (s, o) in os.chunks_exact_mut(len).enumerate().take(G) {
+            for (t, v) in o.iter_mut().enumerate() {
+                *v = Vec2::new(y[(2 * t) * G + s], y[(2 * t + 1) * G + s]);
+            }
         }
     }
 }

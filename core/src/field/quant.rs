@@ -35,7 +35,7 @@ pub fn quantize_row(w: &[f32], q: &mut [i8]) -> f32 {
 }
 
 #[inline(always)]
-fn f32_at(b: &[u8], i: usize) -> f32 {
+pub(crate) fn f32_at(b: &[u8], i: usize) -> f32 {
     f32::from_le_bytes([b[4 * i], b[4 * i + 1], b[4 * i + 2], b[4 * i + 3]])
 }
 
@@ -152,19 +152,6 @@ impl Matrix<'_> {
         match self.w {
             Weights::F32(b) => dot_f32(&b[4 * at..], x),
             Weights::I8 { scales, codes } => dot_i8(&codes[at..], x) * f32_at(scales, r),
-        }
-    }
-
-    /// [`Matrix::row_dot`] of row `r` from column 0 with `G` inputs at once (same bits).
-    #[inline(always)]
-    pub(crate) fn row_dot_g<const G: usize>(&self, r: usize, xs: [&[f32]; G]) -> [f32; G] {
-        let at = r * self.cols;
-        match self.w {
-            Weights::F32(b) => dot_f32_g::<G>(&b[4 * at..], xs),
-            Weights::I8 { scales, codes } => {
-                let s = f32_at(scales, r);
-                dot_i8_g::<G>(&codes[at..], xs).map(|v| v * s)
-            }
         }
     }
 
