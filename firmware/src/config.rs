@@ -14,9 +14,9 @@ use flowmppi_core::{
 pub const SEED: u64 = 7;
 
 /// Samples per step of the MCU MPPI configuration (the paper's baseline uses 2000).
-pub const MCU_MPPI_SAMPLES: usize = 72;
+pub const MCU_MPPI_SAMPLES: usize = 160;
 
-/// "mppi-mcu": MPPI for a Cortex-M7 budget: 16 nearest humans, horizon 80, 72 samples.
+/// "mppi-mcu": MPPI for a Cortex-M7 budget: 16 nearest humans, horizon 80, 160 samples.
 pub type MppiMcu = MppiPlanner<16, { flowmppi_core::HORIZON }>;
 
 /// "mppi-paper": the paper's MPPI baseline as the host runs it (32 humans, horizon 80,

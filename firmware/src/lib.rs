@@ -18,6 +18,7 @@
 //! `fw config=<name> steps=<n> instr_median=<n> instr_max=<n> stack_bytes=<n> static_ram=<n> flash=<n>`.
 #![no_std]
 
+pub mod cfm_config;
 pub mod config;
 pub mod scenario;
 

@@ -1,4 +1,4 @@
-//! "mppi-mcu": MPPI with 16 humans, horizon 80, 72 samples; see `flowmppi_firmware::config`.
+//! "mppi-mcu": MPPI with 16 humans, horizon 80, 160 samples; see `flowmppi_firmware::config`.
 #![no_std]
 #![no_main]
 

@@ -1,0 +1,18 @@
+//! "cfm-paper": CFM-MPPI* on the int8 mlp-h128 model; see `flowmppi_firmware::cfm_config`.
+//! Needs the `cfm` feature and `models/mlp-h128.fmb`.
+#![no_std]
+#![no_main]
+
+use flowmppi_firmware::cfm_config::{self, CfmPaper};
+use panic_semihosting as _;
+
+static BLOB: &[u8] = include_bytes!("../../../models/mlp-h128.fmb");
+
+#[cortex_m_rt::entry]
+fn main() -> ! {
+    flowmppi_firmware::run(
+        "cfm-paper",
+        2,
+        || cortex_m::singleton!(: CfmPaper = cfm_config::cfm_paper(BLOB).expect("model blob loads")),
+    )
+}
