@@ -233,7 +233,7 @@ pub(crate) fn check_transformer(hp: &[u32]) -> Result<TransformerHparams, Error>
         n_freq: dim(hp[5])?,
         d_time: dim(hp[6])?,
     };
-    if h.layers > super::MAX_LAYERS || h.n_freq > 16 || h.d % h.heads != 0 || h.d % 2 != 0 {
+    if h.layers > super::MAX_LAYERS || h.n_freq > 16 || !h.d.is_multiple_of(h.heads) || !h.d.is_multiple_of(2) {
         return Err(Error::InvalidModel);
     }
     Ok(h)

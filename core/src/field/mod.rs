@@ -149,6 +149,7 @@ pub fn positional_encoding(pos: usize, out: &mut [f32]) {
 }
 
 /// Common argument checks of [`VelocityField::eval_batch`].
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn check_args(
     z: &[Vec2],
     len: usize,
@@ -165,7 +166,7 @@ pub(crate) fn check_args(
     if len > max_len {
         return Err(Error::InvalidConfig);
     }
-    if z.len() % len != 0 || out.len() != z.len() || scratch < need {
+    if !z.len().is_multiple_of(len) || out.len() != z.len() || scratch < need {
         return Err(Error::BufferTooSmall);
     }
     if !tau.is_finite() || !goal.x.is_finite() || !goal.y.is_finite() {
@@ -176,6 +177,7 @@ pub(crate) fn check_args(
 
 /// A velocity field loaded from a blob: either architecture, `f32` or `int8` weights.
 #[derive(Debug, Clone)]
+#[allow(clippy::large_enum_variant)]
 pub enum Field<'a> {
     /// The MLP.
     Mlp(Mlp<'a>),

@@ -133,6 +133,7 @@ fn pick<'a>(ws: &[&'a TrainingWindow], len: usize, k: usize) -> Vec<&'a Training
 }
 
 /// Checks one model at one length and schedule.
+#[allow(clippy::too_many_arguments)]
 pub fn quality(
     field: &Field,
     val: &[&TrainingWindow],

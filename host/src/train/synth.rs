@@ -12,7 +12,7 @@ pub fn synthetic_windows(n: usize, seed: u64) -> Vec<TrainingWindow> {
             let len = if u.uniform(0.0, 1.0) < 0.2 { 20 + (u.next_word() as usize) % 60 } else { 80 };
             let speed = u.uniform(1.0, 1.5);
             let drift = u.uniform(-0.2, 0.2);
-            let (a, b, c) = (u.uniform(-0.6, 0.6), u.uniform(0.1, 0.8), u.uniform(0.0, 6.28));
+            let (a, b, c) = (u.uniform(-0.6, 0.6), u.uniform(0.1, 0.8), u.uniform(0.0, std::f32::consts::TAU));
             let mut th = 0.0f32;
             let mut vel = Vec::with_capacity(len);
             for t in 0..len {

@@ -53,7 +53,7 @@ pub fn groups(windows: &[TrainingWindow]) -> Vec<usize> {
 
 /// `true` when track group `group` belongs to the held-out validation split.
 pub fn is_validation(group: usize) -> bool {
-    fnv1a32(&(group as u64).to_le_bytes()) % 10 == 0
+    fnv1a32(&(group as u64).to_le_bytes()).is_multiple_of(10)
 }
 
 /// Splits windows into (train, validation) by track group (see the module docs).
@@ -153,10 +153,10 @@ pub fn draw_batch(
             let z1 = [v[0] / SCALE, v[1] / SCALE];
             p[0] += z1[0] * flowmppi_core::DT;
             p[1] += z1[1] * flowmppi_core::DT;
-            for k in 0..2 {
+            for c in z1 {
                 let z0 = g.standard();
-                zt.push(tau * z1[k] + (1.0 - tau) * z0);
-                tg.push(z1[k] - z0);
+                zt.push(tau * c + (1.0 - tau) * z0);
+                tg.push(c - z0);
             }
         }
         goals.push(p);
