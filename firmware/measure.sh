@@ -24,8 +24,9 @@ case "${1:-}" in
   *) echo "usage: $0 [--write]" >&2; exit 2 ;;
 esac
 
-# Configuration name, binary, and whether the MCU targets apply to it.
-CONFIGS=("mppi-mcu mcu" "mppi-paper paper")
+# Configuration name (= binary) and kind: "mcu" must meet the MCU targets (CI fails otherwise),
+# "mcu-report" is checked against them but only reported, "paper" is not checked.
+CONFIGS=("mppi-mcu mcu" "mppi-paper paper" "cfm-mcu mcu-report" "cfm-paper paper")
 # MCU targets: instructions per plan() (≈100 ms at 480 MHz), RAM (static + stack), flash.
 MAX_INSTR=48000000
 MAX_RAM=$((256 * 1024))
@@ -60,11 +61,17 @@ for entry in "${CONFIGS[@]}"; do
   stack=$(get stack_bytes); sram=$(get static_ram); flash=$(get flash)
   ram=$((sram + stack))
   verdict="-"
-  if [ "$kind" = mcu ]; then
-    verdict="yes"
-    [ "$max" -le "$MAX_INSTR" ] || { verdict="no"; echo "measure.sh: $name: $max instructions > $MAX_INSTR" >&2; fail=1; }
-    [ "$ram" -le "$MAX_RAM" ] || { verdict="no"; echo "measure.sh: $name: RAM $ram > $MAX_RAM" >&2; fail=1; }
-    [ "$flash" -le "$MAX_FLASH" ] || { verdict="no"; echo "measure.sh: $name: flash $flash > $MAX_FLASH" >&2; fail=1; }
+  if [ "$kind" != paper ]; then
+    missed=()
+    [ "$max" -le "$MAX_INSTR" ] || missed+=("instr")
+    [ "$ram" -le "$MAX_RAM" ] || missed+=("RAM")
+    [ "$flash" -le "$MAX_FLASH" ] || missed+=("flash")
+    if [ ${#missed[@]} = 0 ]; then verdict="yes"; else verdict="no (${missed[*]})"; fi
+    if [ "$kind" = mcu ] && [ ${#missed[@]} != 0 ]; then
+      echo "measure.sh: $name misses the MCU targets (${missed[*]}): instr_max $max (<= $MAX_INSTR)," \
+        "RAM $ram (<= $MAX_RAM), flash $flash (<= $MAX_FLASH)" >&2
+      fail=1
+    fi
   fi
   kib() { awk -v b="$1" 'BEGIN { printf "%.1f", b / 1024 }'; }
   rows+=("| $name | $steps | $med | $max | $stack | $sram | $ram ($(kib "$ram") KiB) | $flash ($(kib "$flash") KiB) | $verdict |")

@@ -1,16 +1,7 @@
-//! The CFM-MPPI* configurations, measured once a trained model blob ships in `models/`.
+//! The CFM-MPPI* configurations, on the int8 `mlp-h128` model that `models/` ships.
 //!
-//! They build only with the `cfm` feature (`cargo build --release --features cfm`), because
-//! the binaries embed `models/mlp-h128.fmb`, which is not committed yet. The blob is passed in,
-//! so this file (like [`crate::config`]) can be included by the host test.
-//!
-//! Preview on the uncommitted int8 `mlp-h128` blob with the core of commit 0a384c0
-//! (2026-12-13), measured like the MPPI configurations: both configurations gave host and
-//! firmware controls bit-identical (host side: these builders with the same blob).
-//! - cfm-mcu (10 steps): 163 669 840 median / 199 091 800 max instructions per step;
-//!   157 064 B static RAM + 66 376 B stack (building; `plan()` alone 5 720 B); 226 448 B flash.
-//! - cfm-paper (2 steps): 1 322 243 800 median / 1 503 126 360 max; 681 336 B static RAM +
-//!   49 536 B stack; 223 296 B flash.
+//! The binaries embed `models/mlp-h128.fmb` and pass it in, so this file (like
+//! [`super::config`]) has no `include_bytes!` and can be included by the host test.
 
 use super::config::{ROBOT, SEED};
 use flowmppi_core::{
@@ -19,6 +10,11 @@ use flowmppi_core::{
     mppi::MppiParams,
     planner::{CfmPlanner, CfmPlannerConfig, Refinement},
 };
+
+/// Steps of the scenario "cfm-mcu" replays.
+pub const MCU_STEPS: usize = 10;
+/// Steps of the scenario "cfm-paper" replays (slow under QEMU).
+pub const PAPER_STEPS: usize = 2;
 
 /// MPPI samples per refined mode of "cfm-mcu" (the paper uses 200).
 pub const MCU_MODE_SAMPLES: usize = 16;

@@ -17,11 +17,23 @@ use flowmppi_core::{Human, Planner};
 use std::path::{Path, PathBuf};
 
 #[allow(dead_code)]
+#[path = "../../firmware/src/cfm_config.rs"]
+mod cfm_config;
+#[allow(dead_code)]
 #[path = "../../firmware/src/config.rs"]
 mod config;
 #[allow(dead_code)]
 #[path = "../../firmware/src/scenario.rs"]
 mod scenario;
+
+/// The model the CFM configurations embed (the firmware binaries include the same file).
+static MLP_BLOB: &[u8] = include_bytes!("../../models/mlp-h128.fmb");
+
+/// Runs `f` on a thread with a large stack: the CFM planners are big values, built on the
+/// stack before they are boxed in unoptimised builds.
+fn on_big_stack(f: impl FnOnce() + Send + 'static) {
+    std::thread::Builder::new().stack_size(256 << 20).spawn(f).unwrap().join().unwrap();
+}
 
 fn firmware_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../firmware")
@@ -103,6 +115,24 @@ fn mppi_paper_is_bit_identical_to_the_firmware() {
     let mut p = config::mppi_paper();
     let host = host_lines(&mut p, config::PAPER_STEPS);
     check("mppi-paper", &host);
+}
+
+#[test]
+fn cfm_mcu_is_bit_identical_to_the_firmware() {
+    on_big_stack(|| {
+        let mut p = Box::new(cfm_config::cfm_mcu(MLP_BLOB).unwrap());
+        let host = host_lines(&mut *p, cfm_config::MCU_STEPS);
+        check("cfm-mcu", &host);
+    });
+}
+
+#[test]
+fn cfm_paper_is_bit_identical_to_the_firmware() {
+    on_big_stack(|| {
+        let mut p = Box::new(cfm_config::cfm_paper(MLP_BLOB).unwrap());
+        let host = host_lines(&mut *p, cfm_config::PAPER_STEPS);
+        check("cfm-paper", &host);
+    });
 }
 
 #[test]

@@ -1,5 +1,4 @@
 //! "cfm-paper": CFM-MPPI* on the int8 mlp-h128 model; see `flowmppi_firmware::cfm_config`.
-//! Needs the `cfm` feature and `models/mlp-h128.fmb`.
 #![no_std]
 #![no_main]
 
@@ -12,7 +11,7 @@ static BLOB: &[u8] = include_bytes!("../../../models/mlp-h128.fmb");
 fn main() -> ! {
     flowmppi_firmware::run(
         "cfm-paper",
-        2,
+        cfm_config::PAPER_STEPS,
         || cortex_m::singleton!(: CfmPaper = cfm_config::cfm_paper(BLOB).expect("model blob loads")),
     )
 }
