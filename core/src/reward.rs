@@ -244,13 +244,13 @@ fn cbf_impl<F: Real, const N: usize>(
         let tau = dt * F::of((t + 1) as f32);
         // Constraint values of every slot (vectorisable), then the TOP_K most negative.
         let mut cs = [zero; N];
-        for i in 0..N {
+        for (i, ci) in cs.iter_mut().enumerate() {
             let (vx, vy) = (F::of(scene.vx[i]), F::of(scene.vy[i]));
             let dx = p.x - (F::of(scene.qx[i]) + vx * tau);
             let dy = p.y - (F::of(scene.qy[i]) + vy * tau);
             let hv = dx * dx + dy * dy - r2;
             let hdot = two * (dx * (ut.x - vx) + dy * (ut.y - vy));
-            cs[i] = hdot + alpha * hv;
+            *ci = hdot + alpha * hv;
         }
         let mut worst: [(F, usize); TOP_K] = [(zero, usize::MAX); TOP_K];
         let mut n_worst = 0usize;

@@ -40,7 +40,7 @@ impl VelocityField for GaussianField {
         if len > self.max_len {
             return Err(Error::InvalidConfig);
         }
-        if z.len() % len != 0 || out.len() != z.len() {
+        if !z.len().is_multiple_of(len) || out.len() != z.len() {
             return Err(Error::BufferTooSmall);
         }
         if !(tau.is_finite() && goal.x.is_finite() && goal.y.is_finite()) {

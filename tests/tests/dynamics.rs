@@ -1,5 +1,7 @@
 //! Robot models: tracking of single-integrator velocity sequences, settling, limits.
 
+#![allow(clippy::needless_range_loop)] // index loops mirror the maths here
+
 use flowmppi_core::{ControlLimits, DT, DoubleIntegrator, RobotModel, RobotState, SingleIntegrator, Unicycle, Vec2};
 use proptest::prelude::*;
 

@@ -1,5 +1,7 @@
 //! MPPI: it optimises, it avoids, and its one-pass mean equals the stored-sample softmax.
 
+#![allow(clippy::needless_range_loop)] // index loops mirror the maths here
+
 use flowmppi_core::{
     Human, Observation, Planner, Robot, RobotKind, RobotModel, RobotState, Scene, Vec2,
     cost::CostParams,

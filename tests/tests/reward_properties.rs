@@ -181,8 +181,8 @@ fn gradient_error_sweep() {
         let hs: Vec<Human> = (0..n)
             .map(|_| {
                 let (a, d) = (
-                    r.uniform(0.0, 6.283),
-                    if r.next_word() % 2 == 0 { r.uniform(0.0, 0.7) } else { r.uniform(0.0, 4.0) },
+                    r.uniform(0.0, std::f32::consts::TAU),
+                    if r.next_word().is_multiple_of(2) { r.uniform(0.0, 0.7) } else { r.uniform(0.0, 4.0) },
                 );
                 Human::new(Vec2::new(d * a.cos(), d * a.sin()), Vec2::new(r.uniform(-1.5, 1.5), r.uniform(-1.5, 1.5)))
             })

@@ -1,5 +1,7 @@
 //! Reward-guided sampling: unguided limit, safety weight, warm start, two modes.
 
+#![allow(clippy::needless_range_loop)] // index loops mirror the maths here
+
 use flowmppi_core::{
     DT, Human, Observation, RobotState, Scene, Vec2,
     field::VelocityField,
