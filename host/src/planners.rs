@@ -8,7 +8,7 @@ use anyhow::{Context, Result, bail};
 use flowmppi_core::{
     Planner, Robot,
     field::Field,
-    planner::{CfmPlanner, CfmPlannerConfig, MppiPlanner, MppiPlannerConfig, Refinement},
+    planner::{CfmPlanner, CfmPlannerConfig, FrameAxis, MppiPlanner, MppiPlannerConfig, Refinement, WarmSource},
 };
 use std::path::Path;
 
@@ -69,6 +69,78 @@ pub fn build(name: &str, robot: Robot, seed: u64) -> Result<Box<dyn Planner + Se
     build_with_model(name, robot, seed, None)
 }
 
+/// Where the CFM planners' model frame points (`--frame`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum FrameArg {
+    /// +x along the robot's heading (direction of motion, or the goal when at rest).
+    #[default]
+    Heading,
+    /// World axes, positions only translated.
+    World,
+}
+
+/// Which sequence warm-starts the next step (`--warm-from`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum WarmArg {
+    /// The winning CFM sample before refinement (the reference code).
+    #[default]
+    Cfm,
+    /// The MPPI-refined plan (the paper's text).
+    Refined,
+    /// No warm start: every step samples cold.
+    None,
+}
+
+/// Options of the CFM planners that the command line exposes; the defaults are the
+/// reference behaviour (and our heading-aligned frame).
+#[derive(Debug, Clone, Copy, PartialEq, clap::Args)]
+pub struct CfmOptions {
+    /// Model-frame axis of the CFM planners.
+    #[arg(long, value_enum, default_value_t = FrameArg::Heading)]
+    pub frame: FrameArg,
+    /// Warm-start source of the CFM planners.
+    #[arg(long, value_enum, default_value_t = WarmArg::Cfm)]
+    pub warm_from: WarmArg,
+    /// Flow time the warm start begins at (0.8 in the reference; 0 starts from pure noise).
+    /// The warm schedule is then this time followed by the cold schedule's later times.
+    #[arg(long, default_value_t = 0.8)]
+    pub warm_tau: f32,
+}
+
+impl Default for CfmOptions {
+    fn default() -> Self {
+        Self { frame: FrameArg::Heading, warm_from: WarmArg::Cfm, warm_tau: 0.8 }
+    }
+}
+
+impl CfmOptions {
+    /// Applies these options to a CFM planner configuration.
+    ///
+    /// # Errors
+    /// A warm-start time outside [0, 1).
+    pub fn apply(&self, cfg: &mut CfmPlannerConfig) -> Result<()> {
+        cfg.axis = match self.frame {
+            FrameArg::Heading => FrameAxis::Heading,
+            FrameArg::World => FrameAxis::World,
+        };
+        cfg.warm = match self.warm_from {
+            WarmArg::Cfm => Some(WarmSource::CfmSample),
+            WarmArg::Refined => Some(WarmSource::Refined),
+            WarmArg::None => None,
+        };
+        anyhow::ensure!((0.0..1.0).contains(&self.warm_tau), "--warm-tau must lie in [0, 1)");
+        if self.warm_tau != 0.8 {
+            let mut sched = heapless::Vec::new();
+            let _ = sched.push(self.warm_tau);
+            for &t in cfg.sampler.cold_schedule.iter().filter(|&&t| t > self.warm_tau) {
+                let _ = sched.push(t);
+            }
+            cfg.sampler.warm_schedule = sched;
+        }
+        Ok(())
+    }
+}
+
 /// Builds the planner called `name`; the CFM planners use `model` (a blob) or, when `None`,
 /// the shipped default model.
 pub fn build_with_model(
@@ -76,6 +148,17 @@ pub fn build_with_model(
     robot: Robot,
     seed: u64,
     model: Option<&'static [u8]>,
+) -> Result<Box<dyn Planner + Send>> {
+    build_with_options(name, robot, seed, model, &CfmOptions::default())
+}
+
+/// [`build_with_model`] with the CFM planners' options.
+pub fn build_with_options(
+    name: &str,
+    robot: Robot,
+    seed: u64,
+    model: Option<&'static [u8]>,
+    options: &CfmOptions,
 ) -> Result<Box<dyn Planner + Send>> {
     let refinement = match name {
         "mppi" => {
@@ -92,7 +175,8 @@ pub fn build_with_model(
         None => load_model(None)?,
     };
     let field = Field::from_blob(blob).map_err(|e| anyhow::anyhow!("model blob: {e}"))?;
-    let cfg = CfmPlannerConfig::reference(robot.kind(), refinement);
+    let mut cfg = CfmPlannerConfig::reference(robot.kind(), refinement);
+    options.apply(&mut cfg)?;
     let planner = PaperCfmPlanner::new(field, robot, cfg, seed).map_err(|e| anyhow::anyhow!("building {name}: {e}"))?;
     Ok(boxed(planner))
 }
@@ -101,4 +185,32 @@ pub fn build_with_model(
 /// worker thread's stack must hold it once while it is built (the runner uses 16 MiB).
 fn boxed<P: Planner + Send + 'static>(p: P) -> Box<dyn Planner + Send> {
     Box::new(p)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use flowmppi_core::RobotKind;
+
+    #[test]
+    fn warm_tau_builds_the_warm_schedule_from_the_cold_one() {
+        let mut cfg = CfmPlannerConfig::reference(RobotKind::Unicycle, Refinement::ModeSelective);
+        let reference = cfg.sampler.warm_schedule.clone();
+        CfmOptions::default().apply(&mut cfg).unwrap();
+        assert_eq!(cfg.sampler.warm_schedule, reference, "the default is the reference");
+        CfmOptions { warm_tau: 0.5, ..CfmOptions::default() }.apply(&mut cfg).unwrap();
+        assert_eq!(&cfg.sampler.warm_schedule[..], &[0.5, 0.8, 0.85, 0.9, 0.92, 0.94, 0.96, 0.98, 1.0]);
+        assert!(CfmOptions { warm_tau: 1.0, ..CfmOptions::default() }.apply(&mut cfg).is_err());
+        CfmOptions { frame: FrameArg::World, warm_from: WarmArg::None, warm_tau: 0.8 }.apply(&mut cfg).unwrap();
+        assert_eq!((cfg.axis, cfg.warm), (FrameAxis::World, None));
+    }
+
+    #[test]
+    fn every_name_builds_with_the_shipped_model() {
+        for name in NAMES {
+            let p = build(name, RobotKind::DoubleIntegrator.model(), 1).unwrap();
+            assert_eq!(p.name(), *name);
+        }
+        assert!(build("nope", RobotKind::Unicycle.model(), 1).is_err());
+    }
 }

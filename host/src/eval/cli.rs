@@ -64,6 +64,8 @@ pub struct EvalArgs {
     /// Model blob for the CFM planners (default: the shipped model).
     #[arg(long)]
     pub model: Option<PathBuf>,
+    #[command(flatten)]
+    pub cfm: planners::CfmOptions,
 }
 
 /// The default worker count: the number of cores.
@@ -84,7 +86,8 @@ pub fn run(a: EvalArgs) -> Result<()> {
     let env = EnvSource::from_args(&a.env)?;
     let model = if planners::needs_model(&a.planner) { Some(planners::load_model(a.model.as_deref())?) } else { None };
     // Fail early (before any thread starts) on an unknown planner name.
-    let name = planners::build_with_model(&a.planner, kind.model(), 0, model)?.name();
+    let options = a.cfm;
+    let name = planners::build_with_options(&a.planner, kind.model(), 0, model, &options)?.name();
     let spec = EvalSpec {
         env,
         robot: kind,
@@ -95,7 +98,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
         progress: true,
     };
     let planner = a.planner.clone();
-    let factory = move |seed: u64| planners::build_with_model(&planner, kind.model(), seed, model);
+    let factory = move |seed: u64| planners::build_with_options(&planner, kind.model(), seed, model, &options);
     let episodes = run_scenarios(&spec, &factory)?;
     let metrics: Vec<_> = episodes.into_iter().map(|e| e.metrics).collect();
     let labels = RowLabels { env: spec.env.name(), dynamics: kind.name(), planner: name };

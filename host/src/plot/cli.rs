@@ -28,9 +28,11 @@ pub struct PlotArgs {
     /// Output SVG.
     #[arg(long)]
     pub out: PathBuf,
-    /// Trained CFM model for the CFM planners (accepted, not used yet).
+    /// Model blob for the CFM planners (default: the shipped model).
     #[arg(long)]
     pub model: Option<PathBuf>,
+    #[command(flatten)]
+    pub cfm: planners::CfmOptions,
 }
 
 /// Runs `flowmppi plot`.
@@ -41,7 +43,8 @@ pub fn run(a: PlotArgs) -> Result<()> {
     let kind = a.dynamics.kind();
     let source = EnvSource::from_args(&a.env)?;
     let mut env = source.build(a.scenario)?;
-    let mut planner = planners::build(&a.planner, kind.model(), a.scenario as u64)?;
+    let model = if planners::needs_model(&a.planner) { Some(planners::load_model(a.model.as_deref())?) } else { None };
+    let mut planner = planners::build_with_options(&a.planner, kind.model(), a.scenario as u64, model, &a.cfm)?;
     let cfg = EpisodeConfig { record: Record { trajectory: true, plan_steps: a.steps.clone() }, ..Default::default() };
     let ep = run_episode(a.scenario, env.as_mut(), kind.model(), planner.as_mut(), &cfg, None);
     let m = &ep.metrics;
