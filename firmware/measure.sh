@@ -40,6 +40,10 @@ QEMU=(qemu-system-arm -machine mps2-an500 -cpu cortex-m7 -nographic -monitor non
   -semihosting-config enable=on,target=native -icount shift=0 -kernel)
 
 command -v qemu-system-arm >/dev/null || { echo "measure.sh: qemu-system-arm not found" >&2; exit 1; }
+# Source paths end up in the image (panic locations), so the checkout's folder would change
+# flash sizes and, through layout, instruction counts: map them to fixed names
+# (cargo merges these with the rustflags of .cargo/config.toml).
+export CARGO_TARGET_THUMBV7EM_NONE_EABIHF_RUSTFLAGS="--remap-path-prefix=$ROOT=/flowmppi --remap-path-prefix=${CARGO_HOME:-$HOME/.cargo}=/cargo"
 cargo build --release --locked --bins
 
 fail=0
