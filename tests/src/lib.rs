@@ -34,18 +34,7 @@ impl VelocityField for GaussianField {
         out: &mut [Vec2],
         _s: &mut [f32],
     ) -> Result<(), Error> {
-        if len == 0 {
-            return Err(Error::EmptySequence);
-        }
-        if len > self.max_len {
-            return Err(Error::InvalidConfig);
-        }
-        if !z.len().is_multiple_of(len) || out.len() != z.len() {
-            return Err(Error::BufferTooSmall);
-        }
-        if !(tau.is_finite() && goal.x.is_finite() && goal.y.is_finite()) {
-            return Err(Error::NonFiniteInput);
-        }
+        flowmppi_core::field::check_args(z, len, self.max_len, goal, tau, out, 0, 0)?;
         let s2 = self.spread * self.spread;
         let k = (tau * s2 - (1.0 - tau)) / (tau * tau * s2 + (1.0 - tau) * (1.0 - tau));
         for (o, x) in out.iter_mut().zip(z) {

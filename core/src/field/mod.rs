@@ -148,9 +148,11 @@ pub fn positional_encoding(pos: usize, out: &mut [f32]) {
     }
 }
 
-/// Common argument checks of [`VelocityField::eval_batch`].
+/// Common argument checks of [`VelocityField::eval_batch`], with the errors its contract
+/// lists; `scratch` is the scratch length given and `need` what the field needs. Returns the
+/// batch size. Public so that every implementor, in this crate or not, checks alike.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn check_args(
+pub fn check_args(
     z: &[Vec2],
     len: usize,
     max_len: usize,
