@@ -124,20 +124,21 @@ fn matvec_g<const G: usize>(m: &Matrix<'_>, rows: usize, cols: usize, x: &[f32],
         match m.w {
             Weights::F32(b) => {
                 if nr == ROWS {
-                    let w: [&[u8]; ROWS] =
+                    let [w0, w1, w2, w3]: [&[u8]; ROWS] =
                         core::array::from_fn(|k| &b[4 * (r + k) * m.cols..4 * ((r + k) * m.cols + cols)]);
-                    for (i, xv) in x.chunks_exact(G).enumerate() {
+                    let ws = w0.chunks_exact(4).zip(w1.chunks_exact(4)).zip(w2.chunks_exact(4)).zip(w3.chunks_exact(4));
+                    for (xv, (((c0, c1), c2), c3)) in x.chunks_exact(G).zip(ws) {
+                        let wk = [le_f32(c0), le_f32(c1), le_f32(c2), le_f32(c3)];
                         for k in 0..ROWS {
-                            let wk = f32_at(w[k], i);
                             for s in 0..G {
-                                acc[k][s] += wk * xv[s];
+                                acc[k][s] += wk[k] * xv[s];
                             }
                         }
                     }
                 } else {
                     let w = &b[4 * r * m.cols..4 * (r * m.cols + cols)];
-                    for (i, xv) in x.chunks_exact(G).enumerate() {
-                        let wk = f32_at(w, i);
+                    for (xv, c) in x.chunks_exact(G).zip(w.chunks_exact(4)) {
+                        let wk = le_f32(c);
                         for s in 0..G {
                             acc[0][s] += wk * xv[s];
                         }
@@ -175,6 +176,12 @@ fn matvec_g<const G: usize>(m: &Matrix<'_>, rows: usize, cols: usize, x: &[f32],
         }
         r += nr;
     }
+}
+
+/// A little-endian `f32` from a 4-byte chunk (one unaligned load).
+#[inline(always)]
+fn le_f32(c: &[u8]) -> f32 {
+    f32::from_le_bytes([c[0], c[1], c[2], c[3]])
 }
 
 impl Mlp<'_> {
