@@ -46,6 +46,7 @@
 pub mod cost;
 pub mod error;
 pub mod field;
+pub mod lowest;
 pub mod mppi;
 
 pub mod planner;

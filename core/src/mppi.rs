@@ -17,7 +17,7 @@
 //! Draw order (part of the determinism contract): sample by sample, step by step, the
 //! first control component before the second, all from the one [`Gaussian`] passed in.
 
-use crate::{Error, RobotModel, Vec2, cost::CostParams, rng::Gaussian, scene::Prediction};
+use crate::{Error, RobotModel, Vec2, cost::CostParams, lowest::LowestK, rng::Gaussian, scene::Prediction};
 
 /// How the planning horizon evolves over an episode.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -259,25 +259,17 @@ impl<const H: usize, const KS: usize> ModeSelectiveMppi<H, KS> {
             return Err(Error::BufferTooSmall);
         }
         // The KS lowest selection scores, ascending; ties keep the earlier candidate.
-        let mut best: [(f32, usize); KS] = [(f32::INFINITY, usize::MAX); KS];
-        let mut n = 0usize;
+        let mut best = LowestK::<f32, KS>::new(f32::INFINITY);
         let count = (candidates.len() - h) / stride + 1;
         for i in 0..count {
             let c = &candidates[i * stride..i * stride + h];
-            let s = cost.selection_score(model, pred, c, u_before, previous);
-            if n < KS || s < best[KS - 1].0 {
-                let mut j = if n < KS { n } else { KS - 1 };
-                while j > 0 && s < best[j - 1].0 {
-                    best[j] = best[j - 1];
-                    j -= 1;
-                }
-                best[j] = (s, i);
-                n = (n + 1).min(KS);
-            }
+            best.offer(cost.selection_score(model, pred, c, u_before, previous), i);
         }
-        self.n_modes = n;
-        let mut winner = ModeChoice { candidate: best[0].1, slot: 0, cost: f32::INFINITY };
-        for (slot, &(_, idx)) in best.iter().enumerate().take(n) {
+        // At least one candidate was offered and KS > 0, so `best` is not empty.
+        let best = best.as_slice();
+        self.n_modes = best.len();
+        let mut winner = ModeChoice { candidate: best.first().map_or(0, |b| b.1), slot: 0, cost: f32::INFINITY };
+        for (slot, &(_, idx)) in best.iter().enumerate() {
             self.chosen[slot] = idx;
             let seq = &mut self.refined[slot][..h];
             seq.copy_from_slice(&candidates[idx * stride..idx * stride + h]);

@@ -20,7 +20,7 @@
 //! The rewards are piecewise smooth (the `min` and the top-k choice switch); at a switch the
 //! gradient is the one of the branch taken.
 
-use crate::{Error, Scene, Vec2, real::Real, scene::Human};
+use crate::{Error, Scene, Vec2, lowest::LowestK, real::Real, scene::Human};
 use nalgebra::Vector2;
 
 /// How many of the most violated humans count at each step.
@@ -252,23 +252,15 @@ fn cbf_impl<F: Real, const N: usize>(
             let hdot = two * (dx * (ut.x - vx) + dy * (ut.y - vy));
             *ci = hdot + alpha * hv;
         }
-        let mut worst: [(F, usize); TOP_K] = [(zero, usize::MAX); TOP_K];
-        let mut n_worst = 0usize;
+        let mut worst = LowestK::<F, TOP_K>::new(zero);
         for (i, &c) in cs.iter().enumerate().take(scene.n) {
-            if c < zero && (n_worst < TOP_K || c < worst[TOP_K - 1].0) {
-                // Insert keeping ascending order; on ties the earlier human stays ahead.
-                let mut j = if n_worst < TOP_K { n_worst } else { TOP_K - 1 };
-                while j > 0 && c < worst[j - 1].0 {
-                    worst[j] = worst[j - 1];
-                    j -= 1;
-                }
-                worst[j] = (c, i);
-                n_worst = (n_worst + 1).min(TOP_K);
+            if c < zero {
+                worst.offer(c, i);
             }
         }
         let mut gu = Vector2::<F>::zeros();
         let mut gp = Vector2::<F>::zeros();
-        for (j, &(c, i)) in worst.iter().take(n_worst).enumerate() {
+        for (j, &(c, i)) in worst.as_slice().iter().enumerate() {
             let w = F::of(scene.weights[j]);
             total += w * c;
             if grad.is_some() {
