@@ -79,48 +79,31 @@ impl CostParams {
     /// `Σ_i min(1, exp(−β(‖p − q_i‖ − r)))` over the humans predicted at the end of control `t`.
     ///
     /// Beyond `r + 30/β` a term is below e^−30 ≈ 1e-13, under an f32 ulp of any stage cost,
-    /// so it is skipped. A first pass (a loop the compiler vectorises) marks the humans that
-    /// near; most steps end there, and the second pass visits only the marked ones, in
-    /// ascending order, so the sum is the same as over all humans.
+    /// so it is skipped; a first pass asks whether any human is that near (a loop the
+    /// compiler vectorises) and most steps end there.
     #[inline]
     pub fn crowd_proximity<const N: usize, const H: usize>(&self, pred: &Prediction<N, H>, t: usize, pos: Vec2) -> f32 {
         let reach = self.radius_m + 30.0 / self.beta;
         let reach2 = if reach.is_finite() && reach > 0.0 { reach * reach } else { f32::INFINITY };
-        let d2 = |x: f32, y: f32| {
-            let (dx, dy) = (pos.x - x, pos.y - y);
-            dx * dx + dy * dy
-        };
+        let (xs, ys) = pred.slots(t);
+        let mut near = 0u32;
+        for i in 0..N {
+            let (dx, dy) = (pos.x - xs[i], pos.y - ys[i]);
+            near |= (dx * dx + dy * dy < reach2) as u32;
+        }
         let (xs, ys) = pred.at(t);
+        if near == 0 {
+            return if pos.x.is_nan() || pos.y.is_nan() { f32::NAN } else { 0.0 };
+        }
         let mut prox = 0.0;
-        if N <= 64 {
-            let (sx, sy) = pred.slots(t);
-            let mut near = 0u64;
-            for i in 0..N {
-                near |= ((d2(sx[i], sy[i]) < reach2) as u64) << i;
-            }
-            // Slots past the humans hold far-away padding; drop them all the same.
-            if xs.len() < 64 {
-                near &= (1u64 << xs.len()) - 1;
-            }
-            if near == 0 {
-                return if pos.x.is_nan() || pos.y.is_nan() { f32::NAN } else { 0.0 };
-            }
-            while near != 0 {
-                let i = near.trailing_zeros() as usize;
-                near &= near - 1;
-                if let (Some(&x), Some(&y)) = (xs.get(i), ys.get(i)) {
-                    prox += proximity(libm::sqrtf(d2(x, y)), self.beta, self.radius_m);
-                }
-            }
-            return prox;
-        }
-        for (&x, &y) in xs.iter().zip(ys) {
-            let d = d2(x, y);
-            if d < reach2 {
-                prox += proximity(libm::sqrtf(d), self.beta, self.radius_m);
+        for (x, y) in xs.iter().zip(ys) {
+            let (dx, dy) = (pos.x - x, pos.y - y);
+            let d2 = dx * dx + dy * dy;
+            if d2 < reach2 {
+                prox += proximity(libm::sqrtf(d2), self.beta, self.radius_m);
             }
         }
-        if pos.x.is_nan() || pos.y.is_nan() { f32::NAN } else { prox }
+        prox
     }
 
     /// The terminal cost of the final position `pos`.
@@ -217,8 +200,8 @@ mod tests {
         assert!(p.rollout_cost(&m, &scene, &nan, Vec2::zeros()).is_finite());
     }
 
-    /// The sum over the marked humans equals, bit for bit, the plain sum over every human
-    /// (both the masked path, N ≤ 64, and the plain one), NaN positions give NaN.
+    /// The skipping sum equals, bit for bit, the plain sum over every human within reach,
+    /// for several capacities and crowd sizes; a NaN position gives NaN.
     #[test]
     fn crowd_proximity_equals_the_plain_sum() {
         fn check<const N: usize>(n: usize) {

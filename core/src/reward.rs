@@ -253,27 +253,9 @@ fn cbf_impl<F: Real, const N: usize>(
             *ci = hdot + alpha * hv;
         }
         let mut worst = LowestK::<F, TOP_K>::new(zero);
-        if N <= 64 {
-            // Mark the violated humans without a branch, then offer only those, in order.
-            let mut neg = 0u64;
-            for (i, &c) in cs.iter().enumerate() {
-                neg |= ((c < zero) as u64) << i;
-            }
-            if scene.n < 64 {
-                neg &= (1u64 << scene.n) - 1;
-            }
-            while neg != 0 {
-                let i = neg.trailing_zeros() as usize;
-                neg &= neg - 1;
-                if let Some(&c) = cs.get(i) {
-                    worst.offer(c, i);
-                }
-            }
-        } else {
-            for (i, &c) in cs.iter().enumerate().take(scene.n) {
-                if c < zero {
-                    worst.offer(c, i);
-                }
+        for (i, &c) in cs.iter().enumerate().take(scene.n) {
+            if c < zero {
+                worst.offer(c, i);
             }
         }
         let mut gu = Vector2::<F>::zeros();
