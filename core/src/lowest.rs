@@ -6,8 +6,8 @@
 /// The `K` smallest keys offered so far, ascending, each with the index it was offered with.
 ///
 /// Insertion is stable: of equal keys the one offered first stays ahead. While fewer than `K`
-/// keys are held every offer is kept (a NaN key then sits after every key it cannot be ordered
-/// against); once full, an offer is kept only when it is smaller than the largest held key,
+/// keys are held every offer is kept (a NaN key goes to the end, and no later key moves past
+/// it); once full, an offer is kept only when it is smaller than the largest held key,
 /// which it pushes out.
 #[derive(Debug, Clone, Copy)]
 pub struct LowestK<T, const K: usize> {
