@@ -10,7 +10,11 @@
 //!
 //! A NaN anywhere makes a cost `+∞`, so such a rollout gets zero MPPI weight.
 
-use crate::{RobotModel, RobotState, Vec2, scene::Prediction};
+use crate::{
+    LaneStates, RobotModel, RobotState, Vec2,
+    lanes::{self, LANES, Lanes},
+    scene::Prediction,
+};
 
 /// Weights and shape of the MPPI costs. [`Default`] gives the reference values.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -139,6 +143,126 @@ impl CostParams {
         if total.is_finite() { total } else { f32::INFINITY }
     }
 
+    /// [`CostParams::rollout_cost`] of [`LANES`] control sequences at once, bit for bit.
+    ///
+    /// Lane `l` scores `rows[l]`. Rows as long as `rows[0]` are rolled out together with
+    /// lane-wise code; a row of any other length is scored by the scalar path, so the
+    /// result never depends on how sequences are grouped.
+    pub fn rollout_costs<const N: usize, const H: usize, M: RobotModel + ?Sized>(
+        &self,
+        model: &M,
+        pred: &Prediction<N, H>,
+        rows: &[&[Vec2]; LANES],
+        u_before: Vec2,
+    ) -> Lanes {
+        if LANES == 1 {
+            // No vector unit: the scalar rollout is the cheaper way to the same bits.
+            return core::array::from_fn(|l| self.rollout_cost(model, pred, rows[l], u_before));
+        }
+        let h = rows[0].len().min(H);
+        let limits = model.limits();
+        let goal = pred.goal();
+        let mut s = LaneStates::splat(pred.robot());
+        let (mut upx, mut upy) = ([u_before.x; LANES], [u_before.y; LANES]);
+        let mut decay = 1.0f32;
+        let mut total = [0.0f32; LANES];
+        let same: [bool; LANES] = core::array::from_fn(|l| rows[l].len().min(H) == h);
+        #[allow(clippy::needless_range_loop)] // `t` indexes every lane's row
+        for t in 0..h {
+            let (ux, uy): (Lanes, Lanes) = (
+                core::array::from_fn(|l| if same[l] { rows[l][t].x } else { 0.0 }),
+                core::array::from_fn(|l| if same[l] { rows[l][t].y } else { 0.0 }),
+            );
+            let (ux, uy) = limits.clamp_lanes(&ux, &uy);
+            model.step_lanes(&mut s, &ux, &uy);
+            let prox = self.crowd_proximity_lanes(pred, t, &s.x, &s.y);
+            let dg = lanes::sqrtf::<LANES>(&core::array::from_fn(|l| {
+                let (dx, dy) = (s.x[l] - goal.x, s.y[l] - goal.y);
+                dx * dx + dy * dy
+            }));
+            let du = lanes::sqrtf::<LANES>(&core::array::from_fn(|l| {
+                let (dx, dy) = (ux[l] - upx[l], uy[l] - upy[l]);
+                dx * dx + dy * dy
+            }));
+            let wp = self.proximity_weight * (1.0 + decay);
+            for l in 0..LANES {
+                total[l] += self.goal_weight * dg[l] + wp * prox[l] + self.smooth_weight * du[l];
+            }
+            (upx, upy) = (ux, uy);
+            decay *= self.proximity_decay;
+        }
+        let dg = lanes::sqrtf::<LANES>(&core::array::from_fn(|l| {
+            let (dx, dy) = (s.x[l] - goal.x, s.y[l] - goal.y);
+            dx * dx + dy * dy
+        }));
+        let mut out = [0.0f32; LANES];
+        for l in 0..LANES {
+            let c = total[l] + self.terminal_weight * dg[l];
+            out[l] = if c.is_finite() { c } else { f32::INFINITY };
+        }
+        for l in 0..LANES {
+            if !same[l] {
+                out[l] = self.rollout_cost(model, pred, rows[l], u_before);
+            }
+        }
+        out
+    }
+
+    /// [`CostParams::crowd_proximity`] of [`LANES`] positions at once, bit for bit.
+    ///
+    /// Distances of every (human, lane) pair first (vector code); the exponentials only for
+    /// humans that some lane is within reach of. A lane adds exactly 0.0 for a human out of
+    /// its reach, which leaves its sum unchanged.
+    #[inline]
+    pub fn crowd_proximity_lanes<const N: usize, const H: usize>(
+        &self,
+        pred: &Prediction<N, H>,
+        t: usize,
+        px: &Lanes,
+        py: &Lanes,
+    ) -> Lanes {
+        let reach = self.radius_m + 30.0 / self.beta;
+        let reach2 = if reach.is_finite() && reach > 0.0 { reach * reach } else { f32::INFINITY };
+        let (xs, ys) = pred.slots(t);
+        let mut d2 = [[0.0f32; LANES]; N];
+        let mut near = 0u32;
+        for i in 0..N {
+            for l in 0..LANES {
+                let (dx, dy) = (px[l] - xs[i], py[l] - ys[i]);
+                let d = dx * dx + dy * dy;
+                d2[i][l] = d;
+                near |= (d < reach2) as u32;
+            }
+        }
+        let mut prox = [0.0f32; LANES];
+        if near != 0 {
+            for row in d2.iter().take(pred.humans()) {
+                let mut row_near = 0u32;
+                for &d in row {
+                    row_near |= (d < reach2) as u32;
+                }
+                if row_near == 0 {
+                    continue;
+                }
+                let d = lanes::sqrtf(row);
+                // Lanes out of reach get argument 0, inside the vector domain of expf.
+                let arg: Lanes =
+                    core::array::from_fn(|l| if row[l] < reach2 { -self.beta * (d[l] - self.radius_m) } else { 0.0 });
+                let e = lanes::expf(&arg);
+                for l in 0..LANES {
+                    let term = if d[l] <= self.radius_m { 1.0 } else { e[l].min(1.0) };
+                    prox[l] += if row[l] < reach2 { term } else { 0.0 };
+                }
+            }
+        }
+        for l in 0..LANES {
+            if px[l].is_nan() || py[l].is_nan() {
+                prox[l] = f32::NAN;
+            }
+        }
+        prox
+    }
+
     /// `w_sel·Σ_t ‖u_t − u*_t‖²` over the common length of `controls` and `previous`.
     pub fn selection_smoothness(&self, controls: &[Vec2], previous: &[Vec2]) -> f32 {
         let s: f32 = controls.iter().zip(previous).map(|(a, b)| (a - b).norm_squared()).sum();
@@ -198,6 +322,49 @@ mod tests {
         assert!(b < a, "around {b} straight {a}");
         let nan = [Vec2::new(f32::NAN, 0.0); 3];
         assert!(p.rollout_cost(&m, &scene, &nan, Vec2::zeros()).is_finite());
+    }
+
+    /// The batched rollout equals the scalar one bit for bit: every robot, crowded and empty
+    /// scenes, an unwrapped start heading, saturated and non-finite controls, rows of
+    /// another length.
+    #[test]
+    fn rollout_costs_equal_the_scalar_cost() {
+        use crate::rng::Gaussian;
+        let mut g = Gaussian::new(5);
+        let mut humans = [Human::new(Vec2::zeros(), Vec2::zeros()); 20];
+        for (case, n) in [20usize, 20, 3, 0, 20, 12].into_iter().enumerate() {
+            for h in humans.iter_mut().take(n) {
+                *h = Human::new(
+                    Vec2::new(1.5 * g.standard(), 1.5 * g.standard()),
+                    Vec2::new(0.5 * g.standard(), 0.5 * g.standard()),
+                );
+            }
+            let heading = [0.3, 7.0, -3.1, 3.0, -20.0, 1.0][case];
+            let robot = RobotState { pos: Vec2::new(0.1, -0.2), heading, vel: Vec2::new(0.2, 0.1) };
+            let obs = Observation { robot, goal: Vec2::new(4.0, 1.0), humans: &humans[..n] };
+            let pred = Prediction::<20, 40>::from_scene(&crate::Scene::<20>::from_observation(&obs).unwrap());
+            let p = CostParams::default();
+            for kind in [RobotKind::Unicycle, RobotKind::DoubleIntegrator, RobotKind::SingleIntegrator] {
+                let m = kind.model();
+                let mut rows = [[Vec2::zeros(); 40]; LANES];
+                for (l, r) in rows.iter_mut().enumerate() {
+                    for u in r.iter_mut() {
+                        *u = Vec2::new(0.8 + 1.5 * g.standard(), 1.5 * g.standard());
+                    }
+                    if l == 3 {
+                        r[5] = Vec2::new(f32::NAN, f32::INFINITY);
+                    }
+                }
+                let lens: [usize; LANES] = core::array::from_fn(|l| [40, 40, 40, 40, 17, 40, 0, 40][l % 8]);
+                let refs: [&[Vec2]; LANES] = core::array::from_fn(|l| &rows[l][..lens[l]]);
+                let ub = Vec2::new(0.3, -0.1);
+                let got = p.rollout_costs(&m, &pred, &refs, ub);
+                for l in 0..LANES {
+                    let want = p.rollout_cost(&m, &pred, refs[l], ub);
+                    assert_eq!(got[l].to_bits(), want.to_bits(), "case {case} {kind:?} lane {l}: {} vs {want}", got[l]);
+                }
+            }
+        }
     }
 
     /// The skipping sum equals, bit for bit, the plain sum over every human within reach,

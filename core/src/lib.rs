@@ -43,9 +43,13 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+#[cfg(feature = "std")]
+extern crate std;
+
 pub mod cost;
 pub mod error;
 pub mod field;
+pub mod lanes;
 pub mod lowest;
 pub mod mppi;
 
@@ -60,7 +64,7 @@ pub mod scene;
 pub use error::Error;
 pub use planner::{Plan, Planner};
 pub use robot::{
-    ControlLimits, DoubleIntegrator, Robot, RobotKind, RobotModel, RobotState, SingleIntegrator, Unicycle,
+    ControlLimits, DoubleIntegrator, LaneStates, Robot, RobotKind, RobotModel, RobotState, SingleIntegrator, Unicycle,
 };
 pub use scene::{Human, Observation, Scene, SceneReport};
 

@@ -16,8 +16,13 @@
 //!
 //! Draw order (part of the determinism contract): sample by sample, step by step, the
 //! first control component before the second, all from the one [`Gaussian`] passed in.
+//! Samples are rolled out [`LANES`] at a time ([`CostParams::rollout_costs`]) and folded
+//! into the weighted mean in sample order, so the result is the same bits as one sample at
+//! a time.
 
-use crate::{Error, RobotModel, Vec2, cost::CostParams, lowest::LowestK, rng::Gaussian, scene::Prediction};
+use crate::{
+    Error, RobotModel, Vec2, cost::CostParams, lanes::LANES, lowest::LowestK, rng::Gaussian, scene::Prediction,
+};
 
 /// How the planning horizon evolves over an episode.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -82,11 +87,12 @@ impl MppiParams {
     }
 }
 
-/// The working memory of MPPI for horizons up to `H`: two sequences, independent of the
-/// number of samples.
+/// The working memory of MPPI for horizons up to `H`: [`LANES`] sample sequences scored
+/// together, their noise, and the weighted sum; independent of the number of samples.
 #[derive(Debug, Clone)]
 pub struct Mppi<const H: usize> {
-    sample: [Vec2; H],
+    samples: [[Vec2; H]; LANES],
+    noise: [[f32; 2]; H],
     acc: [Vec2; H],
 }
 
@@ -108,7 +114,8 @@ pub struct MppiOutcome {
 impl<const H: usize> Mppi<H> {
     /// Empty working memory.
     pub const fn new() -> Self {
-        Self { sample: [Vec2::new(0.0, 0.0); H], acc: [Vec2::new(0.0, 0.0); H] }
+        let z = [Vec2::new(0.0, 0.0); H];
+        Self { samples: [z; LANES], noise: [[0.0; 2]; H], acc: z }
     }
 
     /// Replaces `seq` (robot controls, `seq.len() ≤ H`) by its MPPI update(s).
@@ -148,32 +155,42 @@ impl<const H: usize> Mppi<H> {
             for a in self.acc[..h].iter_mut() {
                 *a = Vec2::zeros();
             }
-            for _ in 0..params.samples {
-                for (s, n) in self.sample[..h].iter_mut().zip(seq.iter()) {
-                    let e = Vec2::new(rng.standard(), rng.standard());
-                    *s = limits.clamp(n + params.sigma.component_mul(&e));
-                }
-                let c = cost.rollout_cost(model, pred, &self.sample[..h], u_before);
-                if !c.is_finite() {
-                    continue;
-                }
-                outcome.finite_samples += 1;
-                let w = if c < min_cost {
-                    // New minimum: rescale what was accumulated to the new reference.
-                    let f = if min_cost.is_finite() { libm::expf(-(min_cost - c) * inv_lambda) } else { 0.0 };
-                    weight_sum *= f;
-                    for a in self.acc[..h].iter_mut() {
-                        *a *= f;
+            let mut done = 0;
+            while done < params.samples {
+                // A group of up to LANES samples, drawn in sample order and scored together;
+                // lanes past the group's end repeat its first sample and are not used.
+                let n = (params.samples - done).min(LANES);
+                for l in 0..n {
+                    rng.fill(self.noise[..h].as_flattened_mut());
+                    for ((s, u), e) in self.samples[l][..h].iter_mut().zip(seq.iter()).zip(&self.noise[..h]) {
+                        *s = limits.clamp(u + params.sigma.component_mul(&Vec2::new(e[0], e[1])));
                     }
-                    min_cost = c;
-                    1.0
-                } else {
-                    libm::expf(-(c - min_cost) * inv_lambda)
-                };
-                weight_sum += w;
-                for (a, s) in self.acc[..h].iter_mut().zip(self.sample[..h].iter()) {
-                    *a += s * w;
                 }
+                let rows: [&[Vec2]; LANES] = core::array::from_fn(|l| &self.samples[if l < n { l } else { 0 }][..h]);
+                let costs = cost.rollout_costs(model, pred, &rows, u_before);
+                for (l, &c) in costs.iter().enumerate().take(n) {
+                    if !c.is_finite() {
+                        continue;
+                    }
+                    outcome.finite_samples += 1;
+                    let w = if c < min_cost {
+                        // New minimum: rescale what was accumulated to the new reference.
+                        let f = if min_cost.is_finite() { libm::expf(-(min_cost - c) * inv_lambda) } else { 0.0 };
+                        weight_sum *= f;
+                        for a in self.acc[..h].iter_mut() {
+                            *a *= f;
+                        }
+                        min_cost = c;
+                        1.0
+                    } else {
+                        libm::expf(-(c - min_cost) * inv_lambda)
+                    };
+                    weight_sum += w;
+                    for (a, s) in self.acc[..h].iter_mut().zip(self.samples[l][..h].iter()) {
+                        *a += s * w;
+                    }
+                }
+                done += n;
             }
             outcome.best_sample_cost = min_cost;
             if weight_sum > 0.0 && weight_sum.is_finite() {
@@ -261,9 +278,15 @@ impl<const H: usize, const KS: usize> ModeSelectiveMppi<H, KS> {
         // The KS lowest selection scores, ascending; ties keep the earlier candidate.
         let mut best = LowestK::<f32, KS>::new(f32::INFINITY);
         let count = (candidates.len() - h) / stride + 1;
-        for i in 0..count {
-            let c = &candidates[i * stride..i * stride + h];
-            best.offer(cost.selection_score(model, pred, c, u_before, previous), i);
+        let row = |i: usize| &candidates[i * stride..i * stride + h];
+        for first in (0..count).step_by(LANES) {
+            let rows: [&[Vec2]; LANES] = core::array::from_fn(|l| row((first + l).min(count - 1)));
+            let costs = cost.rollout_costs(model, pred, &rows, u_before);
+            for (l, &c) in costs.iter().enumerate().take(count - first) {
+                // selection_score, with the rollout cost from the batch.
+                let score = c + cost.selection_smoothness(rows[l], previous);
+                best.offer(if score.is_finite() { score } else { f32::INFINITY }, first + l);
+            }
         }
         // At least one candidate was offered and KS > 0, so `best` is not empty.
         let best = best.as_slice();

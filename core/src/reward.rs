@@ -239,23 +239,30 @@ fn cbf_impl<F: Real, const N: usize>(
     let mut total = zero;
     // Prefix sum of ∂R_t/∂p_t over t < k, and its final value S_total.
     let mut prefix = Vector2::<F>::zeros();
+    let slots = scene.n.div_ceil(8).saturating_mul(8).min(N);
     for (t, ut) in u.iter().enumerate() {
         p += ut * dt;
         let tau = dt * F::of((t + 1) as f32);
-        // Constraint values of every slot (vectorisable), then the TOP_K most negative.
+        // Constraint values of the occupied slots rounded up to a multiple of 8 (vector code;
+        // spare slots never violate), then the TOP_K most negative, if any is negative.
         let mut cs = [zero; N];
-        for (i, ci) in cs.iter_mut().enumerate() {
+        let mut violated = 0u32;
+        for (i, ci) in cs.iter_mut().enumerate().take(slots) {
             let (vx, vy) = (F::of(scene.vx[i]), F::of(scene.vy[i]));
             let dx = p.x - (F::of(scene.qx[i]) + vx * tau);
             let dy = p.y - (F::of(scene.qy[i]) + vy * tau);
             let hv = dx * dx + dy * dy - r2;
             let hdot = two * (dx * (ut.x - vx) + dy * (ut.y - vy));
-            *ci = hdot + alpha * hv;
+            let c = hdot + alpha * hv;
+            *ci = c;
+            violated |= (c < zero) as u32;
         }
         let mut worst = LowestK::<F, TOP_K>::new(zero);
-        for (i, &c) in cs.iter().enumerate().take(scene.n) {
-            if c < zero {
-                worst.offer(c, i);
+        if violated != 0 {
+            for (i, &c) in cs.iter().enumerate().take(scene.n) {
+                if c < zero {
+                    worst.offer(c, i);
+                }
             }
         }
         let mut gu = Vector2::<F>::zeros();

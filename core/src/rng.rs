@@ -4,8 +4,12 @@
 //! on a Cortex-M. The generator implements [`rand_core::TryRng`] (hence [`rand_core::Rng`])
 //! and [`rand_core::SeedableRng`].
 
+use crate::lanes;
 use core::convert::Infallible;
 use rand_core::{SeedableRng, TryRng};
+
+/// Accepted pairs whose transform [`Gaussian::fill`] computes together.
+pub const FILL_PAIRS: usize = if lanes::LANES > 1 { 16 } else { 1 };
 
 /// xoshiro128++ (Blackman & Vigna): 128 bits of state, 32-bit output, fast on 32-bit cores.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -139,6 +143,53 @@ impl Gaussian {
         }
     }
 
+    /// Fills `out` with draws from N(0, 1): the same numbers, in the same order, as
+    /// `out.len()` calls of [`Gaussian::standard`], and it leaves the same spare behind.
+    ///
+    /// The accept-reject loop runs over the uniforms one pair at a time (it is sequential),
+    /// then the `logf`/`sqrtf` of [`FILL_PAIRS`] accepted pairs are computed lane-wise.
+    pub fn fill(&mut self, out: &mut [f32]) {
+        let mut i = 0;
+        if let Some(z) = self.spare.take() {
+            match out.first_mut() {
+                Some(o) => *o = z,
+                None => {
+                    self.spare = Some(z);
+                    return;
+                }
+            }
+            i = 1;
+        }
+        while i < out.len() {
+            let pairs = (out.len() - i).div_ceil(2).min(FILL_PAIRS);
+            let (mut xs, mut ys, mut ss) = ([0.0f32; FILL_PAIRS], [0.0f32; FILL_PAIRS], [0.5f32; FILL_PAIRS]);
+            let mut k = 0;
+            while k < pairs {
+                let x = (self.rng.next_word() >> 8) as f32 * (2.0 / 16_777_216.0) - 1.0;
+                let y = (self.rng.next_word() >> 8) as f32 * (2.0 / 16_777_216.0) - 1.0;
+                let s = x * x + y * y;
+                // Written unconditionally; a rejected pair is overwritten by the next one.
+                (xs[k], ys[k], ss[k]) = (x, y, s);
+                k += (s < 1.0 && s > 1.0 / 70_368_744_177_664.0) as usize;
+            }
+            // Slots past `pairs` keep s = 0.5, a harmless input.
+            let logs = lanes::logf(&ss);
+            let q: [f32; FILL_PAIRS] = core::array::from_fn(|j| -2.0 * logs[j] / ss[j]);
+            let f = lanes::sqrtf(&q);
+            for j in 0..pairs {
+                out[i] = xs[j] * f[j];
+                i += 1;
+                match out.get_mut(i) {
+                    Some(o) => {
+                        *o = ys[j] * f[j];
+                        i += 1;
+                    }
+                    None => self.spare = Some(ys[j] * f[j]),
+                }
+            }
+        }
+    }
+
     /// One draw from N(mean, sigma²).
     #[inline]
     pub fn normal(&mut self, mean: f32, sigma: f32) -> f32 {
@@ -184,6 +235,22 @@ mod tests {
         let var = s2 / n as f64 - mean * mean;
         assert!(mean.abs() < 0.01, "mean {mean}");
         assert!((var - 1.0).abs() < 0.01, "var {var}");
+    }
+
+    /// `fill` gives the numbers of `standard`, bit for bit, over odd and even lengths,
+    /// with a spare carried in and out.
+    #[test]
+    fn fill_equals_repeated_standard() {
+        let mut a = Gaussian::new(3);
+        let mut b = Gaussian::new(3);
+        let mut buf = [0.0f32; 200];
+        for n in [0usize, 1, 2, 3, 31, 32, 33, 140, 200, 7, 0, 5] {
+            a.fill(&mut buf[..n]);
+            for (k, x) in buf[..n].iter().enumerate() {
+                assert_eq!(x.to_bits(), b.standard().to_bits(), "len {n} index {k}");
+            }
+        }
+        assert_eq!(a.standard().to_bits(), b.standard().to_bits());
     }
 
     #[test]

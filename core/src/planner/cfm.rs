@@ -19,6 +19,7 @@ use crate::{
     DT, Error, Observation, Robot, RobotKind, RobotModel, Scene, Vec2,
     cost::CostParams,
     field::{Scratch, VelocityField},
+    lanes::LANES,
     mppi::{HorizonMode, ModeSelectiveMppi, MppiParams},
     reward::{GuidanceScene, WorldToModel},
     rng::Gaussian,
@@ -278,11 +279,14 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         let (winner, plan_cost) = match self.cfg.refinement {
             Refinement::None | Refinement::Joint => {
                 let mut best = (0usize, f32::INFINITY);
-                for b in 0..S {
-                    let c = cost.rollout_cost(&self.robot, &self.pred, &self.controls[b][..h], Vec2::zeros());
-                    self.costs[b] = c;
-                    if c < best.1 {
-                        best = (b, c);
+                for first in (0..S).step_by(LANES) {
+                    let rows: [&[Vec2]; LANES] = core::array::from_fn(|l| &self.controls[(first + l).min(S - 1)][..h]);
+                    let costs = cost.rollout_costs(&self.robot, &self.pred, &rows, Vec2::zeros());
+                    for (l, &c) in costs.iter().enumerate().take(S - first) {
+                        self.costs[first + l] = c;
+                        if c < best.1 {
+                            best = (first + l, c);
+                        }
                     }
                 }
                 if self.cfg.refinement == Refinement::None || !best.1.is_finite() {

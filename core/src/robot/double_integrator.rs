@@ -1,7 +1,7 @@
 //! Double integrator `(p, v)` with acceleration controls, and velocity tracking.
 
-use super::{ControlLimits, RobotModel, RobotState, check_track_args};
-use crate::{DT, Error, Vec2};
+use super::{ControlLimits, LaneStates, RobotModel, RobotState, check_track_args};
+use crate::{DT, Error, Vec2, lanes::Lanes};
 
 /// Double integrator: `p += v·dt` with the old `v`, then `v += a·dt`.
 ///
@@ -27,6 +27,17 @@ impl RobotModel for DoubleIntegrator {
     fn step(&self, s: &RobotState, a: Vec2) -> RobotState {
         let a = self.limits.clamp(a);
         RobotState { pos: s.pos + s.vel * DT, heading: s.heading, vel: s.vel + a * DT }
+    }
+
+    #[inline]
+    fn step_lanes(&self, s: &mut LaneStates, ax: &Lanes, ay: &Lanes) {
+        let (ax, ay) = self.limits.clamp_lanes(ax, ay);
+        for l in 0..ax.len() {
+            s.x[l] += s.vx[l] * DT;
+            s.y[l] += s.vy[l] * DT;
+            s.vx[l] += ax[l] * DT;
+            s.vy[l] += ay[l] * DT;
+        }
     }
 
     fn limits(&self) -> ControlLimits {

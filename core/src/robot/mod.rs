@@ -13,7 +13,10 @@ pub use double_integrator::DoubleIntegrator;
 pub use single_integrator::SingleIntegrator;
 pub use unicycle::Unicycle;
 
-use crate::{Error, Vec2};
+use crate::{
+    Error, Vec2,
+    lanes::{LANES, Lanes},
+};
 
 /// The state shared by all robot models, world frame.
 ///
@@ -45,6 +48,70 @@ impl RobotState {
             && self.heading.is_finite()
             && self.vel.x.is_finite()
             && self.vel.y.is_finite()
+    }
+}
+
+/// [`LANES`] robot states side by side (structure of arrays), for batched rollouts.
+/// Units and frame as [`RobotState`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LaneStates {
+    /// Positions x, metres.
+    pub x: Lanes,
+    /// Positions y, metres.
+    pub y: Lanes,
+    /// Headings, rad.
+    pub heading: Lanes,
+    /// Velocities x, m/s.
+    pub vx: Lanes,
+    /// Velocities y, m/s.
+    pub vy: Lanes,
+}
+
+impl LaneStates {
+    /// Every lane at `s`.
+    pub fn splat(s: &RobotState) -> Self {
+        Self {
+            x: [s.pos.x; LANES],
+            y: [s.pos.y; LANES],
+            heading: [s.heading; LANES],
+            vx: [s.vel.x; LANES],
+            vy: [s.vel.y; LANES],
+        }
+    }
+
+    /// Lane `l` (`l < LANES`; a larger index reads the last lane).
+    #[inline]
+    pub fn get(&self, l: usize) -> RobotState {
+        let l = l.min(LANES - 1);
+        RobotState {
+            pos: Vec2::new(self.x[l], self.y[l]),
+            heading: self.heading[l],
+            vel: Vec2::new(self.vx[l], self.vy[l]),
+        }
+    }
+
+    /// Sets lane `l` (`l < LANES`; a larger index is ignored).
+    #[inline]
+    pub fn set(&mut self, l: usize, s: &RobotState) {
+        if l < LANES {
+            (self.x[l], self.y[l], self.heading[l]) = (s.pos.x, s.pos.y, s.heading);
+            (self.vx[l], self.vy[l]) = (s.vel.x, s.vel.y);
+        }
+    }
+}
+
+impl ControlLimits {
+    /// [`ControlLimits::clamp`] on every lane.
+    #[inline(always)]
+    pub fn clamp_lanes(&self, ux: &Lanes, uy: &Lanes) -> (Lanes, Lanes) {
+        let c = |x: f32, lo: f32, hi: f32| {
+            let x = if x.is_finite() { x } else { 0.0 };
+            x.max(lo).min(hi)
+        };
+        (
+            core::array::from_fn(|l| c(ux[l], self.lo.x, self.hi.x)),
+            core::array::from_fn(|l| c(uy[l], self.lo.y, self.hi.y)),
+        )
     }
 }
 
@@ -124,6 +191,18 @@ pub trait RobotModel {
     /// [`Error::BufferTooSmall`] when `controls` is shorter than `velocities`;
     /// [`Error::InvalidRobotState`] when `start` is not finite.
     fn track(&self, start: &RobotState, velocities: &[Vec2], controls: &mut [Vec2]) -> Result<RobotState, Error>;
+
+    /// Advances [`LANES`] robots by one step each, lane `l` with control `(ux[l], uy[l])`.
+    ///
+    /// Contract: every lane ends bit for bit where [`RobotModel::step`] would take it. The
+    /// default calls `step` lane by lane; the built-in models override it with lane-wise code
+    /// that vectorises.
+    fn step_lanes(&self, s: &mut LaneStates, ux: &Lanes, uy: &Lanes) {
+        for l in 0..LANES {
+            let n = self.step(&s.get(l), Vec2::new(ux[l], uy[l]));
+            s.set(l, &n);
+        }
+    }
 
     /// Rolls out `controls` from `start`, writing the state after each control into `states`.
     ///
@@ -216,6 +295,14 @@ impl RobotModel for Robot {
             Robot::SingleIntegrator(m) => m.tracked_point(s),
             Robot::Unicycle(m) => m.tracked_point(s),
             Robot::DoubleIntegrator(m) => m.tracked_point(s),
+        }
+    }
+    #[inline]
+    fn step_lanes(&self, s: &mut LaneStates, ux: &Lanes, uy: &Lanes) {
+        match self {
+            Robot::SingleIntegrator(m) => m.step_lanes(s, ux, uy),
+            Robot::Unicycle(m) => m.step_lanes(s, ux, uy),
+            Robot::DoubleIntegrator(m) => m.step_lanes(s, ux, uy),
         }
     }
     fn track(&self, start: &RobotState, v: &[Vec2], c: &mut [Vec2]) -> Result<RobotState, Error> {

@@ -1,7 +1,7 @@
 //! Single integrator: `p += u·dt`, the model the CFM prior speaks.
 
-use super::{ControlLimits, RobotModel, RobotState, check_track_args};
-use crate::{DT, Error, Vec2};
+use super::{ControlLimits, LaneStates, RobotModel, RobotState, check_track_args};
+use crate::{DT, Error, Vec2, lanes::Lanes};
 
 /// Single integrator: the control is the world-frame velocity (m/s), `p += u·dt`.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -15,6 +15,16 @@ impl RobotModel for SingleIntegrator {
     fn step(&self, s: &RobotState, u: Vec2) -> RobotState {
         let u = self.limits.clamp(u);
         RobotState { pos: s.pos + u * DT, heading: s.heading, vel: u }
+    }
+
+    #[inline]
+    fn step_lanes(&self, s: &mut LaneStates, ux: &Lanes, uy: &Lanes) {
+        let (ux, uy) = self.limits.clamp_lanes(ux, uy);
+        for l in 0..ux.len() {
+            s.x[l] += ux[l] * DT;
+            s.y[l] += uy[l] * DT;
+        }
+        (s.vx, s.vy) = (ux, uy);
     }
 
     fn limits(&self) -> ControlLimits {

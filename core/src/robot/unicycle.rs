@@ -1,7 +1,10 @@
 //! Unicycle `(x, y, θ)` with controls `(v, ω)`, and control-point tracking.
 
-use super::{ControlLimits, RobotModel, RobotState, check_track_args, wrap_angle};
-use crate::{DT, Error, Vec2};
+use super::{ControlLimits, LaneStates, RobotModel, RobotState, check_track_args, wrap_angle};
+use crate::{
+    DT, Error, Vec2,
+    lanes::{self, Lanes},
+};
 
 /// Unicycle: `x += v cosθ dt`, `y += v sinθ dt`, `θ += ω dt` (wrapped), explicit Euler.
 ///
@@ -43,6 +46,27 @@ impl RobotModel for Unicycle {
         let (s, c) = libm::sincosf(st.heading);
         let vel = Vec2::new(u.x * c, u.x * s);
         RobotState { pos: st.pos + vel * DT, heading: wrap_angle(st.heading + u.y * DT), vel }
+    }
+
+    #[inline]
+    fn step_lanes(&self, s: &mut LaneStates, ux: &Lanes, uy: &Lanes) {
+        use core::f32::consts::PI;
+        let (ux, uy) = self.limits.clamp_lanes(ux, uy);
+        let (sin, cos) = lanes::sincosf(&s.heading);
+        let mut wrapped = true;
+        for l in 0..ux.len() {
+            let (vx, vy) = (ux[l] * cos[l], ux[l] * sin[l]);
+            s.x[l] += vx * DT;
+            s.y[l] += vy * DT;
+            (s.vx[l], s.vy[l]) = (vx, vy);
+            let a = s.heading[l] + uy[l] * DT;
+            // wrap_angle's own fast path; the rare other lanes are wrapped below.
+            wrapped &= a > -PI && a <= PI;
+            s.heading[l] = a;
+        }
+        if !wrapped {
+            s.heading.iter_mut().for_each(|a| *a = wrap_angle(*a));
+        }
     }
 
     fn limits(&self) -> ControlLimits {

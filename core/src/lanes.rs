@@ -1,0 +1,294 @@
+//! Lane-wise math for batched rollouts: [`LANES`] values at once, bit for bit equal to the
+//! scalar `libm` function on each lane.
+//!
+//! Each function is a branch-free port of the `libm` routine over the part of its domain the
+//! rollouts use (every branch is computed and the lane's own one selected), so the compiler
+//! can turn the loops over lanes into vector code. A lane outside that domain falls back to
+//! the scalar `libm` call. Only IEEE-754 operations with one rounding each appear (no fused
+//! multiply-add), so the results are the same on every target.
+
+/// Samples processed together by the batched rollouts: 8 where the target has vector
+/// registers (x86 SSE2, AArch64 NEON), 1 elsewhere. A Cortex-M has no vector unit, so there
+/// lanes would only add work (the exponentials of lanes out of reach) and RAM. The results
+/// are the same bits for any value.
+pub const LANES: usize = if cfg!(any(target_feature = "sse2", target_feature = "neon")) { 8 } else { 1 };
+
+/// `L` `f32` lanes.
+pub type Lanes<const L: usize = LANES> = [f32; L];
+
+/// `libm::expf` on every lane, bit for bit.
+///
+/// Vector path for `|x| < 87.3365` (the range without overflow or underflow handling); any
+/// other lane (NaN included) takes the scalar call.
+#[inline(always)]
+pub fn expf<const L: usize>(x: &Lanes<L>) -> Lanes<L> {
+    if L == 1 {
+        // One lane: the scalar routine itself (no vector unit to win on).
+        return core::array::from_fn(|_| libm::expf(x[0]));
+    }
+    const LN2_HI: f32 = f32::from_bits(0x3f31_7200);
+    const LN2_LO: f32 = f32::from_bits(0x35bf_be8e);
+    const INV_LN2: f32 = f32::from_bits(0x3fb8_aa3b);
+    const P1: f32 = f32::from_bits(0x3e2a_aa8f);
+    const P2: f32 = f32::from_bits(0xbb35_5215);
+    // The constants of libm's expf, by their bits.
+    let mut out = [0.0f32; L];
+    let mut slow = false;
+    for l in 0..L {
+        let xl = x[l];
+        let bits = xl.to_bits();
+        let neg = (bits >> 31) != 0;
+        let hx = bits & 0x7fff_ffff;
+        slow |= hx >= 0x42ae_ac50;
+        // Argument reduction: k = round(x/ln2) beyond 1.5·ln2, ±1 between 0.5·ln2 and 1.5·ln2,
+        // 0 below (then hi = x and lo = 0 exactly, as in libm).
+        let half = if neg { -0.5 } else { 0.5 };
+        let k_far = (INV_LN2 * xl + half) as i32;
+        let k_near = if neg { -1 } else { 1 };
+        let k = if hx > 0x3f85_1592 {
+            k_far
+        } else if hx > 0x3eb1_7218 {
+            k_near
+        } else {
+            0
+        };
+        let kf = k as f32;
+        let hi = xl - kf * LN2_HI;
+        let lo = kf * LN2_LO;
+        let r = hi - lo;
+        let rr = r * r;
+        let c = r - rr * (P1 + rr * P2);
+        let y = 1.0 + (r * c / (2.0 - c) - lo + hi);
+        // scalbnf(y, k) for k in [−126, 127] is a multiplication by 2^k (exact; 1.0 for k = 0).
+        let scale = f32::from_bits(((0x7f + k.clamp(-126, 127)) as u32) << 23);
+        let v = y * scale;
+        out[l] = if hx <= 0x3900_0000 { 1.0 + xl } else { v };
+    }
+    if slow {
+        for l in 0..L {
+            if x[l].to_bits() & 0x7fff_ffff >= 0x42ae_ac50 {
+                out[l] = libm::expf(x[l]);
+            }
+        }
+    }
+    out
+}
+
+/// `libm::logf` on every lane, bit for bit.
+///
+/// Vector path for positive normal numbers other than +∞; any other lane takes the scalar call.
+#[inline(always)]
+pub fn logf<const L: usize>(x: &Lanes<L>) -> Lanes<L> {
+    if L == 1 {
+        // One lane: the scalar routine itself (no vector unit to win on).
+        return core::array::from_fn(|_| libm::logf(x[0]));
+    }
+    const LN2_HI: f32 = f32::from_bits(0x3f31_7180);
+    const LN2_LO: f32 = f32::from_bits(0x3717_f7d1);
+    const LG1: f32 = f32::from_bits(0x3f2a_aaaa);
+    const LG2: f32 = f32::from_bits(0x3ecc_ce13);
+    const LG3: f32 = f32::from_bits(0x3e91_e9ee);
+    const LG4: f32 = f32::from_bits(0x3e78_9e26);
+    let mut out = [0.0f32; L];
+    let mut slow = false;
+    for l in 0..L {
+        let ix0 = x[l].to_bits();
+        slow |= !(0x0080_0000..0x7f80_0000).contains(&ix0);
+        // Reduce x into [√2/2, √2]: x = 2^k·(1 + f).
+        let ix = ix0.wrapping_add(0x3f80_0000 - 0x3f35_04f3);
+        let k = ((ix >> 23) as i32) - 0x7f;
+        let m = f32::from_bits((ix & 0x007f_ffff) + 0x3f35_04f3);
+        let f = m - 1.0;
+        let s = f / (2.0 + f);
+        let z = s * s;
+        let w = z * z;
+        let t1 = w * (LG2 + w * LG4);
+        let t2 = z * (LG1 + w * LG3);
+        let r = t2 + t1;
+        let hfsq = 0.5 * f * f;
+        let dk = k as f32;
+        let v = s * (hfsq + r) + dk * LN2_LO - hfsq + f + dk * LN2_HI;
+        // libm returns exactly 0 for x = 1; the formula gives +0 there as well.
+        out[l] = v;
+    }
+    if slow {
+        for l in 0..L {
+            if !(0x0080_0000..0x7f80_0000).contains(&x[l].to_bits()) {
+                out[l] = libm::logf(x[l]);
+            }
+        }
+    }
+    out
+}
+
+/// `libm::sincosf` on every lane, bit for bit: `(sin, cos)`.
+///
+/// Vector path for `|x| ≤ 5π/4` (headings wrapped to (−π, π] always are); any other lane
+/// takes the scalar call.
+#[inline(always)]
+#[allow(clippy::excessive_precision)]
+pub fn sincosf<const L: usize>(x: &Lanes<L>) -> (Lanes<L>, Lanes<L>) {
+    if L == 1 {
+        let (s, c) = libm::sincosf(x[0]);
+        return ([s; L], [c; L]);
+    }
+    // libm's constants, verbatim (π/2 rounded to f64, then its kernels' coefficients).
+    const PIO2: f64 = core::f64::consts::FRAC_PI_2;
+    const S1: f64 = -0.166_666_666_416_265_235_595;
+    const S2: f64 = 0.008_333_329_385_889_463_175_6;
+    const S3: f64 = -0.000_198_393_348_360_966_317_347;
+    const S4: f64 = 0.000_002_718_311_493_989_821_906_4;
+    const C0: f64 = -0.499_999_997_251_031_003_120;
+    const C1: f64 = 0.041_666_623_323_739_063_189_4;
+    const C2: f64 = -0.001_388_676_377_460_992_946_92;
+    const C3: f64 = 0.000_024_390_448_796_277_409_065_4;
+    let (mut sin, mut cos) = ([0.0f32; L], [0.0f32; L]);
+    let mut slow = false;
+    for l in 0..L {
+        let xl = x[l];
+        let bits = xl.to_bits();
+        let neg = (bits >> 31) != 0;
+        let ix = bits & 0x7fff_ffff;
+        slow |= ix > 0x407b_53d1;
+        let xd = xl as f64;
+        // |x| ≤ π/4: the kernels at x. ≤ 3π/4: at π/2 − |x| (sign folded in). Else at x ∓ π.
+        let y = if ix <= 0x3f49_0fda {
+            xd
+        } else if ix <= 0x4016_cbe3 {
+            if neg { xd + PIO2 } else { PIO2 - xd }
+        } else if neg {
+            xd + 2.0 * PIO2
+        } else {
+            xd - 2.0 * PIO2
+        };
+        let z = y * y;
+        let w = z * z;
+        let ks = {
+            let r = S3 + z * S4;
+            let s = z * y;
+            ((y + s * (S1 + z * S2)) + s * w * r) as f32
+        };
+        let kc = {
+            let r = C2 + z * C3;
+            (((1.0 + z * C0) + w * C1) + (w * z) * r) as f32
+        };
+        let (s, c) = if ix < 0x3980_0000 {
+            (xl, 1.0)
+        } else if ix <= 0x3f49_0fda {
+            (ks, kc)
+        } else if ix <= 0x4016_cbe3 {
+            (if neg { -kc } else { kc }, ks)
+        } else {
+            (-ks, -kc)
+        };
+        sin[l] = s;
+        cos[l] = c;
+    }
+    if slow {
+        for l in 0..L {
+            if x[l].to_bits() & 0x7fff_ffff > 0x407b_53d1 {
+                (sin[l], cos[l]) = libm::sincosf(x[l]);
+            }
+        }
+    }
+    (sin, cos)
+}
+
+/// `libm::sqrtf` (the correctly rounded square root) on every lane.
+///
+/// With the `std` feature this is the standard library's square root, which vectorises;
+/// both are IEEE-754 square roots, so the bits are the same.
+#[inline(always)]
+pub fn sqrtf<const L: usize>(x: &Lanes<L>) -> Lanes<L> {
+    core::array::from_fn(|l| sqrt(x[l]))
+}
+
+/// The correctly rounded square root of one `f32`.
+#[inline(always)]
+pub fn sqrt(x: f32) -> f32 {
+    #[cfg(feature = "std")]
+    {
+        x.sqrt()
+    }
+    #[cfg(not(feature = "std"))]
+    {
+        libm::sqrtf(x)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Xoshiro128pp;
+
+    /// Inputs: random bit patterns, values spread over the vector domains, and the edges.
+    fn inputs(lo: f32, hi: f32, edges: &[u32]) -> impl Iterator<Item = [f32; 8]> {
+        let mut r = Xoshiro128pp::from_u64(11);
+        let mut v: [f32; 8] = [0.0; 8];
+        let edges: heapless::Vec<u32, 32> = edges.iter().copied().collect();
+        (0..60_000).map(move |i| {
+            for (l, x) in v.iter_mut().enumerate() {
+                *x = match (i + l) % 4 {
+                    0 => f32::from_bits(r.next_word()),
+                    1 | 2 => r.uniform(lo, hi),
+                    _ => {
+                        let e = edges[r.next_word() as usize % edges.len()];
+                        // The edge itself, its neighbours, and the negatives.
+                        let e = e.wrapping_add(r.next_word() % 3).wrapping_sub(1);
+                        let x = f32::from_bits(e);
+                        if r.next_word() & 1 == 0 { x } else { -x }
+                    }
+                };
+            }
+            v
+        })
+    }
+
+    fn same(a: f32, b: f32) -> bool {
+        a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+    }
+
+    #[test]
+    fn expf_matches_libm_bit_for_bit() {
+        let edges = [0x42ae_ac50, 0x3f85_1592, 0x3eb1_7218, 0x3900_0000, 0, 0x7f80_0000, 0x42b1_7218, 0x42cf_f1b5];
+        for x in inputs(-40.0, 40.0, &edges) {
+            let y = expf(&x);
+            for l in 0..8 {
+                assert!(same(y[l], libm::expf(x[l])), "x {:e} ({:#x})", x[l], x[l].to_bits());
+            }
+        }
+    }
+
+    #[test]
+    fn logf_matches_libm_bit_for_bit() {
+        let edges = [0x0080_0000, 0x3f80_0000, 0x3f35_04f3, 0x7f80_0000, 1, 0x2880_0000];
+        for x in inputs(0.0, 2.0, &edges) {
+            let y = logf(&x);
+            for l in 0..8 {
+                assert!(same(y[l], libm::logf(x[l])), "x {:e} ({:#x})", x[l], x[l].to_bits());
+            }
+        }
+    }
+
+    #[test]
+    fn sqrt_matches_libm_bit_for_bit() {
+        for x in inputs(0.0, 100.0, &[0, 1, 0x7f80_0000, 0x0080_0000]) {
+            let y = sqrtf(&x);
+            for l in 0..8 {
+                assert!(same(y[l], libm::sqrtf(x[l])), "x {:e}", x[l]);
+            }
+        }
+    }
+
+    #[test]
+    fn sincosf_matches_libm_bit_for_bit() {
+        let edges = [0x3980_0000, 0x3f49_0fda, 0x4016_cbe3, 0x407b_53d1, 0x4049_0fdb, 0, 0x7f80_0000, 0x0010_0000];
+        for x in inputs(-4.0, 4.0, &edges) {
+            let (s, c) = sincosf(&x);
+            for l in 0..8 {
+                let (ls, lc) = libm::sincosf(x[l]);
+                assert!(same(s[l], ls) && same(c[l], lc), "x {:e} ({:#x})", x[l], x[l].to_bits());
+            }
+        }
+    }
+}
