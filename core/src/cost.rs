@@ -211,8 +211,8 @@ impl CostParams {
     /// [`CostParams::crowd_proximity`] of [`LANES`] positions at once, bit for bit.
     ///
     /// Distances of every (human, lane) pair first (vector code); the exponentials only for
-    /// humans that some lane is within reach of. A lane adds exactly 0.0 for a human out of
-    /// its reach, which leaves its sum unchanged.
+    /// humans that some lane is within reach of, several humans at once. A lane adds exactly
+    /// 0.0 for a human out of its reach, which leaves its sum unchanged.
     #[inline]
     pub fn crowd_proximity_lanes<const N: usize, const H: usize>(
         &self,
@@ -224,34 +224,42 @@ impl CostParams {
         let reach = self.radius_m + 30.0 / self.beta;
         let reach2 = if reach.is_finite() && reach > 0.0 { reach * reach } else { f32::INFINITY };
         let (xs, ys) = pred.slots(t);
+        let n = pred.humans().min(N);
+        // Squared distances of every (human, lane) pair, and which humans some lane is near.
         let mut d2 = [[0.0f32; LANES]; N];
-        let mut near = 0u32;
-        for i in 0..N {
+        let mut near_rows = [0usize; N];
+        let mut count = 0;
+        for i in 0..n {
+            let mut row_near = 0u32;
             for l in 0..LANES {
                 let (dx, dy) = (px[l] - xs[i], py[l] - ys[i]);
                 let d = dx * dx + dy * dy;
                 d2[i][l] = d;
-                near |= (d < reach2) as u32;
+                row_near |= (d < reach2) as u32;
             }
+            near_rows[count] = i;
+            count += row_near as usize;
         }
+        // The exponentials of ROWS near humans at a time (independent chains overlap), summed
+        // per lane in human order; out-of-reach lanes get argument 0 and add nothing.
+        const ROWS: usize = 4;
         let mut prox = [0.0f32; LANES];
-        if near != 0 {
-            for row in d2.iter().take(pred.humans()) {
-                let mut row_near = 0u32;
-                for &d in row {
-                    row_near |= (d < reach2) as u32;
-                }
-                if row_near == 0 {
-                    continue;
-                }
-                let d = lanes::sqrtf(row);
-                // Lanes out of reach get argument 0, inside the vector domain of expf.
-                let arg: Lanes =
-                    core::array::from_fn(|l| if row[l] < reach2 { -self.beta * (d[l] - self.radius_m) } else { 0.0 });
-                let e = lanes::expf(&arg);
+        for chunk in near_rows[..count].chunks(ROWS) {
+            let dd: [f32; ROWS * LANES] = core::array::from_fn(|j| match chunk.get(j / LANES) {
+                Some(&i) => d2[i][j % LANES],
+                None => f32::INFINITY,
+            });
+            let d = lanes::sqrtf(&dd);
+            let arg: [f32; ROWS * LANES] =
+                core::array::from_fn(|j| if dd[j] < reach2 { -self.beta * (d[j] - self.radius_m) } else { 0.0 });
+            let e = lanes::expf(&arg);
+            let term: [f32; ROWS * LANES] = core::array::from_fn(|j| {
+                let term = if d[j] <= self.radius_m { 1.0 } else { e[j].min(1.0) };
+                if dd[j] < reach2 { term } else { 0.0 }
+            });
+            for r in 0..chunk.len() {
                 for l in 0..LANES {
-                    let term = if d[l] <= self.radius_m { 1.0 } else { e[l].min(1.0) };
-                    prox[l] += if row[l] < reach2 { term } else { 0.0 };
+                    prox[l] += term[r * LANES + l];
                 }
             }
         }

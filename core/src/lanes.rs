@@ -42,26 +42,30 @@ pub fn expf<const L: usize>(x: &Lanes<L>) -> Lanes<L> {
         slow |= hx >= 0x42ae_ac50;
         // Argument reduction: k = round(x/ln2) beyond 1.5·ln2, ±1 between 0.5·ln2 and 1.5·ln2,
         // 0 below (then hi = x and lo = 0 exactly, as in libm).
-        let half = if neg { -0.5 } else { 0.5 };
-        let k_far = (INV_LN2 * xl + half) as i32;
-        let k_near = if neg { -1 } else { 1 };
-        let k = if hx > 0x3f85_1592 {
-            k_far
+        // In float arithmetic throughout (no conversions, which vectorise poorly):
+        // trunc(v) of |v| < 2^23 is the nearest integer of |v| (by adding and subtracting
+        // 2^23), less one if that rounded up, with v's sign; it is never 0 where it is used.
+        let v = INV_LN2 * xl + if neg { -0.5 } else { 0.5 };
+        let a = if v < 0.0 { -v } else { v };
+        let nearest = (a + 8_388_608.0) - 8_388_608.0;
+        let t = if nearest > a { nearest - 1.0 } else { nearest };
+        let kf = if hx > 0x3f85_1592 {
+            if v < 0.0 { -t } else { t }
         } else if hx > 0x3eb1_7218 {
-            k_near
+            if neg { -1.0 } else { 1.0 }
         } else {
-            0
+            0.0
         };
-        let kf = k as f32;
         let hi = xl - kf * LN2_HI;
         let lo = kf * LN2_LO;
         let r = hi - lo;
         let rr = r * r;
         let c = r - rr * (P1 + rr * P2);
         let y = 1.0 + (r * c / (2.0 - c) - lo + hi);
-        // scalbnf(y, k) for k in [−126, 127] is a multiplication by 2^k (exact; 1.0 for k = 0).
-        let scale = f32::from_bits(((0x7f + k.clamp(-126, 127)) as u32) << 23);
-        let v = y * scale;
+        // scalbnf(y, k) for k in [−126, 127] is a multiplication by 2^k (exact; 1.0 for
+        // k = 0). 2^k from k + 127 + 2^23, whose low mantissa bits are k + 127.
+        let biased = (kf + (127.0 + 8_388_608.0)).to_bits() & 0x007f_ffff;
+        let v = y * f32::from_bits(biased << 23);
         out[l] = if hx <= 0x3900_0000 { 1.0 + xl } else { v };
     }
     if slow {
