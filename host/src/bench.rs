@@ -105,6 +105,25 @@ pub fn bench_planner(name: &str, a: &BenchArgs, model: Option<&'static [u8]>) ->
     })
 }
 
+/// The widest x86 vector extension this binary was compiled for (`-C target-cpu` /
+/// `target-feature`), which sets how wide the field and rollout loops run; results are the
+/// same bits at every level (no fused multiply-add is ever emitted).
+pub fn simd_level() -> &'static str {
+    if cfg!(target_feature = "avx512f") {
+        "avx512"
+    } else if cfg!(target_feature = "avx2") {
+        "avx2"
+    } else if cfg!(target_feature = "avx") {
+        "avx"
+    } else if cfg!(target_feature = "sse2") {
+        "sse2"
+    } else if cfg!(target_feature = "neon") {
+        "neon"
+    } else {
+        "scalar"
+    }
+}
+
 /// Runs `flowmppi bench`.
 pub fn run(a: BenchArgs) -> Result<()> {
     let model = if a.planner.iter().any(|p| planners::needs_model(p)) {
@@ -115,13 +134,14 @@ pub fn run(a: BenchArgs) -> Result<()> {
     for name in &a.planner {
         let r = bench_planner(name, &a, model)?;
         println!(
-            "bench planner={} dynamics={} iters={} step_ms_median={:.3} step_ms_p10={:.3} step_ms_p90={:.3}",
+            "bench planner={} dynamics={} iters={} step_ms_median={:.3} step_ms_p10={:.3} step_ms_p90={:.3} simd={}",
             r.planner,
             a.dynamics.kind().name(),
             r.iters,
             r.median_ms,
             r.p10_ms,
-            r.p90_ms
+            r.p90_ms,
+            simd_level()
         );
     }
     Ok(())
