@@ -16,66 +16,82 @@ pub const LANES: usize = if cfg!(any(target_feature = "sse2", target_feature = "
 /// `L` `f32` lanes.
 pub type Lanes<const L: usize = LANES> = [f32; L];
 
+/// `vector(x)` on every lane, then `scalar(x)` on the lanes outside `in_domain`; with one
+/// lane, `scalar` alone (no vector unit to win on).
+#[inline(always)]
+fn lane_wise<const L: usize>(
+    x: &Lanes<L>,
+    in_domain: impl Fn(f32) -> bool,
+    vector: impl Fn(f32) -> f32,
+    scalar: impl Fn(f32) -> f32,
+) -> Lanes<L> {
+    if L == 1 {
+        return core::array::from_fn(|l| scalar(x[l]));
+    }
+    let mut out = [0.0f32; L];
+    let mut inside = true;
+    for l in 0..L {
+        out[l] = vector(x[l]);
+        inside &= in_domain(x[l]);
+    }
+    if !inside {
+        for l in 0..L {
+            if !in_domain(x[l]) {
+                out[l] = scalar(x[l]);
+            }
+        }
+    }
+    out
+}
+
 /// `libm::expf` on every lane, bit for bit.
 ///
 /// Vector path for `|x| < 87.3365` (the range without overflow or underflow handling); any
 /// other lane (NaN included) takes the scalar call.
 #[inline(always)]
 pub fn expf<const L: usize>(x: &Lanes<L>) -> Lanes<L> {
-    if L == 1 {
-        // One lane: the scalar routine itself (no vector unit to win on).
-        return core::array::from_fn(|_| libm::expf(x[0]));
-    }
+    lane_wise(x, |x| x.to_bits() & 0x7fff_ffff < 0x42ae_ac50, expf_in_range, libm::expf)
+}
+
+/// libm's `expf` for `|x| < 87.3365`, every branch computed and the lane's own selected.
+#[inline(always)]
+fn expf_in_range(x: f32) -> f32 {
+    // The constants of libm's expf, by their bits.
     const LN2_HI: f32 = f32::from_bits(0x3f31_7200);
     const LN2_LO: f32 = f32::from_bits(0x35bf_be8e);
     const INV_LN2: f32 = f32::from_bits(0x3fb8_aa3b);
     const P1: f32 = f32::from_bits(0x3e2a_aa8f);
     const P2: f32 = f32::from_bits(0xbb35_5215);
-    // The constants of libm's expf, by their bits.
-    let mut out = [0.0f32; L];
-    let mut slow = false;
-    for l in 0..L {
-        let xl = x[l];
-        let bits = xl.to_bits();
-        let neg = (bits >> 31) != 0;
-        let hx = bits & 0x7fff_ffff;
-        slow |= hx >= 0x42ae_ac50;
-        // Argument reduction: k = round(x/ln2) beyond 1.5·ln2, ±1 between 0.5·ln2 and 1.5·ln2,
-        // 0 below (then hi = x and lo = 0 exactly, as in libm).
-        // In float arithmetic throughout (no conversions, which vectorise poorly):
-        // trunc(v) of |v| < 2^23 is the nearest integer of |v| (by adding and subtracting
-        // 2^23), less one if that rounded up, with v's sign; it is never 0 where it is used.
-        let v = INV_LN2 * xl + if neg { -0.5 } else { 0.5 };
-        let a = if v < 0.0 { -v } else { v };
-        let nearest = (a + 8_388_608.0) - 8_388_608.0;
-        let t = if nearest > a { nearest - 1.0 } else { nearest };
-        let kf = if hx > 0x3f85_1592 {
-            if v < 0.0 { -t } else { t }
-        } else if hx > 0x3eb1_7218 {
-            if neg { -1.0 } else { 1.0 }
-        } else {
-            0.0
-        };
-        let hi = xl - kf * LN2_HI;
-        let lo = kf * LN2_LO;
-        let r = hi - lo;
-        let rr = r * r;
-        let c = r - rr * (P1 + rr * P2);
-        let y = 1.0 + (r * c / (2.0 - c) - lo + hi);
-        // scalbnf(y, k) for k in [−126, 127] is a multiplication by 2^k (exact; 1.0 for
-        // k = 0). 2^k from k + 127 + 2^23, whose low mantissa bits are k + 127.
-        let biased = (kf + (127.0 + 8_388_608.0)).to_bits() & 0x007f_ffff;
-        let v = y * f32::from_bits(biased << 23);
-        out[l] = if hx <= 0x3900_0000 { 1.0 + xl } else { v };
-    }
-    if slow {
-        for l in 0..L {
-            if x[l].to_bits() & 0x7fff_ffff >= 0x42ae_ac50 {
-                out[l] = libm::expf(x[l]);
-            }
-        }
-    }
-    out
+    let bits = x.to_bits();
+    let neg = (bits >> 31) != 0;
+    let hx = bits & 0x7fff_ffff;
+    // Argument reduction: k = round(x/ln2) beyond 1.5·ln2, ±1 between 0.5·ln2 and 1.5·ln2,
+    // 0 below (then hi = x and lo = 0 exactly, as in libm). In float arithmetic throughout
+    // (no conversions, which vectorise poorly): trunc(v) of |v| < 2^23 is the nearest
+    // integer of |v| (by adding and subtracting 2^23), less one if that rounded up, with v's
+    // sign; it is never 0 where it is used.
+    let v = INV_LN2 * x + if neg { -0.5 } else { 0.5 };
+    let a = if v < 0.0 { -v } else { v };
+    let nearest = (a + 8_388_608.0) - 8_388_608.0;
+    let t = if nearest > a { nearest - 1.0 } else { nearest };
+    let kf = if hx > 0x3f85_1592 {
+        if v < 0.0 { -t } else { t }
+    } else if hx > 0x3eb1_7218 {
+        if neg { -1.0 } else { 1.0 }
+    } else {
+        0.0
+    };
+    let hi = x - kf * LN2_HI;
+    let lo = kf * LN2_LO;
+    let r = hi - lo;
+    let rr = r * r;
+    let c = r - rr * (P1 + rr * P2);
+    let y = 1.0 + (r * c / (2.0 - c) - lo + hi);
+    // scalbnf(y, k) for k in [−126, 127] is a multiplication by 2^k (exact; 1.0 for k = 0).
+    // 2^k from k + 127 + 2^23, whose low mantissa bits are k + 127.
+    let biased = (kf + (127.0 + 8_388_608.0)).to_bits() & 0x007f_ffff;
+    let scaled = y * f32::from_bits(biased << 23);
+    if hx <= 0x3900_0000 { 1.0 + x } else { scaled }
 }
 
 /// `libm::logf` on every lane, bit for bit.
@@ -83,46 +99,34 @@ pub fn expf<const L: usize>(x: &Lanes<L>) -> Lanes<L> {
 /// Vector path for positive normal numbers other than +∞; any other lane takes the scalar call.
 #[inline(always)]
 pub fn logf<const L: usize>(x: &Lanes<L>) -> Lanes<L> {
-    if L == 1 {
-        // One lane: the scalar routine itself (no vector unit to win on).
-        return core::array::from_fn(|_| libm::logf(x[0]));
-    }
+    lane_wise(x, |x| (0x0080_0000..0x7f80_0000).contains(&x.to_bits()), logf_normal, libm::logf)
+}
+
+/// libm's `logf` for positive normal finite `x`.
+#[inline(always)]
+fn logf_normal(x: f32) -> f32 {
+    // The constants of libm's logf, by their bits.
     const LN2_HI: f32 = f32::from_bits(0x3f31_7180);
     const LN2_LO: f32 = f32::from_bits(0x3717_f7d1);
     const LG1: f32 = f32::from_bits(0x3f2a_aaaa);
     const LG2: f32 = f32::from_bits(0x3ecc_ce13);
     const LG3: f32 = f32::from_bits(0x3e91_e9ee);
     const LG4: f32 = f32::from_bits(0x3e78_9e26);
-    let mut out = [0.0f32; L];
-    let mut slow = false;
-    for l in 0..L {
-        let ix0 = x[l].to_bits();
-        slow |= !(0x0080_0000..0x7f80_0000).contains(&ix0);
-        // Reduce x into [√2/2, √2]: x = 2^k·(1 + f).
-        let ix = ix0.wrapping_add(0x3f80_0000 - 0x3f35_04f3);
-        let k = ((ix >> 23) as i32) - 0x7f;
-        let m = f32::from_bits((ix & 0x007f_ffff) + 0x3f35_04f3);
-        let f = m - 1.0;
-        let s = f / (2.0 + f);
-        let z = s * s;
-        let w = z * z;
-        let t1 = w * (LG2 + w * LG4);
-        let t2 = z * (LG1 + w * LG3);
-        let r = t2 + t1;
-        let hfsq = 0.5 * f * f;
-        let dk = k as f32;
-        let v = s * (hfsq + r) + dk * LN2_LO - hfsq + f + dk * LN2_HI;
-        // libm returns exactly 0 for x = 1; the formula gives +0 there as well.
-        out[l] = v;
-    }
-    if slow {
-        for l in 0..L {
-            if !(0x0080_0000..0x7f80_0000).contains(&x[l].to_bits()) {
-                out[l] = libm::logf(x[l]);
-            }
-        }
-    }
-    out
+    // Reduce x into [√2/2, √2]: x = 2^k·(1 + f).
+    let ix = x.to_bits().wrapping_add(0x3f80_0000 - 0x3f35_04f3);
+    let k = ((ix >> 23) as i32) - 0x7f;
+    let m = f32::from_bits((ix & 0x007f_ffff) + 0x3f35_04f3);
+    let f = m - 1.0;
+    let s = f / (2.0 + f);
+    let z = s * s;
+    let w = z * z;
+    let t1 = w * (LG2 + w * LG4);
+    let t2 = z * (LG1 + w * LG3);
+    let r = t2 + t1;
+    let hfsq = 0.5 * f * f;
+    let dk = k as f32;
+    // libm returns exactly 0 for x = 1; the formula gives +0 there as well.
+    s * (hfsq + r) + dk * LN2_LO - hfsq + f + dk * LN2_HI
 }
 
 /// `libm::sincosf` on every lane, bit for bit: `(sin, cos)`.
