@@ -4,9 +4,10 @@
 #
 #   firmware/measure.sh            check: each run exits 0, its output equals the committed
 #                                  golden firmware/expected/<config>.txt (controls, costs and
-#                                  instruction counts exactly: -icount is deterministic), the
-#                                  table in memory-budget.md equals the measured one, and the
-#                                  MCU configurations meet their targets
+#                                  sequence hashes exactly; instruction counts, sizes and stack
+#                                  within 1 %, see TOLERANCE_PCT), so does the table in
+#                                  memory-budget.md, and the MCU configurations meet their
+#                                  targets
 #   firmware/measure.sh --write    rewrite the golden files and the table (after a core change)
 #
 # Fresh outputs go to $FLOWMPPI_FW_OUT (default firmware/target/fw-out), one <config>.txt each;
@@ -46,6 +47,47 @@ command -v qemu-system-arm >/dev/null || { echo "measure.sh: qemu-system-arm not
 export CARGO_TARGET_THUMBV7EM_NONE_EABIHF_RUSTFLAGS="--remap-path-prefix=$ROOT=/flowmppi --remap-path-prefix=${CARGO_HOME:-$HOME/.cargo}=/cargo"
 cargo build --release --locked --bins
 
+# Controls, costs and sequence hashes must equal the goldens bit for bit. Instruction counts,
+# sizes and stack depths are exact for one binary, but the binary itself depends a little on
+# the checkout's path (cargo derives symbol hashes from it, and LLVM's inlining order follows
+# them: about 0.1 % of instructions and a few bytes between two clones), so in check mode
+# they are compared within TOLERANCE_PCT.
+TOLERANCE_PCT=1
+MEASURED='instr|instr_median|instr_max|text|rodata|data|bss|uninit|stack_build|stack_plan|stack_other|stack_bytes|static_ram|flash|measured_instr'
+results_only() { sed -E "s/ ($MEASURED)=[0-9]+//g" "$1"; }
+# Every measured key=value of $2 within TOLERANCE_PCT of the same one of $1, line by line.
+close_counts() {
+  paste -d '\n' "$1" "$2" | awk -v tol="$TOLERANCE_PCT" -v keys="^($MEASURED)=" '
+    NR % 2 == 1 { n = split($0, a, " "); next }
+    {
+      m = split($0, b, " ")
+      for (i = 1; i <= m && i <= n; i++) {
+        if (b[i] !~ keys) continue
+        split(a[i], x, "="); split(b[i], y, "=")
+        d = y[2] - x[2]; if (d < 0) d = -d
+        if (d > tol / 100 * (x[2] > 0 ? x[2] : 1)) { print "  " a[i] " -> " b[i] > "/dev/stderr"; bad = 1 }
+      }
+    }
+    END { exit bad }'
+}
+# The table of memory-budget.md compared the same way: exact but for the measured columns.
+close_tables() {
+  paste -d '\n' <(echo "$1") <(echo "$2") | awk -v tol="$TOLERANCE_PCT" -F'|' '
+    NR % 2 == 1 { n = split($0, a, "|"); line = $0; next }
+    {
+      m = split($0, b, "|")
+      if (m != n) { bad = 1; next }
+      for (i = 1; i <= m; i++) {
+        x = a[i]; y = b[i]; sub(/ \(.*/, "", x); sub(/ \(.*/, "", y)
+        if (i >= 4 && i <= 9 && x ~ /^ *[0-9]+ *$/ && y ~ /^ *[0-9]+ *$/) {
+          x += 0; y += 0; d = y - x; if (d < 0) d = -d
+          if (d > tol / 100 * (x > 0 ? x : 1)) bad = 1
+        } else if (a[i] != b[i]) bad = 1
+      }
+    }
+    END { exit bad }'
+}
+
 fail=0
 rows=()
 for entry in "${CONFIGS[@]}"; do
@@ -82,8 +124,11 @@ for entry in "${CONFIGS[@]}"; do
   golden=expected/$name.txt
   if [ "$MODE" = write ]; then
     cp "$OUT/$name.txt" "$golden"
-  elif ! diff -u "$golden" "$OUT/$name.txt"; then
+  elif ! diff -u <(results_only "$golden") <(results_only "$OUT/$name.txt"); then
     echo "measure.sh: $name output differs from $golden (run firmware/measure.sh --write after an intended core change)" >&2
+    fail=1
+  elif ! close_counts "$golden" "$OUT/$name.txt"; then
+    echo "measure.sh: $name measurements moved more than $TOLERANCE_PCT % from $golden" >&2
     fail=1
   fi
 done
@@ -105,7 +150,7 @@ if [ "$MODE" = write ]; then
     !skip { print }' "$budget" >"$tmp"
   mv "$tmp" "$budget"
   echo "measure.sh: wrote firmware/expected/*.txt and the table in memory-budget.md"
-elif [ "$committed" != "$table" ]; then
+elif [ "$(wc -l <<<"$committed")" != "$(wc -l <<<"$table")" ] || ! close_tables "$committed" "$table"; then
   echo "measure.sh: memory-budget.md does not match the measurement:" >&2
   diff <(echo "$committed") <(echo "$table") >&2 || true
   fail=1
