@@ -100,6 +100,70 @@ fn one_pass_mean_equals_the_stored_softmax() {
     }
 }
 
+/// The batched update (LANES rollouts at a time) equals, bit for bit, the sample-at-a-time
+/// fold the module documents, for sample counts on and off a multiple of the lane count, for
+/// every robot, and leaves the generator in the same state.
+#[test]
+fn batched_update_equals_the_one_sample_fold_bit_for_bit() {
+    let hs = [
+        Human::new(Vec2::new(1.0, 0.2), Vec2::new(-0.3, 0.0)),
+        Human::new(Vec2::new(0.5, -0.6), Vec2::zeros()),
+        Human::new(Vec2::new(2.0, 0.4), Vec2::new(-0.5, 0.1)),
+    ];
+    let s = Prediction::<8, 25>::from_scene(&scene(&hs, Vec2::new(4.0, 0.0)));
+    let cost = CostParams::default();
+    for kind in [RobotKind::Unicycle, RobotKind::DoubleIntegrator, RobotKind::SingleIntegrator] {
+        let robot = kind.model();
+        let lim = robot.limits();
+        for samples in [1usize, 7, 8, 13, 16, 61] {
+            // A wide temperature, so that many samples carry weight and the fold order shows.
+            let params =
+                MppiParams { samples, lambda: 20.0, sigma: MppiParams::sigma_for(kind), ..MppiParams::default() };
+            let nominal: Vec<Vec2> = (0..25).map(|t| Vec2::new(0.8, 0.1 * (t as f32 * 0.3).sin())).collect();
+            let mut seq = nominal.clone();
+            let mut rng = Gaussian::new(41);
+            let ub = Vec2::new(0.2, -0.1);
+            Mppi::<25>::new().optimize(&robot, &s, &cost, &params, &mut rng, ub, &mut seq).unwrap();
+
+            let mut r = Gaussian::new(41);
+            let expf = |x: f32| flowmppi_core::lanes::expf::<1>(&[x])[0]; // libm's expf
+            let inv_lambda = 1.0 / params.lambda;
+            let (mut min_cost, mut wsum) = (f32::INFINITY, 0.0f32);
+            let mut acc = [Vec2::zeros(); 25];
+            for _ in 0..samples {
+                let u: Vec<Vec2> = nominal
+                    .iter()
+                    .map(|n| {
+                        let e = Vec2::new(r.standard(), r.standard());
+                        lim.clamp(n + params.sigma.component_mul(&e))
+                    })
+                    .collect();
+                let c = cost.rollout_cost(&robot, &s, &u, ub);
+                let w = if c < min_cost {
+                    let f = if min_cost.is_finite() { expf(-(min_cost - c) * inv_lambda) } else { 0.0 };
+                    wsum *= f;
+                    acc.iter_mut().for_each(|a| *a *= f);
+                    min_cost = c;
+                    1.0
+                } else {
+                    expf(-(c - min_cost) * inv_lambda)
+                };
+                wsum += w;
+                acc.iter_mut().zip(&u).for_each(|(a, u)| *a += u * w);
+            }
+            for t in 0..25 {
+                let want = lim.clamp(acc[t] * (1.0 / wsum));
+                assert_eq!(
+                    (seq[t].x.to_bits(), seq[t].y.to_bits()),
+                    (want.x.to_bits(), want.y.to_bits()),
+                    "{kind:?} samples {samples} t {t}"
+                );
+            }
+            assert_eq!(rng.standard().to_bits(), r.standard().to_bits(), "{kind:?} samples {samples}: generator state");
+        }
+    }
+}
+
 #[test]
 fn mode_selective_mppi_returns_the_cheapest_refined_mode() {
     let robot = RobotKind::SingleIntegrator.model();
