@@ -3,7 +3,7 @@
 #![allow(clippy::needless_range_loop)] // index loops mirror the maths here
 
 use flowmppi_core::{
-    Human, Observation, Planner, Robot, RobotKind, RobotModel, RobotState, Scene, Vec2,
+    ControlLimits, Human, Observation, Planner, Robot, RobotKind, RobotModel, RobotState, Scene, Vec2,
     cost::CostParams,
     mppi::{HorizonMode, ModeSelectiveMppi, Mppi, MppiParams},
     planner::{MppiPlanner, MppiPlannerConfig},
@@ -56,6 +56,17 @@ fn mppi_planner_steers_round_a_static_human() {
     }
 }
 
+/// One MPPI sample around `nominal`, drawn in the documented order (step by step, x then y).
+fn perturbed(nominal: &[Vec2], params: &MppiParams, lim: ControlLimits, rng: &mut Gaussian) -> Vec<Vec2> {
+    nominal
+        .iter()
+        .map(|n| {
+            let e = Vec2::new(rng.standard(), rng.standard());
+            lim.clamp(n + params.sigma.component_mul(&e))
+        })
+        .collect()
+}
+
 #[test]
 fn one_pass_mean_equals_the_stored_softmax() {
     let robot = RobotKind::Unicycle.model();
@@ -73,13 +84,7 @@ fn one_pass_mean_equals_the_stored_softmax() {
     let mut samples = Vec::new();
     let mut costs = Vec::new();
     for _ in 0..params.samples {
-        let u: Vec<Vec2> = nominal
-            .iter()
-            .map(|n| {
-                let e = Vec2::new(rng.standard(), rng.standard());
-                lim.clamp(n + params.sigma.component_mul(&e))
-            })
-            .collect();
+        let u = perturbed(&nominal, &params, lim, &mut rng);
         costs.push(cost.rollout_cost(&robot, &s, &u, Vec2::zeros()) as f64);
         samples.push(u);
     }
@@ -131,13 +136,7 @@ fn batched_update_equals_the_one_sample_fold_bit_for_bit() {
             let (mut min_cost, mut wsum) = (f32::INFINITY, 0.0f32);
             let mut acc = [Vec2::zeros(); 25];
             for _ in 0..samples {
-                let u: Vec<Vec2> = nominal
-                    .iter()
-                    .map(|n| {
-                        let e = Vec2::new(r.standard(), r.standard());
-                        lim.clamp(n + params.sigma.component_mul(&e))
-                    })
-                    .collect();
+                let u = perturbed(&nominal, &params, lim, &mut r);
                 let c = cost.rollout_cost(&robot, &s, &u, ub);
                 let w = if c < min_cost {
                     let f = if min_cost.is_finite() { expf(-(min_cost - c) * inv_lambda) } else { 0.0 };
