@@ -9,9 +9,9 @@
 //!
 //! The weighted mean is accumulated in a **single pass** with a running minimum: when a
 //! sample beats the current minimum `m`, the accumulated sums are rescaled by
-//! `exp(−(m − c)/λ)`. So memory is two sequences (the sample being scored and the weighted
-//! sum), whatever the number of samples, and the result equals the two-pass softmax to float
-//! rounding. Samples with a non-finite cost get zero weight; if every sample does, the
+//! `exp(−(m − c)/λ)`. So memory is [`LANES`] + 1 sequences (the samples being scored and the
+//! weighted sum) and one row of noise, whatever the number of samples, and the result equals
+//! the two-pass softmax to float rounding. Samples with a non-finite cost get zero weight; if every sample does, the
 //! nominal is returned unchanged.
 //!
 //! Draw order (part of the determinism contract): sample by sample, step by step, the
