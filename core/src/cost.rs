@@ -162,6 +162,13 @@ impl CostParams {
         let h = rows[0].len().min(H);
         let limits = model.limits();
         let goal = pred.goal();
+        // ‖p − g‖ of every lane, as `(pos - goal).norm()` computes it.
+        let goal_distance = |s: &LaneStates| {
+            lanes::sqrtf::<LANES>(&core::array::from_fn(|l| {
+                let (dx, dy) = (s.x[l] - goal.x, s.y[l] - goal.y);
+                dx * dx + dy * dy
+            }))
+        };
         let mut s = LaneStates::splat(pred.robot());
         let (mut upx, mut upy) = ([u_before.x; LANES], [u_before.y; LANES]);
         let mut decay = 1.0f32;
@@ -176,10 +183,7 @@ impl CostParams {
             let (ux, uy) = limits.clamp_lanes(&ux, &uy);
             model.step_lanes(&mut s, &ux, &uy);
             let prox = self.crowd_proximity_lanes(pred, t, &s.x, &s.y);
-            let dg = lanes::sqrtf::<LANES>(&core::array::from_fn(|l| {
-                let (dx, dy) = (s.x[l] - goal.x, s.y[l] - goal.y);
-                dx * dx + dy * dy
-            }));
+            let dg = goal_distance(&s);
             let du = lanes::sqrtf::<LANES>(&core::array::from_fn(|l| {
                 let (dx, dy) = (ux[l] - upx[l], uy[l] - upy[l]);
                 dx * dx + dy * dy
@@ -191,10 +195,7 @@ impl CostParams {
             (upx, upy) = (ux, uy);
             decay *= self.proximity_decay;
         }
-        let dg = lanes::sqrtf::<LANES>(&core::array::from_fn(|l| {
-            let (dx, dy) = (s.x[l] - goal.x, s.y[l] - goal.y);
-            dx * dx + dy * dy
-        }));
+        let dg = goal_distance(&s);
         let mut out = [0.0f32; LANES];
         for l in 0..LANES {
             let c = total[l] + self.terminal_weight * dg[l];
@@ -206,6 +207,27 @@ impl CostParams {
             }
         }
         out
+    }
+
+    /// [`CostParams::rollout_costs`] of `count` sequences, [`LANES`] at a time: calls
+    /// `each(i, cost)` for `i` in `0..count`, in order, with sequence `row(i)`.
+    pub fn for_each_rollout_cost<'r, const N: usize, const H: usize, M: RobotModel + ?Sized>(
+        &self,
+        model: &M,
+        pred: &Prediction<N, H>,
+        count: usize,
+        row: impl Fn(usize) -> &'r [Vec2],
+        u_before: Vec2,
+        mut each: impl FnMut(usize, f32),
+    ) {
+        for first in (0..count).step_by(LANES) {
+            // A short last group repeats its last row; those lanes are not reported.
+            let rows: [&[Vec2]; LANES] = core::array::from_fn(|l| row((first + l).min(count - 1)));
+            let costs = self.rollout_costs(model, pred, &rows, u_before);
+            for (l, &c) in costs.iter().enumerate().take(count - first) {
+                each(first + l, c);
+            }
+        }
     }
 
     /// [`CostParams::crowd_proximity`] of [`LANES`] positions at once, bit for bit.
@@ -286,7 +308,12 @@ impl CostParams {
         u_before: Vec2,
         previous: &[Vec2],
     ) -> f32 {
-        let c = self.rollout_cost(model, pred, controls, u_before) + self.selection_smoothness(controls, previous);
+        self.selection_score_of(self.rollout_cost(model, pred, controls, u_before), controls, previous)
+    }
+
+    /// [`CostParams::selection_score`] of `controls` whose rollout cost is already known.
+    pub fn selection_score_of(&self, rollout_cost: f32, controls: &[Vec2], previous: &[Vec2]) -> f32 {
+        let c = rollout_cost + self.selection_smoothness(controls, previous);
         if c.is_finite() { c } else { f32::INFINITY }
     }
 }

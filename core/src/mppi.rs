@@ -11,8 +11,8 @@
 //! sample beats the current minimum `m`, the accumulated sums are rescaled by
 //! `exp(−(m − c)/λ)`. So memory is [`LANES`] + 1 sequences (the samples being scored and the
 //! weighted sum) and one row of noise, whatever the number of samples, and the result equals
-//! the two-pass softmax to float rounding. Samples with a non-finite cost get zero weight; if every sample does, the
-//! nominal is returned unchanged.
+//! the two-pass softmax to float rounding. Samples with a non-finite cost get zero weight; if
+//! every sample does, the nominal is returned unchanged.
 //!
 //! Draw order (part of the determinism contract): sample by sample, step by step, the
 //! first control component before the second, all from the one [`Gaussian`] passed in.
@@ -279,15 +279,9 @@ impl<const H: usize, const KS: usize> ModeSelectiveMppi<H, KS> {
         let mut best = LowestK::<f32, KS>::new(f32::INFINITY);
         let count = (candidates.len() - h) / stride + 1;
         let row = |i: usize| &candidates[i * stride..i * stride + h];
-        for first in (0..count).step_by(LANES) {
-            let rows: [&[Vec2]; LANES] = core::array::from_fn(|l| row((first + l).min(count - 1)));
-            let costs = cost.rollout_costs(model, pred, &rows, u_before);
-            for (l, &c) in costs.iter().enumerate().take(count - first) {
-                // selection_score, with the rollout cost from the batch.
-                let score = c + cost.selection_smoothness(rows[l], previous);
-                best.offer(if score.is_finite() { score } else { f32::INFINITY }, first + l);
-            }
-        }
+        cost.for_each_rollout_cost(model, pred, count, row, u_before, |i, c| {
+            best.offer(cost.selection_score_of(c, row(i), previous), i);
+        });
         // At least one candidate was offered and KS > 0, so `best` is not empty.
         let best = best.as_slice();
         self.n_modes = best.len();

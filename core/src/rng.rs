@@ -62,6 +62,13 @@ impl Xoshiro128pp {
     }
 }
 
+/// Whether a polar candidate of squared radius `s` is kept: inside the unit circle, and
+/// `s ≥ 2⁻⁴⁶` so that the transform stays finite (|x| < 8).
+#[inline(always)]
+fn polar_accepts(s: f32) -> bool {
+    s < 1.0 && s > 1.0 / 70_368_744_177_664.0
+}
+
 fn splitmix64(state: &mut u64) -> u64 {
     *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
     let mut z = *state;
@@ -131,16 +138,21 @@ impl Gaussian {
             return z;
         }
         loop {
-            // Uniforms on (−1, 1) with 24 bits each.
-            let x = (self.rng.next_word() >> 8) as f32 * (2.0 / 16_777_216.0) - 1.0;
-            let y = (self.rng.next_word() >> 8) as f32 * (2.0 / 16_777_216.0) - 1.0;
-            let s = x * x + y * y;
-            if s < 1.0 && s > 1.0 / 70_368_744_177_664.0 {
+            let (x, y, s) = self.polar_candidate();
+            if polar_accepts(s) {
                 let f = libm::sqrtf(-2.0 * libm::logf(s) / s);
                 self.spare = Some(y * f);
                 return x * f;
             }
         }
+    }
+
+    /// Two uniforms on (−1, 1) with 24 bits each, and the square of their radius.
+    #[inline(always)]
+    fn polar_candidate(&mut self) -> (f32, f32, f32) {
+        let x = (self.rng.next_word() >> 8) as f32 * (2.0 / 16_777_216.0) - 1.0;
+        let y = (self.rng.next_word() >> 8) as f32 * (2.0 / 16_777_216.0) - 1.0;
+        (x, y, x * x + y * y)
     }
 
     /// Fills `out` with draws from N(0, 1): the same numbers, in the same order, as
@@ -165,12 +177,9 @@ impl Gaussian {
             let (mut xs, mut ys, mut ss) = ([0.0f32; FILL_PAIRS], [0.0f32; FILL_PAIRS], [0.5f32; FILL_PAIRS]);
             let mut k = 0;
             while k < pairs {
-                let x = (self.rng.next_word() >> 8) as f32 * (2.0 / 16_777_216.0) - 1.0;
-                let y = (self.rng.next_word() >> 8) as f32 * (2.0 / 16_777_216.0) - 1.0;
-                let s = x * x + y * y;
                 // Written unconditionally; a rejected pair is overwritten by the next one.
-                (xs[k], ys[k], ss[k]) = (x, y, s);
-                k += (s < 1.0 && s > 1.0 / 70_368_744_177_664.0) as usize;
+                (xs[k], ys[k], ss[k]) = self.polar_candidate();
+                k += polar_accepts(ss[k]) as usize;
             }
             // Slots past `pairs` keep s = 0.5, a harmless input.
             let logs = lanes::logf(&ss);

@@ -19,7 +19,6 @@ use crate::{
     DT, Error, Observation, Robot, RobotKind, RobotModel, Scene, Vec2,
     cost::CostParams,
     field::{Scratch, VelocityField},
-    lanes::LANES,
     mppi::{HorizonMode, ModeSelectiveMppi, MppiParams},
     reward::{GuidanceScene, WorldToModel},
     rng::Gaussian,
@@ -279,16 +278,20 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         let (winner, plan_cost) = match self.cfg.refinement {
             Refinement::None | Refinement::Joint => {
                 let mut best = (0usize, f32::INFINITY);
-                for first in (0..S).step_by(LANES) {
-                    let rows: [&[Vec2]; LANES] = core::array::from_fn(|l| &self.controls[(first + l).min(S - 1)][..h]);
-                    let costs = cost.rollout_costs(&self.robot, &self.pred, &rows, Vec2::zeros());
-                    for (l, &c) in costs.iter().enumerate().take(S - first) {
-                        self.costs[first + l] = c;
+                let (controls, costs) = (&self.controls, &mut self.costs);
+                cost.for_each_rollout_cost(
+                    &self.robot,
+                    &self.pred,
+                    S,
+                    |b| &controls[b][..h],
+                    Vec2::zeros(),
+                    |b, c| {
+                        costs[b] = c;
                         if c < best.1 {
-                            best = (first + l, c);
+                            best = (b, c);
                         }
-                    }
-                }
+                    },
+                );
                 if self.cfg.refinement == Refinement::None || !best.1.is_finite() {
                     self.solution[..h].copy_from_slice(&self.controls[best.0][..h]);
                     best

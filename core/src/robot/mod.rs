@@ -104,13 +104,9 @@ impl ControlLimits {
     /// [`ControlLimits::clamp`] on every lane.
     #[inline(always)]
     pub fn clamp_lanes(&self, ux: &Lanes, uy: &Lanes) -> (Lanes, Lanes) {
-        let c = |x: f32, lo: f32, hi: f32| {
-            let x = if x.is_finite() { x } else { 0.0 };
-            x.max(lo).min(hi)
-        };
         (
-            core::array::from_fn(|l| c(ux[l], self.lo.x, self.hi.x)),
-            core::array::from_fn(|l| c(uy[l], self.lo.y, self.hi.y)),
+            core::array::from_fn(|l| clamp_component(ux[l], self.lo.x, self.hi.x)),
+            core::array::from_fn(|l| clamp_component(uy[l], self.lo.y, self.hi.y)),
         )
     }
 }
@@ -133,11 +129,7 @@ impl ControlLimits {
     /// Clamps `u` into the box; a non-finite component becomes 0 first (then clamped).
     #[inline]
     pub fn clamp(&self, u: Vec2) -> Vec2 {
-        let c = |x: f32, lo: f32, hi: f32| {
-            let x = if x.is_finite() { x } else { 0.0 };
-            x.max(lo).min(hi)
-        };
-        Vec2::new(c(u.x, self.lo.x, self.hi.x), c(u.y, self.lo.y, self.hi.y))
+        Vec2::new(clamp_component(u.x, self.lo.x, self.hi.x), clamp_component(u.y, self.lo.y, self.hi.y))
     }
 
     /// `true` when `u` lies in the box (NaN does not).
@@ -154,6 +146,13 @@ impl ControlLimits {
             && self.lo.x <= self.hi.x
             && self.lo.y <= self.hi.y
     }
+}
+
+/// One component of [`ControlLimits::clamp`]: a non-finite value becomes 0, then `[lo, hi]`.
+#[inline(always)]
+fn clamp_component(x: f32, lo: f32, hi: f32) -> f32 {
+    let x = if x.is_finite() { x } else { 0.0 };
+    x.max(lo).min(hi)
 }
 
 impl Default for ControlLimits {
