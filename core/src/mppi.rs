@@ -291,12 +291,22 @@ impl<const H: usize, const KS: usize> ModeSelectiveMppi<H, KS> {
             let seq = &mut self.refined[slot][..h];
             seq.copy_from_slice(&candidates[idx * stride..idx * stride + h]);
             self.mppi.optimize(model, pred, cost, params, rng, u_before, seq)?;
-            let c = cost.rollout_cost(model, pred, seq, u_before);
-            self.refined_cost[slot] = c;
-            if c < winner.cost {
-                winner = ModeChoice { candidate: idx, slot, cost: c };
-            }
         }
+        // The refined plans' costs, LANES at a time (they draw nothing, so the order is free).
+        let (refined, refined_cost, chosen) = (&self.refined, &mut self.refined_cost, &self.chosen);
+        cost.for_each_rollout_cost(
+            model,
+            pred,
+            best.len(),
+            |slot| &refined[slot][..h],
+            u_before,
+            |slot, c| {
+                refined_cost[slot] = c;
+                if c < winner.cost {
+                    winner = ModeChoice { candidate: chosen[slot], slot, cost: c };
+                }
+            },
+        );
         Ok(winner)
     }
 

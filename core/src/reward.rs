@@ -23,6 +23,9 @@
 use crate::{Error, Scene, Vec2, lowest::LowestK, real::Real, scene::Human};
 use nalgebra::Vector2;
 
+mod batched;
+pub use batched::cbf_reward_grad_lanes;
+
 /// How many of the most violated humans count at each step.
 pub const TOP_K: usize = 5;
 

@@ -26,7 +26,8 @@
 use crate::{
     Error, Vec2,
     field::VelocityField,
-    reward::{GuidanceParams, GuidanceScene, cbf_reward_grad, goal_reward_grad},
+    lanes::LANES,
+    reward::{GuidanceParams, GuidanceScene, cbf_reward_grad_lanes, goal_reward_grad},
     rng::Gaussian,
 };
 use heapless::Vec as HVec;
@@ -111,14 +112,16 @@ impl SamplerConfig {
 }
 
 /// The guided sampler's working memory for `S` samples of up to `H` steps: the batch `z`,
-/// the velocities `v`, the CBF gradients, and two sequences of scratch.
+/// the velocities `v`, the CBF gradients, [`LANES`] one-jump estimates, `LANES − 1` spare
+/// gradient rows (for a short last group) and a sequence of scratch.
 #[derive(Debug, Clone)]
 pub struct GuidedSampler<const S: usize, const H: usize> {
     z: [[Vec2; H]; S],
     v: [[Vec2; H]; S],
     g_cbf: [[Vec2; H]; S],
     g_goal: [Vec2; S],
-    tmp: [Vec2; H],
+    est: [[Vec2; H]; LANES],
+    spare: [[Vec2; H]; LANES - 1],
     tmp2: [Vec2; H],
     len: usize,
 }
@@ -141,10 +144,25 @@ pub enum Start<'a> {
 
 impl<const S: usize, const H: usize> GuidedSampler<S, H> {
     /// Zeroed working memory.
+    #[inline(always)] // lets `CfmPlanner::new_in` write it in place
     pub const fn new() -> Self {
-        let z = [Vec2::new(0.0, 0.0); H];
-        Self { z: [z; S], v: [z; S], g_cbf: [z; S], g_goal: [Vec2::new(0.0, 0.0); S], tmp: z, tmp2: z, len: 0 }
+        Self::ZEROED
     }
+
+    /// Zeroed working memory, as a constant (built in place, never on the stack).
+    const ZEROED: Self = {
+        let z = [Vec2::new(0.0, 0.0); H];
+        Self {
+            z: [z; S],
+            v: [z; S],
+            g_cbf: [z; S],
+            g_goal: [Vec2::new(0.0, 0.0); S],
+            est: [z; LANES],
+            spare: [z; LANES - 1],
+            tmp2: z,
+            len: 0,
+        }
+    };
 
     /// The block (index into `w_safe`) of sample `b` for `blocks` blocks.
     pub fn block_of(b: usize, blocks: usize) -> usize {
@@ -226,23 +244,38 @@ impl<const S: usize, const H: usize> GuidedSampler<S, H> {
             }
             self.eval_field(field, goal, tau, scratch)?;
             let (mut v2, mut gc2, mut gg2) = (0.0f32, 0.0f32, 0.0f32);
-            for b in 0..S {
-                let (z, v) = (&self.z[b][..len], &self.v[b][..len]);
-                for t in 0..len {
-                    self.tmp[t] = z[t] + v[t] * (1.0 - tau);
-                    v2 += v[t].norm_squared();
+            // LANES one-jump estimates at a time share one CBF pass; every sum still runs
+            // sample by sample. A short last group repeats its last sample into spare rows.
+            for first in (0..S).step_by(LANES) {
+                let real = (S - first).min(LANES);
+                for (l, est) in self.est.iter_mut().enumerate() {
+                    let b = first + l.min(real - 1);
+                    let (z, v) = (&self.z[b][..len], &self.v[b][..len]);
+                    for t in 0..len {
+                        est[t] = z[t] + v[t] * (1.0 - tau);
+                        if l < real {
+                            v2 += v[t].norm_squared();
+                        }
+                    }
+                    est[..nh].copy_from_slice(history);
                 }
-                self.tmp[..nh].copy_from_slice(history);
-                let gc = &mut self.g_cbf[b][..len];
-                cbf_reward_grad(scene, &self.tmp[..len], gc)?;
-                goal_reward_grad(scene, &self.tmp[..len], &mut self.tmp2[..len])?;
-                // The goal gradient is the same at every step (reward module docs).
-                self.g_goal[b] = self.tmp2[len - 1];
-                for g in gc[..nh].iter_mut() {
-                    *g = Vec2::zeros();
+                let rows: [&[Vec2]; LANES] = core::array::from_fn(|l| &self.est[l][..len]);
+                let mut out = self.g_cbf[first..first + real].iter_mut().chain(self.spare.iter_mut());
+                let mut grads: [&mut [Vec2]; LANES] =
+                    core::array::from_fn(|_| out.next().map_or(&mut [][..], |r| &mut r[..len]));
+                cbf_reward_grad_lanes(scene, &rows, len, &mut grads)?;
+                for l in 0..real {
+                    let b = first + l;
+                    goal_reward_grad(scene, &self.est[l][..len], &mut self.tmp2[..len])?;
+                    // The goal gradient is the same at every step (reward module docs).
+                    self.g_goal[b] = self.tmp2[len - 1];
+                    let gc = &mut self.g_cbf[b][..len];
+                    for g in gc[..nh].iter_mut() {
+                        *g = Vec2::zeros();
+                    }
+                    gc2 += gc.iter().map(|g| g.norm_squared()).sum::<f32>();
+                    gg2 += (len - nh) as f32 * self.g_goal[b].norm_squared();
                 }
-                gc2 += gc.iter().map(|g| g.norm_squared()).sum::<f32>();
-                gg2 += (len - nh) as f32 * self.g_goal[b].norm_squared();
             }
             let (kc, kg) = match cfg.rescale {
                 GradRescale::BatchNorm => {

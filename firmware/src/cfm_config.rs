@@ -4,6 +4,7 @@
 //! [`super::config`]) has no `include_bytes!` and can be included by the host test.
 
 use super::config::{ROBOT, SEED};
+use core::mem::MaybeUninit;
 use flowmppi_core::{
     Error,
     field::Field,
@@ -33,18 +34,18 @@ fn cfg(mode_samples: usize) -> CfmPlannerConfig {
     cfg
 }
 
-/// Builds "cfm-mcu" on the model `blob`.
+/// Builds "cfm-mcu" on the model `blob`, in place in `slot` (no copy on the stack).
 ///
 /// # Errors
 /// A blob that does not load, or scratch too small for it.
-pub fn cfm_mcu(blob: &'static [u8]) -> Result<CfmMcu, Error> {
-    CfmPlanner::new(Field::from_blob(blob)?, ROBOT.model(), cfg(MCU_MODE_SAMPLES), SEED)
+pub fn cfm_mcu<'s>(slot: &'s mut MaybeUninit<CfmMcu>, blob: &'static [u8]) -> Result<&'s mut CfmMcu, Error> {
+    CfmPlanner::new_in(slot, Field::from_blob(blob)?, ROBOT.model(), cfg(MCU_MODE_SAMPLES), SEED)
 }
 
-/// Builds "cfm-paper" on the model `blob`.
+/// Builds "cfm-paper" on the model `blob`, in place in `slot`.
 ///
 /// # Errors
 /// As [`cfm_mcu`].
-pub fn cfm_paper(blob: &'static [u8]) -> Result<CfmPaper, Error> {
-    CfmPlanner::new(Field::from_blob(blob)?, ROBOT.model(), cfg(200), SEED)
+pub fn cfm_paper<'s>(slot: &'s mut MaybeUninit<CfmPaper>, blob: &'static [u8]) -> Result<&'s mut CfmPaper, Error> {
+    CfmPlanner::new_in(slot, Field::from_blob(blob)?, ROBOT.model(), cfg(200), SEED)
 }

@@ -113,4 +113,38 @@ fn a_field_too_big_for_the_scratch_is_refused() {
         0,
     );
     assert_eq!(r.err(), Some(Error::BufferTooSmall));
+    let mut slot = Box::new_uninit();
+    let r = CfmPlanner::<Greedy, 4, 8, 80, 2, 16>::new_in(
+        &mut slot,
+        Greedy,
+        kind.model(),
+        CfmPlannerConfig::reference(kind, Refinement::None),
+        0,
+    );
+    assert_eq!(r.err(), Some(Error::BufferTooSmall));
+}
+
+/// A planner built in place plans exactly as one built by value, and refuses what `new`
+/// refuses.
+#[test]
+fn a_planner_built_in_place_equals_one_built_by_value() {
+    let kind = RobotKind::DoubleIntegrator;
+    let mut cfg = CfmPlannerConfig::reference(kind, Refinement::ModeSelective);
+    cfg.mppi.samples = 30;
+    let mut by_value = Box::new(Small::new(field(), kind.model(), cfg.clone(), 3).unwrap());
+    let mut slot = Box::new_uninit();
+    let in_place = Small::new_in(&mut slot, field(), kind.model(), cfg.clone(), 3).unwrap();
+    let humans = [Human::new(Vec2::new(2.0, 2.5), Vec2::new(-0.2, -0.3))];
+    let mut s = RobotState::AT_REST_ORIGIN;
+    for t in 0..5 {
+        let now: Vec<Human> = humans.iter().map(|h| Human::new(h.predict(t), h.vel)).collect();
+        let obs = Observation { robot: s, goal: Vec2::new(6.0, 6.0), humans: &now };
+        let a = by_value.plan(&obs).unwrap().control;
+        let b = in_place.plan(&obs).unwrap().control;
+        assert_eq!((a.x.to_bits(), a.y.to_bits()), (b.x.to_bits(), b.y.to_bits()), "step {t}");
+        s = kind.model().step(&s, a);
+    }
+    cfg.sampler.history = 99;
+    let mut slot = Box::new_uninit();
+    assert_eq!(Small::new_in(&mut slot, field(), kind.model(), cfg, 3).err(), Some(Error::InvalidConfig));
 }

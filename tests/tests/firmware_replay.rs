@@ -120,7 +120,8 @@ fn mppi_paper_is_bit_identical_to_the_firmware() {
 #[test]
 fn cfm_mcu_is_bit_identical_to_the_firmware() {
     on_big_stack(|| {
-        let mut p = Box::new(cfm_config::cfm_mcu(MLP_BLOB).unwrap());
+        let mut slot = Box::new_uninit();
+        let p = cfm_config::cfm_mcu(&mut slot, MLP_BLOB).unwrap();
         let host = host_lines(&mut *p, cfm_config::MCU_STEPS);
         check("cfm-mcu", &host);
     });
@@ -129,7 +130,8 @@ fn cfm_mcu_is_bit_identical_to_the_firmware() {
 #[test]
 fn cfm_paper_is_bit_identical_to_the_firmware() {
     on_big_stack(|| {
-        let mut p = Box::new(cfm_config::cfm_paper(MLP_BLOB).unwrap());
+        let mut slot = Box::new_uninit();
+        let p = cfm_config::cfm_paper(&mut slot, MLP_BLOB).unwrap();
         let host = host_lines(&mut *p, cfm_config::PAPER_STEPS);
         check("cfm-paper", &host);
     });

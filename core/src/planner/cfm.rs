@@ -25,6 +25,7 @@ use crate::{
     sampler::{GuidedSampler, SamplerConfig, Start},
     scene::Prediction,
 };
+use core::mem::MaybeUninit;
 use heapless::Deque;
 
 /// Most history slots a planner keeps (the sampler uses `SamplerConfig::history` of them).
@@ -139,19 +140,50 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
 {
     /// A planner for `robot` with the velocity field `field`, seeded with `seed`.
     ///
+    /// The planner is returned by value: in the paper configuration that is about 0.7 MB,
+    /// which may pass through the stack. [`CfmPlanner::new_in`] builds it in place instead.
+    ///
     /// # Errors
     /// [`Error::InvalidConfig`] when the sampler configuration is invalid or asks for more
     /// history than [`MAX_HISTORY`], [`Error::BufferTooSmall`] when `W` is less than the field
     /// needs at its longest sequence.
     pub fn new(field: V, robot: Robot, cfg: CfmPlannerConfig, seed: u64) -> Result<Self, Error> {
+        Self::check(&field, &cfg)?;
+        Ok(Self::assemble(field, robot, cfg, seed))
+    }
+
+    /// [`CfmPlanner::new`] written straight into caller-owned memory (a `static`, a
+    /// `Box::new_uninit`), so that no copy of the planner is made on the stack. On error
+    /// `slot` is left as it was.
+    ///
+    /// # Errors
+    /// As [`CfmPlanner::new`].
+    pub fn new_in(
+        slot: &mut MaybeUninit<Self>,
+        field: V,
+        robot: Robot,
+        cfg: CfmPlannerConfig,
+        seed: u64,
+    ) -> Result<&mut Self, Error> {
+        Self::check(&field, &cfg)?;
+        Ok(slot.write(Self::assemble(field, robot, cfg, seed)))
+    }
+
+    fn check(field: &V, cfg: &CfmPlannerConfig) -> Result<(), Error> {
         if !cfg.sampler.is_valid() || cfg.sampler.history > MAX_HISTORY {
             return Err(Error::InvalidConfig);
         }
         if field.scratch_len(field.max_len().min(H)) > W {
             return Err(Error::BufferTooSmall);
         }
+        Ok(())
+    }
+
+    /// The planner's value; inlined so that [`CfmPlanner::new_in`] writes each part in place.
+    #[inline(always)]
+    fn assemble(field: V, robot: Robot, cfg: CfmPlannerConfig, seed: u64) -> Self {
         let z = [Vec2::new(0.0, 0.0); H];
-        Ok(Self {
+        Self {
             field,
             robot,
             cfg,
@@ -174,7 +206,7 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
             tmp: z,
             horizon: 0,
             step: 0,
-        })
+        }
     }
 
     /// The model-frame axis (rad, world) for the current scene.

@@ -2,6 +2,7 @@
 #![no_std]
 #![no_main]
 
+use core::mem::MaybeUninit;
 use flowmppi_firmware::cfm_config::{self, CfmPaper};
 use panic_semihosting as _;
 
@@ -9,9 +10,8 @@ static BLOB: &[u8] = include_bytes!("../../../models/mlp-h128.fmb");
 
 #[cortex_m_rt::entry]
 fn main() -> ! {
-    flowmppi_firmware::run(
-        "cfm-paper",
-        cfm_config::PAPER_STEPS,
-        || cortex_m::singleton!(: CfmPaper = cfm_config::cfm_paper(BLOB).expect("model blob loads")),
-    )
+    flowmppi_firmware::run("cfm-paper", cfm_config::PAPER_STEPS, || {
+        let slot = cortex_m::singleton!(: MaybeUninit<CfmPaper> = MaybeUninit::uninit())?;
+        Some(cfm_config::cfm_paper(slot, BLOB).expect("model blob loads"))
+    })
 }

@@ -1,0 +1,202 @@
+//! The CBF reward and gradient of [`LANES`] sequences at once, bit for bit as
+//! [`cbf_reward_grad`](super::cbf_reward_grad) computes each one in `f32`.
+//!
+//! The sequences sit side by side in lanes, so the constraint values of one human at one
+//! step are one vector operation for all of them, and a human that no lane violates (about
+//! nine in ten in the simulated crowd) costs no scan at all. Every value is formed with the
+//! same operations in the same order as the scalar code, each lane offers its violated
+//! humans to its own [`LowestK`] in human order, and the sums run over the kept humans worst
+//! first, so each lane's results are those of the scalar call.
+
+use super::{GuidanceScene, TOP_K, check};
+use crate::{
+    Error, Vec2,
+    lanes::{LANES, Lanes},
+    lowest::LowestK,
+};
+
+/// The CBF rewards of `u[l][..len]` for every lane `l`, and their gradients, written to
+/// `grad[l][..len]`; lane `l` gets exactly what
+/// [`cbf_reward_grad`](super::cbf_reward_grad)`(scene, &u[l][..len], grad[l])` gives.
+///
+/// # Errors
+/// [`Error::EmptySequence`] when `len` is 0, [`Error::BufferTooSmall`] when a row of `u` or
+/// `grad` is shorter than `len`, [`Error::NonFiniteInput`] when a sequence holds a NaN or an
+/// infinity.
+pub fn cbf_reward_grad_lanes<const N: usize>(
+    scene: &GuidanceScene<N>,
+    u: &[&[Vec2]; LANES],
+    len: usize,
+    grad: &mut [&mut [Vec2]; LANES],
+) -> Result<Lanes, Error> {
+    if len == 0 {
+        return Err(Error::EmptySequence);
+    }
+    for (ul, gl) in u.iter().zip(grad.iter()) {
+        if ul.len() < len {
+            return Err(Error::BufferTooSmall);
+        }
+        check(&ul[..len], Some(&gl[..]))?;
+    }
+    if LANES == 1 {
+        // No vector unit: the scalar code is the same work.
+        return Ok(core::array::from_fn(|l| super::cbf_impl(scene, &u[l][..len], Some(&mut grad[l][..len]))));
+    }
+    Ok(cbf_lanes(scene, u, len, grad))
+}
+
+fn cbf_lanes<const N: usize>(
+    scene: &GuidanceScene<N>,
+    u: &[&[Vec2]; LANES],
+    len: usize,
+    grad: &mut [&mut [Vec2]; LANES],
+) -> Lanes {
+    let (dt, alpha) = (scene.dt, scene.alpha);
+    let r2 = scene.radius * scene.radius;
+    let two_alpha = 2.0 * alpha;
+    let (mut px, mut py) = ([scene.origin.x; LANES], [scene.origin.y; LANES]);
+    let mut total = [0.0f32; LANES];
+    // Prefix sums of ∂R_t/∂p_t over t < k, and finally S_total (module docs of `reward`).
+    let (mut prex, mut prey) = ([0.0f32; LANES], [0.0f32; LANES]);
+    for t in 0..len {
+        let ux: Lanes = core::array::from_fn(|l| u[l][t].x);
+        let uy: Lanes = core::array::from_fn(|l| u[l][t].y);
+        for l in 0..LANES {
+            px[l] += ux[l] * dt;
+            py[l] += uy[l] * dt;
+        }
+        let tau = dt * (t + 1) as f32;
+        // The TOP_K most violated humans of each lane. Their constraint values are computed
+        // for all lanes at once; only a human that some lane violates is offered (a scan of
+        // every (lane, human) pair would cost more than the constraints themselves).
+        let mut worst = [LowestK::<f32, TOP_K>::new(0.0); LANES];
+        for i in 0..scene.n {
+            let (vx, vy) = (scene.vx[i], scene.vy[i]);
+            let (qx, qy) = (scene.qx[i] + vx * tau, scene.qy[i] + vy * tau);
+            let mut c = [0.0f32; LANES];
+            let mut violated = false;
+            for l in 0..LANES {
+                let (dx, dy) = (px[l] - qx, py[l] - qy);
+                let hv = dx * dx + dy * dy - r2;
+                let hdot = 2.0 * (dx * (ux[l] - vx) + dy * (uy[l] - vy));
+                c[l] = hdot + alpha * hv;
+                violated |= c[l] < 0.0;
+            }
+            if violated {
+                for (w, &cl) in worst.iter_mut().zip(&c) {
+                    if cl < 0.0 {
+                        w.offer(cl, i);
+                    }
+                }
+            }
+        }
+        // Rewards and gradients of the kept humans, worst first, lane by lane (as the scalar
+        // code forms them: `p − q` and `u − v` recomputed with the same operations).
+        for (l, g) in grad.iter_mut().enumerate() {
+            let (mut gux, mut guy, mut gpx, mut gpy) = (0.0f32, 0.0f32, 0.0f32, 0.0f32);
+            for (&(c, i), &w) in worst[l].as_slice().iter().zip(&scene.weights) {
+                let (vx, vy) = (scene.vx[i], scene.vy[i]);
+                let dx = px[l] - (scene.qx[i] + vx * tau);
+                let dy = py[l] - (scene.qy[i] + vy * tau);
+                let w2 = 2.0 * w;
+                total[l] += w * c;
+                gux += dx * w2;
+                guy += dy * w2;
+                gpx += ((ux[l] - vx) * 2.0 + dx * two_alpha) * w;
+                gpy += ((uy[l] - vy) * 2.0 + dy * two_alpha) * w;
+            }
+            g[t] = Vec2::new(gux - prex[l] * dt, guy - prey[l] * dt);
+            prex[l] += gpx;
+            prey[l] += gpy;
+        }
+    }
+    for (l, g) in grad.iter_mut().enumerate() {
+        let s = Vec2::new(prex[l] * dt, prey[l] * dt);
+        for gt in g[..len].iter_mut() {
+            *gt += s;
+        }
+    }
+    total
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{
+        Human, Observation, RobotState, Scene, reward::GuidanceParams, reward::cbf_reward_grad, rng::Gaussian,
+    };
+
+    /// Lane by lane, the batched reward and gradient are the scalar ones, bit for bit: crowds
+    /// from empty to full, humans on the robot, ties, more than TOP_K violated at a step,
+    /// sequences of one step and of the longest horizon, rows longer than `len`.
+    #[test]
+    fn lanes_equal_the_scalar_reward_bit_for_bit() {
+        let mut g = Gaussian::new(11);
+        let mut violated_steps = 0;
+        for (case, (n, len, spread)) in
+            [(0usize, 80usize, 1.0f32), (1, 1, 0.1), (5, 17, 0.2), (20, 80, 0.3), (32, 80, 0.15), (32, 40, 0.02)]
+                .into_iter()
+                .enumerate()
+        {
+            let mut humans = [Human::default(); 32];
+            for (i, h) in humans.iter_mut().enumerate().take(n) {
+                h.pos = Vec2::new(g.standard(), g.standard()) * (10.0 * spread);
+                h.vel = Vec2::new(g.standard(), g.standard());
+                if case == 5 && i % 4 == 0 {
+                    // Pairs of identical humans: equal constraint values (stable ties).
+                    h.pos = Vec2::new(0.3, 0.1);
+                    h.vel = Vec2::new(-0.5, 0.0);
+                }
+                if case == 2 && i == 0 {
+                    h.pos = Vec2::zeros(); // on the robot
+                }
+            }
+            let obs =
+                Observation { robot: RobotState::AT_REST_ORIGIN, goal: Vec2::new(6.0, 1.0), humans: &humans[..n] };
+            let scene = Scene::<32>::from_observation(&obs).unwrap();
+            let gs = GuidanceScene::in_frame(&scene, &GuidanceParams::default(), Vec2::new(-0.3, 0.1), 3, 0.4).unwrap();
+            let mut u = [[Vec2::zeros(); 90]; LANES];
+            for row in u.iter_mut() {
+                for x in row.iter_mut() {
+                    *x = Vec2::new(0.1 + 0.1 * g.standard(), 0.1 * g.standard());
+                }
+            }
+            let rows: [&[Vec2]; LANES] = core::array::from_fn(|l| &u[l][..]);
+            let mut gl = [[Vec2::new(7.0, 7.0); 90]; LANES];
+            let mut grads = gl.each_mut().map(|r| &mut r[..]);
+            let totals = cbf_reward_grad_lanes(&gs, &rows, len, &mut grads).unwrap();
+            for l in 0..LANES {
+                let mut gs1 = [Vec2::zeros(); 90];
+                let r = cbf_reward_grad(&gs, &u[l][..len], &mut gs1[..len]).unwrap();
+                assert_eq!(totals[l].to_bits(), r.to_bits(), "case {case} lane {l}");
+                for t in 0..len {
+                    assert_eq!(gl[l][t].x.to_bits(), gs1[t].x.to_bits(), "case {case} lane {l} t {t}");
+                    assert_eq!(gl[l][t].y.to_bits(), gs1[t].y.to_bits(), "case {case} lane {l} t {t}");
+                }
+                assert_eq!(gl[l][len..], [Vec2::new(7.0, 7.0); 90][len..], "nothing past len is written");
+                violated_steps += (r < 0.0) as usize;
+            }
+        }
+        assert!(violated_steps >= 4 * LANES, "the cases must exercise violations ({violated_steps})");
+    }
+
+    #[test]
+    fn bad_input_is_an_error() {
+        let scene = Scene::<4>::empty();
+        let gs = GuidanceScene::new(&scene, &GuidanceParams::default(), Vec2::zeros(), 0).unwrap();
+        let u = [Vec2::zeros(); 5];
+        let mut bad = u;
+        bad[3].y = f32::INFINITY;
+        let mut gl = [[Vec2::zeros(); 5]; LANES];
+        let rows: [&[Vec2]; LANES] = core::array::from_fn(|_| &u[..]);
+        let mut grads = gl.each_mut().map(|r| &mut r[..]);
+        assert_eq!(cbf_reward_grad_lanes(&gs, &rows, 0, &mut grads), Err(Error::EmptySequence));
+        assert_eq!(cbf_reward_grad_lanes(&gs, &rows, 6, &mut grads), Err(Error::BufferTooSmall));
+        let mut rows_bad = rows;
+        rows_bad[LANES - 1] = &bad;
+        assert_eq!(cbf_reward_grad_lanes(&gs, &rows_bad, 5, &mut grads), Err(Error::NonFiniteInput));
+        let mut short = [Vec2::zeros(); 4];
+        grads[0] = &mut short;
+        assert_eq!(cbf_reward_grad_lanes(&gs, &rows, 5, &mut grads), Err(Error::BufferTooSmall));
+    }
+}
