@@ -177,14 +177,14 @@ pub fn build_with_options(
     let field = Field::from_blob(blob).map_err(|e| anyhow::anyhow!("model blob: {e}"))?;
     let mut cfg = CfmPlannerConfig::reference(robot.kind(), refinement);
     options.apply(&mut cfg)?;
-    let planner = PaperCfmPlanner::new(field, robot, cfg, seed).map_err(|e| anyhow::anyhow!("building {name}: {e}"))?;
-    Ok(boxed(planner))
-}
-
-/// Moves a large planner to the heap. The paper-configuration CFM planner is ~0.7 MB; a
-/// worker thread's stack must hold it once while it is built (the runner uses 16 MiB).
-fn boxed<P: Planner + Send + 'static>(p: P) -> Box<dyn Planner + Send> {
-    Box::new(p)
+    // Built in place on the heap: the paper-configuration planner is ~0.7 MB, too much to
+    // pass through a thread's stack.
+    let mut slot = Box::<PaperCfmPlanner>::new_uninit();
+    PaperCfmPlanner::new_in(&mut slot, field, robot, cfg, seed).map_err(|e| anyhow::anyhow!("building {name}: {e}"))?;
+    // SAFETY: `new_in` returned `Ok`, and it returns `Ok` only after writing a whole planner
+    // into `slot` (`MaybeUninit::write`).
+    let planner = unsafe { slot.assume_init() };
+    Ok(planner)
 }
 
 #[cfg(test)]
