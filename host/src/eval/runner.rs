@@ -179,10 +179,9 @@ pub fn run_episode(
     Episode { metrics: m.finish(goal), trajectory: traj }
 }
 
-/// Stack of each worker thread, bytes (64 MiB). The core planners keep their buffers inline
-/// (a paper-size CFM planner is ~0.7 MB, built on the stack before it is boxed) and unoptimised
-/// builds use far more stack than release ones; the default 2 MiB overflows. Only touched pages
-/// cost memory.
+/// Stack of each worker thread, bytes (64 MiB). The CFM planners are built in place on the
+/// heap (`CfmPlanner::new_in`), but unoptimised builds use far more stack than release ones,
+/// so this leaves a wide margin. Only touched pages cost memory.
 pub const WORKER_STACK_BYTES: usize = 64 << 20;
 
 /// Makes the planner of one scenario from its seed (the scenario index).
