@@ -4,6 +4,13 @@
 //! robot part-way along the straight line to its goal (20 humans around it). The planner is
 //! replayed through the steps before (so it holds a warm start and the horizon is 80 − step),
 //! then one call is timed; this repeats `--iters` times.
+//!
+//! With `--episode`, every step of the whole episode is timed instead (the horizon shrinks
+//! from 80 to 1, as in the paper's protocol): the episode is recorded once, then replayed
+//! `--iters` times, and each step's time is the median over the replays. The summary gives
+//! the median, 90th percentile and maximum over the steps, and the first (full-horizon,
+//! cold-start) step.
+//!
 //! The benchmark runs on the calling thread only; the core planners are single-threaded.
 
 use crate::{
@@ -15,8 +22,8 @@ use crate::{
     eval::metrics::quantile,
     planners,
 };
-use anyhow::{Result, ensure};
-use flowmppi_core::{Observation, RobotModel, RobotState, Vec2};
+use anyhow::{Context, Result, ensure};
+use flowmppi_core::{Observation, Robot, RobotModel, RobotState, Vec2};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -41,6 +48,12 @@ pub struct BenchArgs {
     /// Episode step at which the timed observation is taken (the warm-up plans the steps before).
     #[arg(long, default_value_t = 10)]
     pub at_step: usize,
+    /// Time every step of the whole episode (horizon 80 down to 1) instead of one step.
+    #[arg(long)]
+    pub episode: bool,
+    /// With `--episode`: per-step times as CSV (`step,horizon,ms_median,ms_p10`).
+    #[arg(long, requires = "episode")]
+    pub out: Option<PathBuf>,
 }
 
 /// One planner's timing.
@@ -58,18 +71,22 @@ pub struct BenchResult {
     pub p90_ms: f64,
 }
 
-/// Times `name` as [`BenchArgs`] says.
-pub fn bench_planner(name: &str, a: &BenchArgs, model: Option<&'static [u8]>) -> Result<BenchResult> {
-    ensure!(a.iters > 0, "--iters must be at least 1");
-    let robot = a.dynamics.kind().model();
-    let mut env = SocialForceEnv::new(SfmParams::default(), a.scenario)?;
+/// The steps of one closed-loop episode: what the planner observed at each step.
+type Recording = Vec<(RobotState, Vec<flowmppi_core::Human>)>;
+
+/// Records `steps` steps of scenario `scenario` (the planner drives, the crowd reacts), and the
+/// observation after them: `steps + 1` entries.
+fn record(
+    planner: &mut dyn flowmppi_core::Planner,
+    robot: &Robot,
+    env: &mut SocialForceEnv,
+    steps: usize,
+) -> Result<Recording> {
     let goal = env.goal();
-    let mut planner = planners::build_with_model(name, robot, a.scenario, model)?;
     let mut state = env.robot_start();
     let mut humans = Vec::new();
-    // Record the warm-up episode once: the planner drives, the crowd reacts.
-    let mut recorded: Vec<(RobotState, Vec<flowmppi_core::Human>)> = Vec::new();
-    for _ in 0..a.at_step {
+    let mut recorded = Vec::with_capacity(steps + 1);
+    for _ in 0..steps {
         env.observe(&mut humans);
         recorded.push((state, humans.clone()));
         let plan = planner.plan(&Observation { robot: state, goal, humans: &humans })?;
@@ -77,7 +94,19 @@ pub fn bench_planner(name: &str, a: &BenchArgs, model: Option<&'static [u8]>) ->
         env.step(&state);
     }
     env.observe(&mut humans);
-    recorded.push((state, humans.clone()));
+    recorded.push((state, humans));
+    Ok(recorded)
+}
+
+/// Times `name` as [`BenchArgs`] says.
+pub fn bench_planner(name: &str, a: &BenchArgs, model: Option<&'static [u8]>) -> Result<BenchResult> {
+    ensure!(a.iters > 0, "--iters must be at least 1");
+    let robot = a.dynamics.kind().model();
+    let mut env = SocialForceEnv::new(SfmParams::default(), a.scenario)?;
+    let goal = env.goal();
+    let mut planner = planners::build_with_model(name, robot, a.scenario, model)?;
+    // Record the warm-up episode once.
+    let recorded = record(planner.as_mut(), &robot, &mut env, a.at_step)?;
     // Each timed call: a fresh episode replayed to `at_step` (warm start and horizon as in a
     // real run), then the one planning step that is timed.
     let mut times = Vec::with_capacity(a.iters);
@@ -103,6 +132,60 @@ pub fn bench_planner(name: &str, a: &BenchArgs, model: Option<&'static [u8]>) ->
         p10_ms: quantile(&times, 0.1),
         p90_ms: quantile(&times, 0.9),
     })
+}
+
+/// One planner's per-step times over a whole episode (`--episode`).
+#[derive(Debug, Clone)]
+pub struct EpisodeBench {
+    /// Planner name.
+    pub planner: String,
+    /// Replays of the episode.
+    pub rounds: usize,
+    /// Per step `t`: `(horizon, median ms over the replays, 10th percentile ms)`.
+    pub steps: Vec<(usize, f64, f64)>,
+}
+
+impl EpisodeBench {
+    /// Quantile `q` over the steps of the per-step medians, ms.
+    pub fn quantile_ms(&self, q: f64) -> f64 {
+        let mut m: Vec<f64> = self.steps.iter().map(|s| s.1).collect();
+        m.sort_by(f64::total_cmp);
+        quantile(&m, q)
+    }
+}
+
+/// Times every step of scenario `--scenario`'s episode, `--iters` replays (see the module docs).
+pub fn bench_episode(name: &str, a: &BenchArgs, model: Option<&'static [u8]>) -> Result<EpisodeBench> {
+    ensure!(a.iters > 0, "--iters must be at least 1");
+    let robot = a.dynamics.kind().model();
+    let mut env = SocialForceEnv::new(SfmParams::default(), a.scenario)?;
+    let goal = env.goal();
+    let steps = env.steps();
+    let horizon = flowmppi_core::HORIZON;
+    let mut planner = planners::build_with_model(name, robot, a.scenario, model)?;
+    let recorded = record(planner.as_mut(), &robot, &mut env, steps)?;
+    let mut times = vec![Vec::with_capacity(a.iters); steps];
+    let mut sink = Vec2::zeros();
+    for _ in 0..a.iters {
+        planner.reset(a.scenario);
+        for ((s, h), t) in recorded[..steps].iter().zip(times.iter_mut()) {
+            let obs = Observation { robot: *s, goal, humans: h };
+            let t0 = Instant::now();
+            let plan = planner.plan(&obs)?;
+            t.push(t0.elapsed().as_secs_f64() * 1e3);
+            sink += plan.control;
+        }
+    }
+    std::hint::black_box(sink);
+    let steps = times
+        .iter_mut()
+        .enumerate()
+        .map(|(k, t)| {
+            t.sort_by(f64::total_cmp);
+            (horizon.saturating_sub(k).max(1), quantile(t, 0.5), quantile(t, 0.1))
+        })
+        .collect();
+    Ok(EpisodeBench { planner: name.to_string(), rounds: a.iters, steps })
 }
 
 /// The widest x86 vector extension this binary was compiled for (`-C target-cpu` /
@@ -131,6 +214,9 @@ pub fn run(a: BenchArgs) -> Result<()> {
     } else {
         None
     };
+    if a.episode {
+        return run_episode(&a, model);
+    }
     for name in &a.planner {
         let r = bench_planner(name, &a, model)?;
         println!(
@@ -145,4 +231,86 @@ pub fn run(a: BenchArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// `flowmppi bench --episode`: one summary line per planner, and the per-step CSV.
+fn run_episode(a: &BenchArgs, model: Option<&'static [u8]>) -> Result<()> {
+    let mut csv = match &a.out {
+        Some(p) => {
+            let mut w = csv::Writer::from_path(p).with_context(|| format!("cannot create {}", p.display()))?;
+            w.write_record(["planner", "dynamics", "step", "horizon", "ms_median", "ms_p10"])?;
+            Some(w)
+        }
+        None => None,
+    };
+    for name in &a.planner {
+        let r = bench_episode(name, a, model)?;
+        let first = r.steps.first().map_or(f64::NAN, |s| s.1);
+        println!(
+            "bench-episode planner={} dynamics={} steps={} rounds={} step_ms_median={:.3} step_ms_p90={:.3} \
+             step_ms_max={:.3} first_step_ms={:.3} simd={}",
+            r.planner,
+            a.dynamics.kind().name(),
+            r.steps.len(),
+            r.rounds,
+            r.quantile_ms(0.5),
+            r.quantile_ms(0.9),
+            r.quantile_ms(1.0),
+            first,
+            simd_level()
+        );
+        if let Some(w) = csv.as_mut() {
+            let dynamics = a.dynamics.kind().name();
+            for (k, (h, med, p10)) in r.steps.iter().enumerate() {
+                w.write_record([
+                    name.as_str(),
+                    dynamics,
+                    &k.to_string(),
+                    &h.to_string(),
+                    &format!("{med:.4}"),
+                    &format!("{p10:.4}"),
+                ])?;
+            }
+        }
+    }
+    if let Some(mut w) = csv {
+        w.flush()?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn args(episode: bool) -> BenchArgs {
+        BenchArgs {
+            planner: vec!["mppi".into()],
+            dynamics: Dynamics::DoubleIntegrator,
+            model: None,
+            iters: 2,
+            scenario: 3,
+            at_step: 10,
+            episode,
+            out: None,
+        }
+    }
+
+    /// `--episode` times each of the episode's steps, with the horizon the planner sees there.
+    #[test]
+    fn episode_times_every_step_with_its_horizon() {
+        let r = bench_episode("mppi", &args(true), None).unwrap();
+        assert_eq!(r.rounds, 2);
+        assert_eq!(r.steps.len(), SfmParams::default().steps);
+        for (k, &(h, med, p10)) in r.steps.iter().enumerate() {
+            assert_eq!(h, flowmppi_core::HORIZON - k);
+            assert!(med.is_finite() && p10.is_finite() && 0.0 <= p10 && p10 <= med, "step {k}: {p10} {med}");
+        }
+        assert!(r.quantile_ms(0.5) <= r.quantile_ms(0.9) && r.quantile_ms(0.9) <= r.quantile_ms(1.0));
+        let one = bench_planner("mppi", &args(false), None).unwrap();
+        assert!(one.p10_ms <= one.median_ms && one.median_ms <= one.p90_ms);
+        let mut zero = args(true);
+        zero.iters = 0;
+        assert!(bench_episode("mppi", &zero, None).is_err());
+    }
 }
