@@ -21,6 +21,7 @@ use crate::{
     eval::cli::Dynamics,
     eval::metrics::quantile,
     planners,
+    plot::step_times::{Series, render_step_times},
 };
 use anyhow::{Context, Result, ensure};
 use flowmppi_core::{Observation, Robot, RobotModel, RobotState, Vec2};
@@ -54,6 +55,9 @@ pub struct BenchArgs {
     /// With `--episode`: per-step times as CSV (`step,horizon,ms_median,ms_p10`).
     #[arg(long, requires = "episode")]
     pub out: Option<PathBuf>,
+    /// With `--episode`: the per-step times as an SVG chart, one line per planner.
+    #[arg(long, requires = "episode")]
+    pub svg: Option<PathBuf>,
 }
 
 /// One planner's timing.
@@ -243,8 +247,10 @@ fn run_episode(a: &BenchArgs, model: Option<&'static [u8]>) -> Result<()> {
         }
         None => None,
     };
+    let mut series = Vec::new();
     for name in &a.planner {
         let r = bench_episode(name, a, model)?;
+        series.push(Series { label: name.clone(), ms: r.steps.iter().map(|s| s.1).collect() });
         let first = r.steps.first().map_or(f64::NAN, |s| s.1);
         println!(
             "bench-episode planner={} dynamics={} steps={} rounds={} step_ms_median={:.3} step_ms_p90={:.3} \
@@ -276,6 +282,18 @@ fn run_episode(a: &BenchArgs, model: Option<&'static [u8]>) -> Result<()> {
     if let Some(mut w) = csv {
         w.flush()?;
     }
+    if let Some(p) = &a.svg {
+        let title = format!(
+            "one planning step on one core, scenario {}, {} ({}, median of {} replays)",
+            a.scenario,
+            a.dynamics.kind().name(),
+            simd_level(),
+            a.iters
+        );
+        std::fs::write(p, render_step_times(&title, &series, Some(10.0)))
+            .with_context(|| format!("cannot write {}", p.display()))?;
+        eprintln!("wrote {}", p.display());
+    }
     Ok(())
 }
 
@@ -293,6 +311,7 @@ mod tests {
             at_step: 10,
             episode,
             out: None,
+            svg: None,
         }
     }
 

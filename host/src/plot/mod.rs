@@ -1,4 +1,6 @@
-//! SVG figures: [`episode`] renders one closed-loop episode; [`cli`] is `flowmppi plot`.
+//! SVG figures: [`episode`] renders one closed-loop episode; [`cli`] is `flowmppi plot`;
+//! [`step_times`] charts the per-step planning time of `flowmppi bench --episode`.
 
 pub mod cli;
 pub mod episode;
+pub mod step_times;
