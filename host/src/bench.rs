@@ -102,15 +102,42 @@ fn record(
     Ok(recorded)
 }
 
-/// Times `name` as [`BenchArgs`] says.
-pub fn bench_planner(name: &str, a: &BenchArgs, model: Option<&'static [u8]>) -> Result<BenchResult> {
+/// The planner `name` on scenario `a.scenario`, with the goal and the first `steps` steps of
+/// the episode it drives there (see [`record`]).
+fn setup(
+    name: &str,
+    a: &BenchArgs,
+    model: Option<&'static [u8]>,
+    steps: usize,
+) -> Result<(Box<dyn flowmppi_core::Planner + Send>, Vec2, Recording)> {
     ensure!(a.iters > 0, "--iters must be at least 1");
     let robot = a.dynamics.kind().model();
     let mut env = SocialForceEnv::new(SfmParams::default(), a.scenario)?;
     let goal = env.goal();
+    let steps = steps.min(env.steps());
     let mut planner = planners::build_with_model(name, robot, a.scenario, model)?;
+    let recorded = record(planner.as_mut(), &robot, &mut env, steps)?;
+    Ok((planner, goal, recorded))
+}
+
+/// One timed planning call: milliseconds, and the control (to keep the call from being
+/// optimised away).
+fn timed_plan(planner: &mut dyn flowmppi_core::Planner, obs: &Observation<'_>) -> Result<(f64, Vec2)> {
+    let t0 = Instant::now();
+    let plan = planner.plan(obs)?;
+    Ok((t0.elapsed().as_secs_f64() * 1e3, plan.control))
+}
+
+/// Times `name` as [`BenchArgs`] says.
+pub fn bench_planner(name: &str, a: &BenchArgs, model: Option<&'static [u8]>) -> Result<BenchResult> {
     // Record the warm-up episode once.
-    let recorded = record(planner.as_mut(), &robot, &mut env, a.at_step)?;
+    let (mut planner, goal, recorded) = setup(name, a, model, a.at_step)?;
+    ensure!(
+        recorded.len() == a.at_step + 1,
+        "--at-step {} is past the end of the {}-step episode",
+        a.at_step,
+        recorded.len() - 1
+    );
     // Each timed call: a fresh episode replayed to `at_step` (warm start and horizon as in a
     // real run), then the one planning step that is timed.
     let mut times = Vec::with_capacity(a.iters);
@@ -121,11 +148,9 @@ pub fn bench_planner(name: &str, a: &BenchArgs, model: Option<&'static [u8]>) ->
             sink += planner.plan(&Observation { robot: *s, goal, humans: h })?.control;
         }
         let (s, h) = &recorded[a.at_step];
-        let obs = Observation { robot: *s, goal, humans: h };
-        let t0 = Instant::now();
-        let plan = planner.plan(&obs)?;
-        times.push(t0.elapsed().as_secs_f64() * 1e3);
-        sink += plan.control;
+        let (ms, control) = timed_plan(planner.as_mut(), &Observation { robot: *s, goal, humans: h })?;
+        times.push(ms);
+        sink += control;
     }
     std::hint::black_box(sink);
     times.sort_by(f64::total_cmp);
@@ -160,24 +185,17 @@ impl EpisodeBench {
 
 /// Times every step of scenario `--scenario`'s episode, `--iters` replays (see the module docs).
 pub fn bench_episode(name: &str, a: &BenchArgs, model: Option<&'static [u8]>) -> Result<EpisodeBench> {
-    ensure!(a.iters > 0, "--iters must be at least 1");
-    let robot = a.dynamics.kind().model();
-    let mut env = SocialForceEnv::new(SfmParams::default(), a.scenario)?;
-    let goal = env.goal();
-    let steps = env.steps();
     let horizon = flowmppi_core::HORIZON;
-    let mut planner = planners::build_with_model(name, robot, a.scenario, model)?;
-    let recorded = record(planner.as_mut(), &robot, &mut env, steps)?;
+    let (mut planner, goal, recorded) = setup(name, a, model, usize::MAX)?;
+    let steps = recorded.len() - 1;
     let mut times = vec![Vec::with_capacity(a.iters); steps];
     let mut sink = Vec2::zeros();
     for _ in 0..a.iters {
         planner.reset(a.scenario);
         for ((s, h), t) in recorded[..steps].iter().zip(times.iter_mut()) {
-            let obs = Observation { robot: *s, goal, humans: h };
-            let t0 = Instant::now();
-            let plan = planner.plan(&obs)?;
-            t.push(t0.elapsed().as_secs_f64() * 1e3);
-            sink += plan.control;
+            let (ms, control) = timed_plan(planner.as_mut(), &Observation { robot: *s, goal, humans: h })?;
+            t.push(ms);
+            sink += control;
         }
     }
     std::hint::black_box(sink);
@@ -331,5 +349,9 @@ mod tests {
         let mut zero = args(true);
         zero.iters = 0;
         assert!(bench_episode("mppi", &zero, None).is_err());
+        let mut late = args(false);
+        late.at_step = 81;
+        let e = bench_planner("mppi", &late, None).unwrap_err().to_string();
+        assert!(e.contains("past the end of the 80-step episode"), "{e}");
     }
 }
