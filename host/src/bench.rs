@@ -52,7 +52,7 @@ pub struct BenchArgs {
     /// Time every step of the whole episode (horizon 80 down to 1) instead of one step.
     #[arg(long)]
     pub episode: bool,
-    /// With `--episode`: per-step times as CSV (`step,horizon,ms_median,ms_p10`).
+    /// With `--episode`: per-step times as CSV (`planner,dynamics,step,horizon,ms_median,ms_p10`).
     #[arg(long, requires = "episode")]
     pub out: Option<PathBuf>,
     /// With `--episode`: the per-step times as an SVG chart, one line per planner.
