@@ -120,12 +120,12 @@ fn setup(
     Ok((planner, goal, recorded))
 }
 
-/// One timed planning call: milliseconds, and the control (to keep the call from being
-/// optimised away).
-fn timed_plan(planner: &mut dyn flowmppi_core::Planner, obs: &Observation<'_>) -> Result<(f64, Vec2)> {
+/// One timed planning call: milliseconds, the control (to keep the call from being
+/// optimised away) and the length of the planned sequence (the horizon).
+fn timed_plan(planner: &mut dyn flowmppi_core::Planner, obs: &Observation<'_>) -> Result<(f64, Vec2, usize)> {
     let t0 = Instant::now();
     let plan = planner.plan(obs)?;
-    Ok((t0.elapsed().as_secs_f64() * 1e3, plan.control))
+    Ok((t0.elapsed().as_secs_f64() * 1e3, plan.control, plan.sequence.len()))
 }
 
 /// Times `name` as [`BenchArgs`] says.
@@ -148,7 +148,7 @@ pub fn bench_planner(name: &str, a: &BenchArgs, model: Option<&'static [u8]>) ->
             sink += planner.plan(&Observation { robot: *s, goal, humans: h })?.control;
         }
         let (s, h) = &recorded[a.at_step];
-        let (ms, control) = timed_plan(planner.as_mut(), &Observation { robot: *s, goal, humans: h })?;
+        let (ms, control, _) = timed_plan(planner.as_mut(), &Observation { robot: *s, goal, humans: h })?;
         times.push(ms);
         sink += control;
     }
@@ -170,7 +170,7 @@ pub struct EpisodeBench {
     pub planner: String,
     /// Replays of the episode.
     pub rounds: usize,
-    /// Per step `t`: `(horizon, median ms over the replays, 10th percentile ms)`.
+    /// Per step `t`: `(horizon the plan covered, median ms over the replays, 10th percentile ms)`.
     pub steps: Vec<(usize, f64, f64)>,
 }
 
@@ -185,26 +185,28 @@ impl EpisodeBench {
 
 /// Times every step of scenario `--scenario`'s episode, `--iters` replays (see the module docs).
 pub fn bench_episode(name: &str, a: &BenchArgs, model: Option<&'static [u8]>) -> Result<EpisodeBench> {
-    let horizon = flowmppi_core::HORIZON;
     let (mut planner, goal, recorded) = setup(name, a, model, usize::MAX)?;
     let steps = recorded.len() - 1;
     let mut times = vec![Vec::with_capacity(a.iters); steps];
+    // The horizon each step planned over (the same in every replay).
+    let mut horizons = vec![0; steps];
     let mut sink = Vec2::zeros();
     for _ in 0..a.iters {
         planner.reset(a.scenario);
-        for ((s, h), t) in recorded[..steps].iter().zip(times.iter_mut()) {
-            let (ms, control) = timed_plan(planner.as_mut(), &Observation { robot: *s, goal, humans: h })?;
+        for (((s, h), t), hz) in recorded[..steps].iter().zip(times.iter_mut()).zip(horizons.iter_mut()) {
+            let (ms, control, len) = timed_plan(planner.as_mut(), &Observation { robot: *s, goal, humans: h })?;
             t.push(ms);
+            *hz = len;
             sink += control;
         }
     }
     std::hint::black_box(sink);
     let steps = times
         .iter_mut()
-        .enumerate()
-        .map(|(k, t)| {
+        .zip(horizons)
+        .map(|(t, hz)| {
             t.sort_by(f64::total_cmp);
-            (horizon.saturating_sub(k).max(1), quantile(t, 0.5), quantile(t, 0.1))
+            (hz, quantile(t, 0.5), quantile(t, 0.1))
         })
         .collect();
     Ok(EpisodeBench { planner: name.to_string(), rounds: a.iters, steps })
