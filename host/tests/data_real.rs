@@ -116,8 +116,8 @@ fn vsp_matches_sgan_zara01() {
 #[test]
 fn suites_are_deterministic() {
     let Some(d) = data_dir() else { return };
-    let a = suite::build_ucy_suite(&d, suite::SUITE_SIZE).unwrap();
-    let b = suite::build_ucy_suite(&d, suite::SUITE_SIZE).unwrap();
+    let a = suite::build_ucy_suite(&d, suite::SUITE_SIZE, &suite::SuiteRule::default()).unwrap();
+    let b = suite::build_ucy_suite(&d, suite::SUITE_SIZE, &suite::SuiteRule::default()).unwrap();
     let dir = std::env::temp_dir().join(format!("flowmppi-data-real-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let (pa, pb) = (dir.join("a.suite"), dir.join("b.suite"));
@@ -127,8 +127,16 @@ fn suites_are_deterministic() {
     assert_eq!(a.len(), 300);
     assert_eq!(suite::read_suite(&pa).unwrap(), a);
     println!("ucy: {}", a.counts());
-    let s1 = suite::build_sdd_suite(&d, suite::SUITE_SIZE).unwrap();
-    let s2 = suite::build_sdd_suite(&d, suite::SUITE_SIZE).unwrap();
+    // With the path-clearance condition every scene is one the recorded pedestrian got through
+    // without a collision; the default suite has such scenes.
+    assert!(a.counts().recorded_agent_collides > 0);
+    let rule = suite::SuiteRule { min_path_clearance: 0.5, ..Default::default() };
+    let clear = suite::build_ucy_suite(&d, suite::SUITE_SIZE, &rule).unwrap();
+    assert_eq!(clear.len(), 300);
+    assert_eq!(clear.counts().recorded_agent_collides, 0);
+    assert!(clear.candidates < a.candidates && clear.selection.contains("rejected_path_clearance="));
+    let s1 = suite::build_sdd_suite(&d, suite::SUITE_SIZE, &suite::SuiteRule::default()).unwrap();
+    let s2 = suite::build_sdd_suite(&d, suite::SUITE_SIZE, &suite::SuiteRule::default()).unwrap();
     assert_eq!(s1.to_text(), s2.to_text());
     let c = s1.counts();
     println!("sdd: {c}");
@@ -140,7 +148,12 @@ fn suites_are_deterministic() {
         assert_eq!(s.robot_path.len(), 81);
         assert!(s.agents.iter().all(|ag| ag.pos.len() == 81 && ag.pos.iter().any(|p| p.is_some())));
     }
-    let h = suite::build_suite_from_sgan_file(&d.join("eth/sgan/all_data/biwi_hotel.txt"), 20).unwrap();
+    let h = suite::build_suite_from_sgan_file(
+        &d.join("eth/sgan/all_data/biwi_hotel.txt"),
+        20,
+        &suite::SuiteRule::default(),
+    )
+    .unwrap();
     println!("biwi_hotel.txt: {}", h.counts());
     assert_eq!(h.len(), 20);
     assert!(h.candidates >= 20);

@@ -93,8 +93,8 @@ fn suite_from_a_social_gan_file_is_deterministic() {
     let body: String = rows.iter().map(|(f, id, x, y)| format!("{f}.0\t{id}.0\t{x}\t{y}\r\n")).collect();
     let p = tmp("crowds_synthetic.txt");
     std::fs::write(&p, body.trim_end()).unwrap();
-    let a = suite::build_suite_from_sgan_file(&p, 300).unwrap();
-    let b = suite::build_suite_from_sgan_file(&p, 300).unwrap();
+    let a = suite::build_suite_from_sgan_file(&p, 300, &suite::SuiteRule::default()).unwrap();
+    let b = suite::build_suite_from_sgan_file(&p, 300, &suite::SuiteRule::default()).unwrap();
     assert_eq!(a.to_text().as_bytes(), b.to_text().as_bytes());
     assert!(!a.is_empty());
     let sc = a.scenarios.iter().find(|s| s.robot_id == 1).expect("agent 1 becomes a robot");
@@ -104,5 +104,5 @@ fn suite_from_a_social_gan_file_is_deterministic() {
     // A file in which nobody interacts has no scenario: an error, not an empty suite.
     let q = tmp("lonely.txt");
     std::fs::write(&q, "0\t1\t0\t0\n10\t1\t1\t0\n").unwrap();
-    assert!(suite::build_suite_from_sgan_file(&q, 300).is_err());
+    assert!(suite::build_suite_from_sgan_file(&q, 300, &suite::SuiteRule::default()).is_err());
 }

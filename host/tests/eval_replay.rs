@@ -20,7 +20,7 @@ fn replay_runs_and_is_batch_independent() {
         eprintln!("shared data not found; skipped");
         return;
     };
-    let s = suite::build_suite_from_sgan_file(&f, suite::SUITE_SIZE).unwrap();
+    let s = suite::build_suite_from_sgan_file(&f, suite::SUITE_SIZE, &suite::SuiteRule::default()).unwrap();
     assert!(s.len() >= 6);
     let env = EnvSource::Replay { name: "replay", suite: Arc::new(s) };
     let kind = RobotKind::Unicycle;

@@ -1,7 +1,7 @@
 //! `flowmppi data …` subcommands: dataset statistics, training windows, replay suites.
 
 use super::{LoadCounts, ewap, sdd, sgan, suite, trajnet, vsp, windows};
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result, bail, ensure};
 use clap::{Args, Subcommand, ValueEnum};
 use std::path::{Path, PathBuf};
 
@@ -69,6 +69,11 @@ pub struct BuildSuiteArgs {
     /// Number of scenarios.
     #[arg(long, default_value_t = suite::SUITE_SIZE)]
     pub n: usize,
+    /// Also drop candidates in which another agent comes closer than this (metres) to the
+    /// recorded agent the robot replaces; 0.5 keeps only scenes that the pedestrian itself got
+    /// through without a collision. 0 (the default) is the committed rule.
+    #[arg(long, default_value_t = 0.0)]
+    pub min_path_clearance: f64,
 }
 
 /// `data suite-info`.
@@ -111,12 +116,18 @@ pub fn run(c: DataCommand) -> Result<()> {
             Ok(())
         }
         DataCommand::BuildSuite(a) => {
+            ensure!(
+                a.min_path_clearance.is_finite() && a.min_path_clearance >= 0.0,
+                "--min-path-clearance must be a finite distance >= 0 (metres), not {}",
+                a.min_path_clearance
+            );
+            let rule = suite::SuiteRule { min_path_clearance: a.min_path_clearance, ..Default::default() };
             let s = match a.env {
-                SuiteEnv::Ucy => suite::build_ucy_suite(&resolve_data_dir(a.data)?, a.n)?,
-                SuiteEnv::Sdd => suite::build_sdd_suite(&resolve_data_dir(a.data)?, a.n)?,
+                SuiteEnv::Ucy => suite::build_ucy_suite(&resolve_data_dir(a.data)?, a.n, &rule)?,
+                SuiteEnv::Sdd => suite::build_sdd_suite(&resolve_data_dir(a.data)?, a.n, &rule)?,
                 SuiteEnv::Replay => {
                     let Some(f) = a.data else { bail!("--env replay needs --data FILE (a Social-GAN file)") };
-                    suite::build_suite_from_sgan_file(&f, a.n)?
+                    suite::build_suite_from_sgan_file(&f, a.n, &rule)?
                 }
             };
             s.write(&a.out)?;

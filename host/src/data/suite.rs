@@ -14,7 +14,10 @@
 //! enters or leaves the view is present only while tracked. A candidate is kept when the
 //! robot agent moves ≥ 2 m start-to-goal, ≥ 3 other agents come within 2 m of its recorded
 //! path (the polyline) at some instant, and no agent is within 1 m of the robot's start at
-//! step 0 (an episode should not begin inside or next to a collision). Candidates are sorted
+//! step 0 (an episode should not begin inside or next to a collision). Optionally
+//! ([`SuiteRule::min_path_clearance`], off by default) a candidate is also dropped when another
+//! agent comes closer than that to the recorded agent at the same instant, i.e. when the
+//! pedestrian the robot replaces would itself count as colliding. Candidates are sorted
 //! by (source file in a fixed order, agent id, start step) and 300 are taken evenly spaced:
 //! number `⌊i·C/300⌋` for `i = 0 … 299` of the `C` candidates, so each source contributes in
 //! proportion to its candidates. No randomness is involved. UCY uses the Social-GAN files
@@ -49,6 +52,7 @@ use super::resample::{self, Piece};
 use super::windows::initial_heading;
 use super::{AgentLabel, Track, sdd, sgan, text};
 use crate::env::replay::ReplayEnv;
+use crate::eval::metrics::COLLISION_RADIUS;
 use anyhow::{Context, Result, bail, ensure};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -78,6 +82,11 @@ pub struct SuiteRule {
     pub max_gap: f64,
     /// Labels a robot agent may have.
     pub robot_labels: Vec<AgentLabel>,
+    /// Minimum distance, metres, between the recorded robot agent and every other agent at
+    /// every instant of the window ([`Scenario::path_clearance`]); 0 turns the condition off
+    /// (the default, as in the committed suites). At the collision radius (0.5 m) it keeps
+    /// only scenes that the recorded pedestrian itself got through without a collision.
+    pub min_path_clearance: f64,
 }
 
 impl Default for SuiteRule {
@@ -90,16 +99,24 @@ impl Default for SuiteRule {
             min_start_clearance: 1.0,
             max_gap: resample::MAX_GAP,
             robot_labels: vec![AgentLabel::Pedestrian],
+            min_path_clearance: 0.0,
         }
     }
 }
 
 impl SuiteRule {
     /// One-line description written into the suite file.
+    /// The path-clearance condition is named only when it is on, so suites built without
+    /// it keep their text.
     pub fn describe(&self) -> String {
+        let clearance = if self.min_path_clearance > 0.0 {
+            format!(" min_path_clearance={}m", self.min_path_clearance)
+        } else {
+            String::new()
+        };
         format!(
             "dt=0.1 steps={STEPS} start_stride={} max_gap={}s min_displacement={}m near={}m min_near_agents={} \
-             min_start_clearance={}m robot_labels={} gap_agents=dropped pick=evenly_spaced",
+             min_start_clearance={}m{clearance} robot_labels={} gap_agents=dropped pick=evenly_spaced",
             self.start_stride,
             self.max_gap,
             self.min_displacement,
@@ -152,6 +169,26 @@ pub struct Scenario {
     pub agents: Vec<ReplayAgent>,
 }
 
+impl Scenario {
+    /// The recorded robot agent's closest approach to any other agent at the same instant:
+    /// `(distance in metres, step)`, the first step on ties; `None` when no other agent is
+    /// ever present.
+    pub fn path_clearance(&self) -> Option<(f64, usize)> {
+        let mut best: Option<(f64, usize)> = None;
+        for a in &self.agents {
+            for (k, (p, q)) in self.robot_path.iter().zip(&a.pos).enumerate() {
+                if let Some(q) = q {
+                    let d = (p[0] - q[0]).hypot(p[1] - q[1]);
+                    if best.is_none_or(|(b, bk)| d < b || (d == b && k < bk)) {
+                        best = Some((d, k));
+                    }
+                }
+            }
+        }
+        best
+    }
+}
+
 /// A fixed set of scenarios.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Suite {
@@ -185,14 +222,23 @@ pub struct SuiteCounts {
     pub agents_by_label: BTreeMap<AgentLabel, usize>,
     /// Scenarios per source.
     pub scenarios_by_source: BTreeMap<String, usize>,
+    /// Scenarios whose recorded robot agent itself comes closer than the collision radius
+    /// ([`COLLISION_RADIUS`], 0.5 m) to another agent ([`Scenario::path_clearance`]).
+    pub recorded_agent_collides: usize,
 }
 
 impl std::fmt::Display for SuiteCounts {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "{} scenarios (from {} candidates), {} replayed agents ({} bicyclists; {} scenarios with one)",
-            self.scenarios, self.candidates, self.agents, self.bicyclists, self.scenarios_with_bicyclists
+            "{} scenarios (from {} candidates), {} replayed agents ({} bicyclists; {} scenarios with one); \
+             the recorded agent comes within {COLLISION_RADIUS} m of another in {} scenarios",
+            self.scenarios,
+            self.candidates,
+            self.agents,
+            self.bicyclists,
+            self.scenarios_with_bicyclists,
+            self.recorded_agent_collides
         )?;
         let l: Vec<String> = self.agents_by_label.iter().map(|(k, v)| format!("{k} {v}")).collect();
         let s: Vec<String> = self.scenarios_by_source.iter().map(|(k, v)| format!("{k} {v}")).collect();
@@ -228,6 +274,8 @@ impl Suite {
                 *c.agents_by_label.entry(a.label).or_default() += 1;
             }
             *c.scenarios_by_source.entry(s.source.clone()).or_default() += 1;
+            c.recorded_agent_collides +=
+                usize::from(s.path_clearance().is_some_and(|(d, _)| d < f64::from(COLLISION_RADIUS)));
         }
         c
     }
@@ -402,6 +450,8 @@ enum Reject {
     Clearance = 2,
     /// Fewer than `min_near_agents` agents come near its path.
     NotInteractive = 3,
+    /// Another agent comes within `min_path_clearance` of the recorded agent.
+    PathClearance = 4,
 }
 
 /// One recording resampled, with its pieces grouped by agent id.
@@ -472,7 +522,12 @@ impl<'a> Prepared<'a> {
             return Err(Reject::NotInteractive);
         }
         let heading = q6(initial_heading(&robot_path, 0.1).unwrap_or(0.0));
-        Ok(Scenario { source: self.name.to_string(), robot_id: rp.id, k0, start, heading, goal, robot_path, agents })
+        let s =
+            Scenario { source: self.name.to_string(), robot_id: rp.id, k0, start, heading, goal, robot_path, agents };
+        if rule.min_path_clearance > 0.0 && s.path_clearance().is_some_and(|(d, _)| d < rule.min_path_clearance) {
+            return Err(Reject::PathClearance);
+        }
+        Ok(s)
     }
 
     /// All `(piece, k0)` robot candidates, in (agent id, start) order.
@@ -501,7 +556,7 @@ impl<'a> Prepared<'a> {
 pub fn build_suite(name: &str, sources: &[Source], n: usize, rule: &SuiteRule) -> Suite {
     let prepared: Vec<Prepared> = sources.iter().map(|s| Prepared::new(s, rule)).collect();
     let mut candidates: Vec<(usize, usize, i64)> = Vec::new();
-    let mut rejected = [0usize; 4];
+    let mut rejected = [0usize; 5];
     let mut windows = 0;
     for (si, p) in prepared.iter().enumerate() {
         for (pi, k0) in p.candidate_starts(rule) {
@@ -521,9 +576,14 @@ pub fn build_suite(name: &str, sources: &[Source], n: usize, rule: &SuiteRule) -
             prepared[si].scenario(pi, k0, rule).ok()
         })
         .collect();
+    let path_clearance = if rule.min_path_clearance > 0.0 {
+        format!(" rejected_path_clearance={}", rejected[Reject::PathClearance as usize])
+    } else {
+        String::new()
+    };
     let selection = format!(
-        "robot_windows={windows} rejected_displacement={} rejected_start_clearance={} rejected_not_interactive={} \
-         candidates={c} picked={}",
+        "robot_windows={windows} rejected_displacement={} rejected_start_clearance={} rejected_not_interactive={}\
+         {path_clearance} candidates={c} picked={}",
         rejected[Reject::Displacement as usize],
         rejected[Reject::Clearance as usize],
         rejected[Reject::NotInteractive as usize],
@@ -533,7 +593,7 @@ pub fn build_suite(name: &str, sources: &[Source], n: usize, rule: &SuiteRule) -
 }
 
 /// The UCY suite: [`UCY_FILES`] under `data_dir/ucy/sgan/all_data/` (0.4 s per row).
-pub fn build_ucy_suite(data_dir: &Path, n: usize) -> Result<Suite> {
+pub fn build_ucy_suite(data_dir: &Path, n: usize, rule: &SuiteRule) -> Result<Suite> {
     let mut sources = Vec::new();
     for f in UCY_FILES {
         let path = data_dir.join("ucy/sgan/all_data").join(f);
@@ -541,7 +601,7 @@ pub fn build_ucy_suite(data_dir: &Path, n: usize) -> Result<Suite> {
         let name = f.trim_end_matches(".txt").trim_start_matches("crowds_").to_string();
         sources.push(Source { name, tracks });
     }
-    Ok(build_suite("ucy", &sources, n, &SuiteRule::default()))
+    Ok(build_suite("ucy", &sources, n, rule))
 }
 
 /// The SDD raw videos a suite uses: every `sdd/annotations/<scene>/<video>/annotations.txt`
@@ -584,24 +644,24 @@ pub fn sdd_videos(data_dir: &Path) -> Result<Vec<(String, std::path::PathBuf, sd
 }
 
 /// The SDD suite from the raw annotations ([`sdd_videos`]).
-pub fn build_sdd_suite(data_dir: &Path, n: usize) -> Result<Suite> {
+pub fn build_sdd_suite(data_dir: &Path, n: usize, rule: &SuiteRule) -> Result<Suite> {
     let mut sources = Vec::new();
     for (name, file, scale) in sdd_videos(data_dir)? {
         let tracks = sdd::load_annotations(&file, scale.metres_per_pixel)?;
         sources.push(Source { name, tracks });
     }
     ensure!(!sources.is_empty(), "no SDD annotation files under {}", data_dir.join("sdd/annotations").display());
-    Ok(build_suite("sdd", &sources, n, &SuiteRule::default()))
+    Ok(build_suite("sdd", &sources, n, rule))
 }
 
 /// A suite of (at most) `n` scenarios from one Social-GAN format file, by the same rule, with
 /// the physically right timing ([`sgan::seconds_per_frame_for`]: 0.4 s per row, or 0.667 s
 /// for `biwi_eth*`). The suite and its source are named after the file stem.
-pub fn build_suite_from_sgan_file(path: &Path, n: usize) -> Result<Suite> {
+pub fn build_suite_from_sgan_file(path: &Path, n: usize, rule: &SuiteRule) -> Result<Suite> {
     let tracks = sgan::load_sgan(path, sgan::seconds_per_frame_for(path))?;
     let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "replay".into());
     let name: String = stem.split_whitespace().collect::<Vec<_>>().join("_");
-    let suite = build_suite(&name, &[Source { name: name.clone(), tracks }], n, &SuiteRule::default());
+    let suite = build_suite(&name, &[Source { name: name.clone(), tracks }], n, rule);
     ensure!(!suite.is_empty(), "{}: no scenario passes the selection rule", path.display());
     Ok(suite)
 }
@@ -672,6 +732,29 @@ mod tests {
         if all.len() >= 2 {
             assert_eq!(two.scenarios[1], all.scenarios[all.len() / 2]);
         }
+    }
+
+    #[test]
+    fn path_clearance_rule() {
+        // A companion 0.4 m beside agent 1 from t = 2 s on (not at the start, so the start
+        // clearance keeps agent 1's scenarios): the recorded agent itself would collide.
+        let mut src = crossing_source();
+        src.tracks.push(walker(7, [2.0, 0.4], [1.0, 0.0], 2.0, 12.0));
+        let off = build_suite("t", std::slice::from_ref(&src), 300, &SuiteRule::default());
+        let with_1: Vec<&Scenario> = off.scenarios.iter().filter(|x| x.robot_id == 1).collect();
+        assert!(!with_1.is_empty(), "off by default: agent 1's scenarios stay");
+        let (d, k) = with_1[0].path_clearance().unwrap();
+        assert!((d - 0.4).abs() < 1e-3 && k == 20, "closest approach {d} m at step {k}");
+        assert!(off.counts().recorded_agent_collides >= with_1.len());
+        assert!(!off.rule.contains("path_clearance") && !off.selection.contains("path_clearance"));
+        let rule = SuiteRule { min_path_clearance: 0.5, ..SuiteRule::default() };
+        let on = build_suite("t", &[src], 300, &rule);
+        assert!(on.scenarios.iter().all(|x| x.robot_id != 1 && x.robot_id != 7), "agent 1 and 7 are out");
+        assert!(on.scenarios.iter().all(|x| x.path_clearance().is_none_or(|(d, _)| d >= 0.5)));
+        assert_eq!(on.counts().recorded_agent_collides, 0);
+        assert!(on.rule.contains("min_path_clearance=0.5m"), "{}", on.rule);
+        assert!(on.selection.contains("rejected_path_clearance="), "{}", on.selection);
+        assert!(!on.is_empty(), "the other walkers still make scenarios");
     }
 
     #[test]

@@ -97,7 +97,7 @@ impl EnvSource {
             EnvKind::Replay => match (&a.suite, &a.data) {
                 (Some(p), _) => read(p),
                 (None, Some(d)) => {
-                    let s = suite::build_suite_from_sgan_file(d, suite::SUITE_SIZE)
+                    let s = suite::build_suite_from_sgan_file(d, suite::SUITE_SIZE, &suite::SuiteRule::default())
                         .with_context(|| format!("building a replay suite from {}", d.display()))?;
                     Ok(Self::Replay { name, suite: Arc::new(s) })
                 }

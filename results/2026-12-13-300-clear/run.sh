@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# 300-scenario closed-loop runs on the UCY and SDD suites built with --min-path-clearance 0.5:
+# every candidate in which the recorded pedestrian itself comes within 0.5 m (the collision
+# radius) of another agent is left out. Every planner x robot, one scenario at a time per
+# process (--threads 1), two processes side by side on the 2-vCPU machine.
+# Usage: results/2026-12-13-300-clear/run.sh [BIN]   (BIN defaults to target/release/flowmppi)
+# Writes <env>_<dynamics>_<planner>.csv and appends the summary line to summaries.txt.
+set -euo pipefail
+cd "$(dirname "$0")"
+BIN=$(realpath "${1:-../../target/release/flowmppi}")
+here=$PWD
+# Suites are built from the repository root so the default data path (../shared/data) is found.
+for env in ucy sdd; do
+  [ -f "$env-clear.suite" ] ||
+    (cd ../.. && "$BIN" data build-suite --env "$env" --min-path-clearance 0.5 --out "$here/$env-clear.suite")
+done
+jobs=()
+for planner in cfm-mppi-star cfm cfm-mppi mppi; do
+  for env in ucy sdd; do
+    for dyn in unicycle double-integrator; do
+      jobs+=("$planner $env $dyn")
+    done
+  done
+done
+one() {
+  set -euo pipefail
+  read -r planner env dyn <<<"$1"
+  out="${env}_${dyn}_${planner}.csv"
+  [ -s "$out" ] && return 0
+  line=$("$BIN" eval --env "$env" --suite "$env-clear.suite" --dynamics "$dyn" --planner "$planner" --threads 1 \
+    --out "$out.part" 2>"$out.log" | grep '^summary')
+  mv "$out.part" "$out"
+  echo "$line" >> summaries.txt
+}
+export -f one
+export BIN
+printf '%s\n' "${jobs[@]}" | xargs -P 2 -I{} bash -c 'one "$@"' _ {}
