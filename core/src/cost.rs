@@ -174,6 +174,8 @@ impl CostParams {
         let mut decay = 1.0f32;
         let mut total = [0.0f32; LANES];
         let same: [bool; LANES] = core::array::from_fn(|l| rows[l].len().min(H) == h);
+        // Working rows of the proximity term, made once per rollout rather than once per step.
+        let (mut d2, mut near_rows) = ([[0.0f32; LANES]; N], [0usize; N]);
         #[allow(clippy::needless_range_loop)] // `t` indexes every lane's row
         for t in 0..h {
             let (ux, uy): (Lanes, Lanes) = (
@@ -182,7 +184,7 @@ impl CostParams {
             );
             let (ux, uy) = limits.clamp_lanes(&ux, &uy);
             model.step_lanes(&mut s, &ux, &uy);
-            let prox = self.crowd_proximity_lanes(pred, t, &s.x, &s.y);
+            let prox = self.crowd_proximity_lanes(pred, t, &s.x, &s.y, &mut d2, &mut near_rows);
             let dg = goal_distance(&s);
             let du = lanes::sqrtf::<LANES>(&core::array::from_fn(|l| {
                 let (dx, dy) = (ux[l] - upx[l], uy[l] - upy[l]);
@@ -234,22 +236,23 @@ impl CostParams {
     ///
     /// Distances of every (human, lane) pair first (vector code); the exponentials only for
     /// humans that some lane is within reach of, several humans at once. A lane adds exactly
-    /// 0.0 for a human out of its reach, which leaves its sum unchanged.
+    /// 0.0 for a human out of its reach, which leaves its sum unchanged. `d2` and `near_rows`
+    /// are working space (their contents on entry do not matter).
     #[inline]
-    pub fn crowd_proximity_lanes<const N: usize, const H: usize>(
+    fn crowd_proximity_lanes<const N: usize, const H: usize>(
         &self,
         pred: &Prediction<N, H>,
         t: usize,
         px: &Lanes,
         py: &Lanes,
+        d2: &mut [[f32; LANES]; N],
+        near_rows: &mut [usize; N],
     ) -> Lanes {
         let reach = self.radius_m + 30.0 / self.beta;
         let reach2 = if reach.is_finite() && reach > 0.0 { reach * reach } else { f32::INFINITY };
         let (xs, ys) = pred.slots(t);
         let n = pred.humans().min(N);
         // Squared distances of every (human, lane) pair, and which humans some lane is near.
-        let mut d2 = [[0.0f32; LANES]; N];
-        let mut near_rows = [0usize; N];
         let mut count = 0;
         for i in 0..n {
             let mut row_near = 0u32;

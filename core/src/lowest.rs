@@ -47,6 +47,12 @@ impl<T: PartialOrd + Copy, const K: usize> LowestK<T, K> {
         &self.items[..self.len]
     }
 
+    /// Forgets every kept key (the slots keep their stale values, which are never read).
+    #[inline]
+    pub fn clear(&mut self) {
+        self.len = 0;
+    }
+
     /// Number of kept keys (at most `K`).
     pub fn len(&self) -> usize {
         self.len
@@ -72,6 +78,15 @@ mod tests {
         assert_eq!(l.as_slice(), &[(0.5, 5), (1.0, 1), (1.0, 3)]);
         assert!(!l.offer(1.0, 7), "an equal key does not push out an earlier one");
         assert_eq!(l.len(), 3);
+        // Cleared, it behaves as new: stale slots are neither returned nor compared against.
+        l.clear();
+        assert!(l.is_empty());
+        for (i, k) in [7.0, 2.0].into_iter().enumerate() {
+            l.offer(k, i);
+        }
+        assert_eq!(l.as_slice(), &[(2.0, 1), (7.0, 0)]);
+        assert!(l.offer(8.0, 2), "not full yet: kept even though larger than a stale slot");
+        assert_eq!(l.as_slice(), &[(2.0, 1), (7.0, 0), (8.0, 2)]);
     }
 
     #[test]

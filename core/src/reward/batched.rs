@@ -58,6 +58,8 @@ fn cbf_lanes<const N: usize>(
     let mut total = [0.0f32; LANES];
     // Prefix sums of ∂R_t/∂p_t over t < k, and finally S_total (module docs of `reward`).
     let (mut prex, mut prey) = ([0.0f32; LANES], [0.0f32; LANES]);
+    // Cleared at every step, not rebuilt: filling the slots would cost more than the offers.
+    let mut worst = [LowestK::<f32, TOP_K>::new(0.0); LANES];
     for t in 0..len {
         let ux: Lanes = core::array::from_fn(|l| u[l][t].x);
         let uy: Lanes = core::array::from_fn(|l| u[l][t].y);
@@ -69,7 +71,7 @@ fn cbf_lanes<const N: usize>(
         // The TOP_K most violated humans of each lane. Their constraint values are computed
         // for all lanes at once; only a human that some lane violates is offered (a scan of
         // every (lane, human) pair would cost more than the constraints themselves).
-        let mut worst = [LowestK::<f32, TOP_K>::new(0.0); LANES];
+        worst.iter_mut().for_each(LowestK::clear);
         for i in 0..scene.n {
             let (vx, vy) = (scene.vx[i], scene.vy[i]);
             let (qx, qy) = (scene.qx[i] + vx * tau, scene.qy[i] + vy * tau);
