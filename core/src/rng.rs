@@ -4,7 +4,7 @@
 //! on a Cortex-M. The generator implements [`rand_core::TryRng`] (hence [`rand_core::Rng`])
 //! and [`rand_core::SeedableRng`].
 
-use crate::lanes;
+use crate::{Vec2, lanes};
 use core::convert::Infallible;
 use rand_core::{SeedableRng, TryRng};
 
@@ -199,6 +199,20 @@ impl Gaussian {
         }
     }
 
+    /// Fills `out` with `Vec2::new(standard(), standard())`, element by element: the same
+    /// numbers, in the same order, as [`Gaussian::standard`] called `2·out.len()` times, drawn
+    /// [`FILL_PAIRS`] pairs at a time through [`Gaussian::fill`].
+    pub fn fill_vec2(&mut self, out: &mut [Vec2]) {
+        let mut buf = [0.0f32; 2 * FILL_PAIRS];
+        for chunk in out.chunks_mut(FILL_PAIRS) {
+            let xy = &mut buf[..2 * chunk.len()];
+            self.fill(xy);
+            for (v, e) in chunk.iter_mut().zip(xy.chunks_exact(2)) {
+                *v = Vec2::new(e[0], e[1]);
+            }
+        }
+    }
+
     /// One draw from N(mean, sigma²).
     #[inline]
     pub fn normal(&mut self, mean: f32, sigma: f32) -> f32 {
@@ -260,6 +274,24 @@ mod tests {
             }
         }
         assert_eq!(a.standard().to_bits(), b.standard().to_bits());
+    }
+
+    /// `fill_vec2` gives pairs of `standard`, x first, bit for bit, over lengths that are and
+    /// are not multiples of the chunk, with and without a spare carried in.
+    #[test]
+    fn fill_vec2_equals_pairs_of_standard() {
+        let mut a = Gaussian::new(5);
+        let mut b = Gaussian::new(5);
+        let mut buf = [Vec2::zeros(); 90];
+        for n in [0usize, 1, FILL_PAIRS, FILL_PAIRS + 1, 40, 80, 90, 3] {
+            a.fill_vec2(&mut buf[..n]);
+            for (k, v) in buf[..n].iter().enumerate() {
+                assert_eq!(v.x.to_bits(), b.standard().to_bits(), "len {n} index {k} x");
+                assert_eq!(v.y.to_bits(), b.standard().to_bits(), "len {n} index {k} y");
+            }
+            // An odd draw between calls leaves a spare for the next one.
+            assert_eq!(a.standard().to_bits(), b.standard().to_bits());
+        }
     }
 
     #[test]

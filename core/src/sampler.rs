@@ -210,9 +210,7 @@ impl<const S: usize, const H: usize> GuidedSampler<S, H> {
         let schedule: &[f32] = match start {
             Start::Cold => {
                 for row in self.z.iter_mut() {
-                    for x in row[..len].iter_mut() {
-                        *x = Vec2::new(rng.standard(), rng.standard());
-                    }
+                    rng.fill_vec2(&mut row[..len]);
                 }
                 &cfg.cold_schedule
             }
@@ -225,9 +223,9 @@ impl<const S: usize, const H: usize> GuidedSampler<S, H> {
                 }
                 let t0 = cfg.warm_schedule[0];
                 for row in self.z.iter_mut() {
+                    rng.fill_vec2(&mut row[..len]);
                     for (x, p) in row[..len].iter_mut().zip(prev) {
-                        let e = Vec2::new(rng.standard(), rng.standard());
-                        *x = p * t0 + e * (1.0 - t0);
+                        *x = p * t0 + *x * (1.0 - t0);
                     }
                 }
                 &cfg.warm_schedule
