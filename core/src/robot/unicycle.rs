@@ -33,19 +33,29 @@ impl Unicycle {
     /// heading `heading`. A non-positive or non-finite offset falls back to 0.1 m.
     #[inline]
     pub fn velocity_to_control(&self, heading: f32, vel: Vec2) -> Vec2 {
+        self.control_for(libm::sincosf(heading), vel)
+    }
+
+    /// [`Unicycle::velocity_to_control`] given `(sin θ, cos θ)`.
+    #[inline]
+    fn control_for(&self, (s, c): (f32, f32), vel: Vec2) -> Vec2 {
         let d = if self.offset.is_finite() && self.offset > 0.0 { self.offset } else { 0.1 };
-        let (s, c) = libm::sincosf(heading);
         Vec2::new(vel.x * c + vel.y * s, (-vel.x * s + vel.y * c) / d)
+    }
+
+    /// [`RobotModel::step`] given `(sin θ, cos θ)` of the state's heading.
+    #[inline]
+    fn step_from(&self, st: &RobotState, u: Vec2, (s, c): (f32, f32)) -> RobotState {
+        let u = self.limits.clamp(u);
+        let vel = Vec2::new(u.x * c, u.x * s);
+        RobotState { pos: st.pos + vel * DT, heading: wrap_angle(st.heading + u.y * DT), vel }
     }
 }
 
 impl RobotModel for Unicycle {
     #[inline]
     fn step(&self, st: &RobotState, u: Vec2) -> RobotState {
-        let u = self.limits.clamp(u);
-        let (s, c) = libm::sincosf(st.heading);
-        let vel = Vec2::new(u.x * c, u.x * s);
-        RobotState { pos: st.pos + vel * DT, heading: wrap_angle(st.heading + u.y * DT), vel }
+        self.step_from(st, u, libm::sincosf(st.heading))
     }
 
     #[inline]
@@ -81,8 +91,10 @@ impl RobotModel for Unicycle {
         check_track_args(start, velocities, controls)?;
         let mut s = *start;
         for (v, c) in velocities.iter().zip(controls.iter_mut()) {
-            *c = self.limits.clamp(self.velocity_to_control(s.heading, *v));
-            s = self.step(&s, *c);
+            // One sine and cosine of the heading serve the conversion and the step.
+            let sc = libm::sincosf(s.heading);
+            *c = self.limits.clamp(self.control_for(sc, *v));
+            s = self.step_from(&s, *c, sc);
         }
         Ok(s)
     }
