@@ -106,8 +106,9 @@ impl Default for SuiteRule {
 
 impl SuiteRule {
     /// One-line description written into the suite file.
-    /// The path-clearance condition is named only when it is on, so suites built without
-    /// it keep their text.
+    ///
+    /// The path-clearance condition is named only when it is on, so suites built without it
+    /// keep their text.
     pub fn describe(&self) -> String {
         let clearance = if self.min_path_clearance > 0.0 {
             format!(" min_path_clearance={}m", self.min_path_clearance)
