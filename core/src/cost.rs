@@ -11,7 +11,7 @@
 //! A NaN anywhere makes a cost `+∞`, so such a rollout gets zero MPPI weight.
 
 use crate::{
-    LaneStates, RobotModel, RobotState, Vec2,
+    ConfigError, LaneStates, RobotModel, RobotState, Vec2,
     lanes::{self, LANES, Lanes},
     scene::Prediction,
 };
@@ -63,6 +63,29 @@ pub fn proximity(d: f32, beta: f32, radius: f32) -> f32 {
 }
 
 impl CostParams {
+    /// Checks every field: the weights finite and ≥ 0, β finite and positive, the radius
+    /// finite and ≥ 0, the decay γ in [0, 1].
+    ///
+    /// # Errors
+    /// The first field out of range.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let weights =
+            [self.goal_weight, self.proximity_weight, self.smooth_weight, self.terminal_weight, self.selection_weight];
+        if !weights.iter().all(|w| w.is_finite() && *w >= 0.0) {
+            return Err(ConfigError::CostWeight);
+        }
+        if !(self.beta.is_finite() && self.beta > 0.0) {
+            return Err(ConfigError::CostBeta);
+        }
+        if !(self.radius_m.is_finite() && self.radius_m >= 0.0) {
+            return Err(ConfigError::CostRadius);
+        }
+        if !(self.proximity_decay.is_finite() && (0.0..=1.0).contains(&self.proximity_decay)) {
+            return Err(ConfigError::CostDecay);
+        }
+        Ok(())
+    }
+
     /// The stage cost of control `u` applied at plan step `t`, with `pos` the robot centre
     /// after it and `decay_t = γ^t` (passed in so a rollout needs no `powf`).
     #[inline]

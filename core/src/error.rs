@@ -38,3 +38,128 @@ impl fmt::Display for Error {
 }
 
 impl core::error::Error for Error {}
+
+/// Which field of a planner configuration is out of its documented range.
+///
+/// Returned by the `validate` methods of the configuration types ([`crate::sampler::SamplerConfig`],
+/// [`crate::mppi::MppiParams`], [`crate::cost::CostParams`], the planner configurations). A
+/// planner constructor that meets one reports [`Error::InvalidConfig`]. [`ConfigError::field`]
+/// names the field by its path in a planner configuration file (`sampler.cold_schedule`), so
+/// the host and the core report the same fault with the same words.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ConfigError {
+    /// The cold schedule must have ≥ 2 finite flow times, increasing strictly in [0, 1], ending at 1.
+    ColdSchedule,
+    /// The warm schedule must have ≥ 2 finite flow times, increasing strictly in [0, 1], ending at 1.
+    WarmSchedule,
+    /// There must be at least one block safety weight, each finite.
+    SafetyWeights,
+    /// The guidance goal weight must be finite.
+    GoalWeight,
+    /// The CBF markup base must be finite and positive.
+    Markup,
+    /// The inpainted history is longer than the planner keeps ([`crate::planner::MAX_HISTORY`]).
+    History,
+    /// The model scale must be finite and positive.
+    GuidanceScale,
+    /// The guidance safety radius must be finite and ≥ 0 (m).
+    GuidanceRadius,
+    /// The CBF gain α must be finite (1/s).
+    GuidanceAlpha,
+    /// The top-k weights must be finite.
+    GuidanceTopWeights,
+    /// The guidance step length must be finite and positive (s).
+    GuidanceDt,
+    /// An MPPI run needs at least one sample.
+    MppiSamples,
+    /// The MPPI temperature λ must be finite and positive.
+    MppiLambda,
+    /// The MPPI perturbation σ must be finite and ≥ 0 in both components.
+    MppiSigma,
+    /// An MPPI run needs at least one iteration.
+    MppiIterations,
+    /// Every cost weight must be finite and ≥ 0.
+    CostWeight,
+    /// The proximity steepness β must be finite and positive (1/m).
+    CostBeta,
+    /// The proximity radius must be finite and ≥ 0 (m).
+    CostRadius,
+    /// The proximity decay γ must be finite and in [0, 1].
+    CostDecay,
+    /// Mode-selective MPPI needs at least one mode (K* ≥ 1).
+    Modes,
+    /// A shrinking horizon needs an episode of at least one step.
+    EpisodeSteps,
+}
+
+impl ConfigError {
+    /// The field's path in a planner configuration file, e.g. `"sampler.cold_schedule"`.
+    ///
+    /// The MPPI fields (`samples`, `lambda`, `sigma`, `iterations`) are relative to the
+    /// section they are read from: `refine.` for the CFM planners' per-mode MPPI, `mppi.` for
+    /// the plain MPPI planner.
+    pub const fn field(self) -> &'static str {
+        match self {
+            ConfigError::ColdSchedule => "sampler.cold_schedule",
+            ConfigError::WarmSchedule => "sampler.warm_schedule",
+            ConfigError::SafetyWeights => "sampler.w_safe",
+            ConfigError::GoalWeight => "sampler.goal_weight",
+            ConfigError::Markup => "sampler.markup",
+            ConfigError::History => "sampler.history",
+            ConfigError::GuidanceScale => "guidance.scale",
+            ConfigError::GuidanceRadius => "guidance.radius_m",
+            ConfigError::GuidanceAlpha => "guidance.alpha",
+            ConfigError::GuidanceTopWeights => "guidance.top_weights",
+            ConfigError::GuidanceDt => "guidance.dt",
+            ConfigError::MppiSamples => "samples",
+            ConfigError::MppiLambda => "lambda",
+            ConfigError::MppiSigma => "sigma",
+            ConfigError::MppiIterations => "iterations",
+            ConfigError::CostWeight => "cost",
+            ConfigError::CostBeta => "cost.beta",
+            ConfigError::CostRadius => "cost.radius_m",
+            ConfigError::CostDecay => "cost.proximity_decay",
+            ConfigError::Modes => "refine.modes",
+            ConfigError::EpisodeSteps => "horizon.episode_steps",
+        }
+    }
+
+    /// The invariant the field breaks, in a few words.
+    pub const fn invariant(self) -> &'static str {
+        match self {
+            ConfigError::ColdSchedule | ConfigError::WarmSchedule => {
+                "needs at least 2 finite flow times, increasing strictly within [0, 1] and ending at 1"
+            }
+            ConfigError::SafetyWeights => "needs at least one weight, each finite",
+            ConfigError::GoalWeight | ConfigError::GuidanceAlpha | ConfigError::GuidanceTopWeights => "must be finite",
+            ConfigError::Markup
+            | ConfigError::GuidanceScale
+            | ConfigError::GuidanceDt
+            | ConfigError::MppiLambda
+            | ConfigError::CostBeta => "must be finite and positive",
+            ConfigError::History => "is longer than the planner keeps (16)",
+            ConfigError::GuidanceRadius | ConfigError::MppiSigma | ConfigError::CostRadius => {
+                "must be finite and not negative"
+            }
+            ConfigError::MppiSamples | ConfigError::MppiIterations | ConfigError::Modes | ConfigError::EpisodeSteps => {
+                "must be at least 1"
+            }
+            ConfigError::CostWeight => "every weight must be finite and not negative",
+            ConfigError::CostDecay => "must lie in [0, 1]",
+        }
+    }
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}", self.field(), self.invariant())
+    }
+}
+
+impl core::error::Error for ConfigError {}
+
+impl From<ConfigError> for Error {
+    fn from(_: ConfigError) -> Self {
+        Error::InvalidConfig
+    }
+}

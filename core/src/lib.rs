@@ -61,7 +61,7 @@ pub mod robot;
 pub mod sampler;
 pub mod scene;
 
-pub use error::Error;
+pub use error::{ConfigError, Error};
 pub use planner::{Plan, Planner};
 pub use robot::{
     ControlLimits, DoubleIntegrator, LaneStates, Robot, RobotKind, RobotModel, RobotState, SingleIntegrator, Unicycle,

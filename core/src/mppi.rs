@@ -21,7 +21,8 @@
 //! a time.
 
 use crate::{
-    Error, RobotModel, Vec2, cost::CostParams, lanes::LANES, lowest::LowestK, rng::Gaussian, scene::Prediction,
+    ConfigError, Error, RobotModel, Vec2, cost::CostParams, lanes::LANES, lowest::LowestK, rng::Gaussian,
+    scene::Prediction,
 };
 
 /// How the planning horizon evolves over an episode.
@@ -84,6 +85,41 @@ impl MppiParams {
             && self.sigma.y.is_finite()
             && self.sigma.x >= 0.0
             && self.sigma.y >= 0.0
+    }
+
+    /// Checks every field: at least one sample and one iteration, λ finite and positive, σ
+    /// finite and ≥ 0. ([`Mppi::optimize`] itself accepts 0 samples or iterations and then
+    /// returns the nominal unchanged; a planner configuration does not.)
+    ///
+    /// # Errors
+    /// The first field out of range; its [`ConfigError::field`] is relative to the section.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        if self.samples == 0 {
+            return Err(ConfigError::MppiSamples);
+        }
+        if !(self.lambda.is_finite() && self.lambda > 0.0) {
+            return Err(ConfigError::MppiLambda);
+        }
+        if !(self.sigma.x.is_finite() && self.sigma.y.is_finite() && self.sigma.x >= 0.0 && self.sigma.y >= 0.0) {
+            return Err(ConfigError::MppiSigma);
+        }
+        if self.iterations == 0 {
+            return Err(ConfigError::MppiIterations);
+        }
+        Ok(())
+    }
+}
+
+impl HorizonMode {
+    /// Checks that a shrinking horizon has an episode of at least one step.
+    ///
+    /// # Errors
+    /// [`ConfigError::EpisodeSteps`].
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        match self {
+            HorizonMode::Shrinking { episode_steps: 0 } => Err(ConfigError::EpisodeSteps),
+            _ => Ok(()),
+        }
     }
 }
 
@@ -244,7 +280,7 @@ impl<const H: usize, const KS: usize> ModeSelectiveMppi<H, KS> {
         }
     }
 
-    /// Refines the `KS` best of `candidates` (robot controls): candidate `i` is
+    /// Refines the `min(modes, KS)` best of `candidates` (robot controls): candidate `i` is
     /// `candidates[i·stride .. i·stride + h]`, so a flat buffer of any row length works.
     ///
     /// The selection score is [`CostParams::selection_score`] against `previous` (the
@@ -252,7 +288,7 @@ impl<const H: usize, const KS: usize> ModeSelectiveMppi<H, KS> {
     /// the other with the same `rng`, so the result is deterministic for its seed.
     ///
     /// # Errors
-    /// [`Error::EmptySequence`] when there is no candidate or `h == 0`,
+    /// [`Error::EmptySequence`] when there is no candidate, `modes == 0` or `h == 0`,
     /// [`Error::BufferTooSmall`] when `h > H` or `h > stride`, and the errors of
     /// [`Mppi::optimize`].
     #[allow(clippy::too_many_arguments)]
@@ -268,8 +304,9 @@ impl<const H: usize, const KS: usize> ModeSelectiveMppi<H, KS> {
         candidates: &[Vec2],
         stride: usize,
         h: usize,
+        modes: usize,
     ) -> Result<ModeChoice, Error> {
-        if candidates.len() < h || h == 0 || KS == 0 {
+        if candidates.len() < h || h == 0 || KS == 0 || modes == 0 {
             return Err(Error::EmptySequence);
         }
         if h > H || h > stride {
@@ -282,8 +319,10 @@ impl<const H: usize, const KS: usize> ModeSelectiveMppi<H, KS> {
         cost.for_each_rollout_cost(model, pred, count, row, u_before, |i, c| {
             best.offer(cost.selection_score_of(c, row(i), previous), i);
         });
-        // At least one candidate was offered and KS > 0, so `best` is not empty.
+        // At least one candidate was offered and KS > 0, so `best` is not empty; the first
+        // `modes` of the ascending list are the `modes` lowest.
         let best = best.as_slice();
+        let best = &best[..best.len().min(modes)];
         self.n_modes = best.len();
         let mut winner = ModeChoice { candidate: best.first().map_or(0, |b| b.1), slot: 0, cost: f32::INFINITY };
         for (slot, &(_, idx)) in best.iter().enumerate() {

@@ -20,7 +20,7 @@
 //! The rewards are piecewise smooth (the `min` and the top-k choice switch); at a switch the
 //! gradient is the one of the branch taken.
 
-use crate::{Error, Scene, Vec2, lowest::LowestK, real::Real, scene::Human};
+use crate::{ConfigError, Error, Scene, Vec2, lowest::LowestK, real::Real, scene::Human};
 use nalgebra::Vector2;
 
 mod batched;
@@ -51,16 +51,32 @@ impl Default for GuidanceParams {
 }
 
 impl GuidanceParams {
-    /// `true` when every value is finite, the scale and dt positive and the radius ≥ 0.
+    /// `true` when [`GuidanceParams::validate`] finds nothing wrong.
     pub fn is_valid(&self) -> bool {
-        self.scale.is_finite()
-            && self.scale > 0.0
-            && self.radius_m.is_finite()
-            && self.radius_m >= 0.0
-            && self.alpha.is_finite()
-            && self.dt.is_finite()
-            && self.dt > 0.0
-            && self.top_weights.iter().all(|w| w.is_finite())
+        self.validate().is_ok()
+    }
+
+    /// Checks that every value is finite, the scale and dt positive and the radius ≥ 0.
+    ///
+    /// # Errors
+    /// The first field out of range.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        if !(self.scale.is_finite() && self.scale > 0.0) {
+            return Err(ConfigError::GuidanceScale);
+        }
+        if !(self.radius_m.is_finite() && self.radius_m >= 0.0) {
+            return Err(ConfigError::GuidanceRadius);
+        }
+        if !self.alpha.is_finite() {
+            return Err(ConfigError::GuidanceAlpha);
+        }
+        if !self.top_weights.iter().all(|w| w.is_finite()) {
+            return Err(ConfigError::GuidanceTopWeights);
+        }
+        if !(self.dt.is_finite() && self.dt > 0.0) {
+            return Err(ConfigError::GuidanceDt);
+        }
+        Ok(())
     }
 }
 

@@ -24,7 +24,7 @@
 //! Draw order (determinism): sample by sample, step by step, x before y.
 
 use crate::{
-    Error, Vec2,
+    ConfigError, Error, Vec2,
     field::VelocityField,
     lanes::LANES,
     reward::{GuidanceParams, GuidanceScene, cbf_reward_grad_lanes, goal_reward_grad},
@@ -91,23 +91,40 @@ impl Default for SamplerConfig {
 }
 
 impl SamplerConfig {
-    /// `true` when both schedules increase strictly within [0, 1], have ≥ 2 entries and end
-    /// at 1, there is at least one block, and every weight is finite.
+    /// `true` when [`SamplerConfig::validate`] finds nothing wrong.
     pub fn is_valid(&self) -> bool {
+        self.validate().is_ok()
+    }
+
+    /// Checks every field: both schedules increase strictly within [0, 1], have ≥ 2 entries
+    /// and end at 1; there is at least one block and every weight is finite; the markup is
+    /// positive; the guidance parameters are valid ([`GuidanceParams::validate`]).
+    ///
+    /// # Errors
+    /// The first field out of range, in declaration order.
+    pub fn validate(&self) -> Result<(), ConfigError> {
         let sched_ok = |s: &[f32]| {
             s.len() >= 2
                 && s.iter().all(|t| t.is_finite() && (0.0..=1.0).contains(t))
                 && s.windows(2).all(|w| w[0] < w[1])
                 && s[s.len() - 1] == 1.0
         };
-        sched_ok(&self.cold_schedule)
-            && sched_ok(&self.warm_schedule)
-            && !self.w_safe.is_empty()
-            && self.w_safe.iter().all(|w| w.is_finite())
-            && self.goal_weight.is_finite()
-            && self.markup.is_finite()
-            && self.markup > 0.0
-            && self.guidance.is_valid()
+        if !sched_ok(&self.cold_schedule) {
+            return Err(ConfigError::ColdSchedule);
+        }
+        if !sched_ok(&self.warm_schedule) {
+            return Err(ConfigError::WarmSchedule);
+        }
+        if self.w_safe.is_empty() || !self.w_safe.iter().all(|w| w.is_finite()) {
+            return Err(ConfigError::SafetyWeights);
+        }
+        if !self.goal_weight.is_finite() {
+            return Err(ConfigError::GoalWeight);
+        }
+        if !(self.markup.is_finite() && self.markup > 0.0) {
+            return Err(ConfigError::Markup);
+        }
+        self.guidance.validate()
     }
 }
 

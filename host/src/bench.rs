@@ -20,6 +20,7 @@ use crate::{
     },
     eval::cli::Dynamics,
     eval::metrics::quantile,
+    planner_config::PlannerConfigArgs,
     planners,
     plot::step_times::{Series, render_step_times},
 };
@@ -58,6 +59,8 @@ pub struct BenchArgs {
     /// With `--episode`: the per-step times as an SVG chart, one line per planner.
     #[arg(long, requires = "episode")]
     pub svg: Option<PathBuf>,
+    #[command(flatten)]
+    pub config: PlannerConfigArgs,
 }
 
 /// One planner's timing.
@@ -115,7 +118,7 @@ fn setup(
     let mut env = SocialForceEnv::new(SfmParams::default(), a.scenario)?;
     let goal = env.goal();
     let steps = steps.min(env.steps());
-    let mut planner = planners::build_with_model(name, robot, a.scenario, model)?;
+    let mut planner = planners::build_with(name, robot, a.scenario, model, &a.config.load()?)?;
     let recorded = record(planner.as_mut(), &robot, &mut env, steps)?;
     Ok((planner, goal, recorded))
 }
@@ -332,6 +335,7 @@ mod tests {
             episode,
             out: None,
             svg: None,
+            config: PlannerConfigArgs::default(),
         }
     }
 

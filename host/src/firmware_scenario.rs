@@ -101,7 +101,11 @@ pub struct FirmwareScenarioArgs {
 /// An unknown planner, those of [`record`], zero steps, or an unwritable output file.
 pub fn run(a: FirmwareScenarioArgs) -> Result<()> {
     ensure!(a.steps > 0, "--steps must be at least 1");
-    let mut planner = planners::build(&a.planner, RobotKind::Unicycle.model(), u64::from(a.scenario))?;
+    // The reference configuration, so that the recorded crowd (and the firmware goldens made
+    // from it) does not move when the host's default configuration does.
+    let reference = crate::planner_config::PlannerConfig::reference();
+    let mut planner =
+        planners::build_with(&a.planner, RobotKind::Unicycle.model(), u64::from(a.scenario), None, &reference)?;
     let steps = record(u64::from(a.scenario), a.steps, planner.as_mut())?;
     let bytes = encode(a.scenario, &steps);
     std::fs::write(&a.out, &bytes).with_context(|| format!("writing {}", a.out.display()))?;

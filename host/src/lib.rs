@@ -10,6 +10,7 @@ pub mod data;
 pub mod env;
 pub mod eval;
 pub mod firmware_scenario;
+pub mod planner_config;
 pub mod planners;
 pub mod plot;
 pub mod train;

@@ -1,14 +1,15 @@
 //! The core planners by name, for the command line and the evaluation runner.
 //!
-//! Every planner is built in the paper configuration: horizon 80 (shrinking to the episode
-//! end), reference costs, 2,000 MPPI rollouts for "mppi", 200 guided samples and K* = 10
-//! modes of 200 rollouts for the CFM planners.
+//! Every planner is built at the paper's sizes (horizon capacity 80, up to 32 humans, 200
+//! guided samples and up to K* = 10 modes for the CFM planners), with the settings of a
+//! [`PlannerConfig`] (the built-in default unless a file is given).
 
+use crate::planner_config::PlannerConfig;
 use anyhow::{Context, Result, bail};
 use flowmppi_core::{
     Planner, Robot,
     field::Field,
-    planner::{CfmPlanner, CfmPlannerConfig, FrameAxis, MppiPlanner, MppiPlannerConfig, Refinement, WarmSource},
+    planner::{CfmPlanner, MppiPlanner, Refinement},
 };
 use std::path::Path;
 
@@ -63,27 +64,38 @@ pub fn shipped_default() -> Option<&'static [u8]> {
     all.iter().find(|m| m.0.starts_with("mlp")).or(all.first()).map(|m| m.2)
 }
 
-/// Builds the planner called `name` for `robot`, seeded with `seed`; the CFM planners use
-/// the shipped default model.
+/// Builds the planner called `name` for `robot` in the built-in default configuration,
+/// seeded with `seed`; the CFM planners use the shipped default model.
+///
+/// # Errors
+/// An unknown name, or a planner that cannot be built.
 pub fn build(name: &str, robot: Robot, seed: u64) -> Result<Box<dyn Planner + Send>> {
-    build_with_model(name, robot, seed, None)
+    build_with(name, robot, seed, None, &PlannerConfig::builtin())
 }
 
-/// Where the CFM planners' model frame points (`--frame`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+/// Where the CFM planners' model frame points (`--frame`, shorthand for `--set frame=…`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum FrameArg {
     /// +x along the robot's heading (direction of motion, or the goal when at rest).
-    #[default]
     Heading,
     /// World axes, positions only translated.
     World,
 }
 
-/// Which sequence warm-starts the next step (`--warm-from`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+impl FrameArg {
+    /// The value of the `frame` key.
+    pub const fn key(self) -> &'static str {
+        match self {
+            FrameArg::Heading => "heading",
+            FrameArg::World => "world",
+        }
+    }
+}
+
+/// Which sequence warm-starts the next step (`--warm-from`, shorthand for `--set warm.source=…`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum WarmArg {
     /// The winning CFM sample before refinement (the reference code).
-    #[default]
     Cfm,
     /// The MPPI-refined plan (the paper's text).
     Refined,
@@ -91,92 +103,48 @@ pub enum WarmArg {
     None,
 }
 
-/// Options of the CFM planners that the command line exposes; the defaults are the
-/// reference behaviour (and our heading-aligned frame).
-#[derive(Debug, Clone, Copy, PartialEq, clap::Args)]
-pub struct CfmOptions {
-    /// Model-frame axis of the CFM planners.
-    #[arg(long, value_enum, default_value_t = FrameArg::Heading)]
-    pub frame: FrameArg,
-    /// Warm-start source of the CFM planners.
-    #[arg(long, value_enum, default_value_t = WarmArg::Cfm)]
-    pub warm_from: WarmArg,
-    /// Flow time the warm start begins at (0.8 in the reference; 0 starts from pure noise).
-    /// The warm schedule is then this time followed by the cold schedule's later times.
-    #[arg(long, default_value_t = 0.8)]
-    pub warm_tau: f32,
-}
-
-impl Default for CfmOptions {
-    fn default() -> Self {
-        Self { frame: FrameArg::Heading, warm_from: WarmArg::Cfm, warm_tau: 0.8 }
-    }
-}
-
-impl CfmOptions {
-    /// Applies these options to a CFM planner configuration.
-    ///
-    /// # Errors
-    /// A warm-start time outside [0, 1).
-    pub fn apply(&self, cfg: &mut CfmPlannerConfig) -> Result<()> {
-        cfg.axis = match self.frame {
-            FrameArg::Heading => FrameAxis::Heading,
-            FrameArg::World => FrameAxis::World,
-        };
-        cfg.warm = match self.warm_from {
-            WarmArg::Cfm => Some(WarmSource::CfmSample),
-            WarmArg::Refined => Some(WarmSource::Refined),
-            WarmArg::None => None,
-        };
-        anyhow::ensure!((0.0..1.0).contains(&self.warm_tau), "--warm-tau must lie in [0, 1)");
-        if self.warm_tau != 0.8 {
-            let mut sched = heapless::Vec::new();
-            let _ = sched.push(self.warm_tau);
-            for &t in cfg.sampler.cold_schedule.iter().filter(|&&t| t > self.warm_tau) {
-                let _ = sched.push(t);
-            }
-            cfg.sampler.warm_schedule = sched;
+impl WarmArg {
+    /// The value of the `warm.source` key.
+    pub const fn key(self) -> &'static str {
+        match self {
+            WarmArg::Cfm => "cfm",
+            WarmArg::Refined => "refined",
+            WarmArg::None => "none",
         }
-        Ok(())
     }
 }
 
-/// Builds the planner called `name`; the CFM planners use `model` (a blob) or, when `None`,
-/// the shipped default model.
-pub fn build_with_model(
+/// Builds the planner called `name` for `robot` in configuration `config`; the CFM planners
+/// use `model` (a blob) or, when `None`, the shipped default model.
+///
+/// # Errors
+/// An unknown name, an invalid configuration (the key is named), or a model that does not load.
+pub fn build_with(
     name: &str,
     robot: Robot,
     seed: u64,
     model: Option<&'static [u8]>,
+    config: &PlannerConfig,
 ) -> Result<Box<dyn Planner + Send>> {
-    build_with_options(name, robot, seed, model, &CfmOptions::default())
-}
-
-/// [`build_with_model`] with the CFM planners' options.
-pub fn build_with_options(
-    name: &str,
-    robot: Robot,
-    seed: u64,
-    model: Option<&'static [u8]>,
-    options: &CfmOptions,
-) -> Result<Box<dyn Planner + Send>> {
+    if !NAMES.contains(&name) {
+        bail!("unknown planner {name:?}; known: {NAMES:?}");
+    }
+    let settings = config.settings(name, robot.kind())?;
     let refinement = match name {
         "mppi" => {
-            let cfg = MppiPlannerConfig::reference(robot.kind());
+            let cfg = settings.mppi_planner();
             return Ok(Box::new(MppiPlanner::<HOST_MAX_HUMANS, { flowmppi_core::HORIZON }>::new(robot, cfg, seed)));
         }
         "cfm" => Refinement::None,
         "cfm-mppi" => Refinement::Joint,
-        "cfm-mppi-star" => Refinement::ModeSelective,
-        _ => bail!("unknown planner {name:?}; known: {NAMES:?}"),
+        _ => Refinement::ModeSelective,
     };
     let blob = match model {
         Some(b) => b,
         None => load_model(None)?,
     };
     let field = Field::from_blob(blob).map_err(|e| anyhow::anyhow!("model blob: {e}"))?;
-    let mut cfg = CfmPlannerConfig::reference(robot.kind(), refinement);
-    options.apply(&mut cfg)?;
+    let cfg = settings.cfm(refinement);
     // Built in place on the heap: the paper-configuration planner is ~0.7 MB, too much to
     // pass through a thread's stack.
     let mut slot = Box::<PaperCfmPlanner>::new_uninit();
@@ -191,19 +159,6 @@ pub fn build_with_options(
 mod tests {
     use super::*;
     use flowmppi_core::RobotKind;
-
-    #[test]
-    fn warm_tau_builds_the_warm_schedule_from_the_cold_one() {
-        let mut cfg = CfmPlannerConfig::reference(RobotKind::Unicycle, Refinement::ModeSelective);
-        let reference = cfg.sampler.warm_schedule.clone();
-        CfmOptions::default().apply(&mut cfg).unwrap();
-        assert_eq!(cfg.sampler.warm_schedule, reference, "the default is the reference");
-        CfmOptions { warm_tau: 0.5, ..CfmOptions::default() }.apply(&mut cfg).unwrap();
-        assert_eq!(&cfg.sampler.warm_schedule[..], &[0.5, 0.8, 0.85, 0.9, 0.92, 0.94, 0.96, 0.98, 1.0]);
-        assert!(CfmOptions { warm_tau: 1.0, ..CfmOptions::default() }.apply(&mut cfg).is_err());
-        CfmOptions { frame: FrameArg::World, warm_from: WarmArg::None, warm_tau: 0.8 }.apply(&mut cfg).unwrap();
-        assert_eq!((cfg.axis, cfg.warm), (FrameAxis::World, None));
-    }
 
     #[test]
     fn every_name_builds_with_the_shipped_model() {

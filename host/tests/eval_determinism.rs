@@ -14,6 +14,7 @@ use flowmppi_host::env::SfmParams;
 use flowmppi_host::eval::csv::{RowLabels, write_rows};
 use flowmppi_host::eval::runner::{EpisodeConfig, EvalSpec, run_scenarios};
 use flowmppi_host::eval::scenario::EnvSource;
+use flowmppi_host::planner_config::PlannerConfig;
 use flowmppi_host::planners::HOST_MAX_HUMANS;
 
 fn small_mppi(kind: RobotKind) -> impl Fn(u64) -> anyhow::Result<Box<dyn Planner + Send>> + Sync {
@@ -34,7 +35,8 @@ fn csv(kind: RobotKind, noisy: bool, first: usize, count: usize, threads: usize)
     let eps = run_scenarios(&spec, &small_mppi(kind)).unwrap();
     let m: Vec<_> = eps.into_iter().map(|e| e.metrics).collect();
     let mut out = Vec::new();
-    let labels = RowLabels { env: spec.env.name(), dynamics: kind.name(), planner: "mppi" };
+    let config = PlannerConfig::reference().label().clone();
+    let labels = RowLabels { env: spec.env.name(), dynamics: kind.name(), planner: "mppi", config: &config };
     write_rows(&mut out, labels, &m, false).unwrap();
     String::from_utf8(out).unwrap()
 }

@@ -186,9 +186,9 @@ fn mode_selective_mppi_returns_the_cheapest_refined_mode() {
     }
     let mut ms = ModeSelectiveMppi::<60, 2>::new();
     let choice = ms
-        .refine(&robot, &s, &cost, &params, &mut Gaussian::new(5), Vec2::zeros(), &[], cands.as_flattened(), 60, 60)
+        .refine(&robot, &s, &cost, &params, &mut Gaussian::new(5), Vec2::zeros(), &[], cands.as_flattened(), 60, 60, 10)
         .unwrap();
-    assert_eq!(ms.modes(), 2);
+    assert_eq!(ms.modes(), 2, "at most KS modes, whatever is asked");
     let chosen: Vec<usize> = ms.mode_costs().map(|(i, _)| i).collect();
     assert!(chosen.contains(&1) && chosen.contains(&2), "refined {chosen:?}, expected the two detours");
     let best = ms.mode_costs().map(|(_, c)| c).fold(f32::INFINITY, f32::min);

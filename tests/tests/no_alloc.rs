@@ -108,6 +108,7 @@ fn mppi_and_plan_do_not_allocate() {
             cands.as_flattened(),
             80,
             80,
+            4,
         );
         std::hint::black_box(r.unwrap());
     });

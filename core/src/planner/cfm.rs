@@ -16,7 +16,7 @@
 
 use super::{Plan, Planner};
 use crate::{
-    DT, Error, Observation, Robot, RobotKind, RobotModel, Scene, Vec2,
+    ConfigError, DT, Error, Observation, Robot, RobotKind, RobotModel, Scene, Vec2,
     cost::CostParams,
     field::{Scratch, VelocityField},
     mppi::{HorizonMode, ModeSelectiveMppi, MppiParams},
@@ -89,6 +89,9 @@ pub struct CfmPlannerConfig {
     pub warm: Option<WarmSource>,
     /// Model-frame axis.
     pub axis: FrameAxis,
+    /// K*: how many of the best candidates mode-selective MPPI refines (10). The planner
+    /// refines `min(modes, KS)`; only [`Refinement::ModeSelective`] reads it.
+    pub modes: usize,
 }
 
 impl CfmPlannerConfig {
@@ -104,7 +107,27 @@ impl CfmPlannerConfig {
             refinement,
             warm: Some(WarmSource::CfmSample),
             axis: FrameAxis::Heading,
+            modes: 10,
         }
+    }
+
+    /// Checks every field (sampler, per-mode MPPI, costs, horizon, K*).
+    ///
+    /// # Errors
+    /// The first field out of range; an MPPI field's [`ConfigError::field`] is relative to
+    /// the `refine` section.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        self.sampler.validate()?;
+        if self.sampler.history > MAX_HISTORY {
+            return Err(ConfigError::History);
+        }
+        self.mppi.validate()?;
+        self.cost.validate()?;
+        self.horizon.validate()?;
+        if self.modes == 0 {
+            return Err(ConfigError::Modes);
+        }
+        Ok(())
     }
 }
 
@@ -144,8 +167,8 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
     /// which may pass through the stack. [`CfmPlanner::new_in`] builds it in place instead.
     ///
     /// # Errors
-    /// [`Error::InvalidConfig`] when the sampler configuration is invalid or asks for more
-    /// history than [`MAX_HISTORY`], [`Error::BufferTooSmall`] when `W` is less than the field
+    /// [`Error::InvalidConfig`] when [`CfmPlannerConfig::validate`] fails (it says which
+    /// field), [`Error::BufferTooSmall`] when `W` is less than the field
     /// needs at its longest sequence.
     pub fn new(field: V, robot: Robot, cfg: CfmPlannerConfig, seed: u64) -> Result<Self, Error> {
         Self::check(&field, &cfg)?;
@@ -170,9 +193,7 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
     }
 
     fn check(field: &V, cfg: &CfmPlannerConfig) -> Result<(), Error> {
-        if !cfg.sampler.is_valid() || cfg.sampler.history > MAX_HISTORY {
-            return Err(Error::InvalidConfig);
-        }
+        cfg.validate()?;
         if field.scratch_len(field.max_len().min(H)) > W {
             return Err(Error::BufferTooSmall);
         }
@@ -364,6 +385,7 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
                     self.controls.as_flattened(),
                     H,
                     h,
+                    self.cfg.modes,
                 )?;
                 let refined = self.modes.refined(choice.slot).ok_or(Error::BufferTooSmall)?;
                 self.solution[..h].copy_from_slice(&refined[..h]);

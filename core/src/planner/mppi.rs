@@ -2,7 +2,7 @@
 
 use super::{Plan, Planner, shift_sequence};
 use crate::{
-    Error, Observation, Robot, RobotKind, Scene, Vec2,
+    ConfigError, Error, Observation, Robot, RobotKind, Scene, Vec2,
     cost::CostParams,
     mppi::{HorizonMode, Mppi, MppiParams},
     rng::Gaussian,
@@ -30,6 +30,17 @@ impl MppiPlannerConfig {
             cost: CostParams::default(),
             horizon: HorizonMode::Shrinking { episode_steps: crate::HORIZON },
         }
+    }
+
+    /// Checks every field (MPPI, costs, horizon).
+    ///
+    /// # Errors
+    /// The first field out of range; an MPPI field's [`ConfigError::field`] is relative to
+    /// the `mppi` section.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        self.mppi.validate()?;
+        self.cost.validate()?;
+        self.horizon.validate()
     }
 }
 

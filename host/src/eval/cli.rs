@@ -5,6 +5,7 @@ use super::csv::{RowLabels, write_file};
 use super::metrics::{DEFAULT_DEADLINE_MS, Summary};
 use super::runner::{EpisodeConfig, EvalSpec, run_scenarios};
 use super::scenario::{EnvArgs, EnvSource};
+use crate::planner_config::PlannerConfigArgs;
 use crate::planners;
 use anyhow::{Result, ensure};
 use flowmppi_core::RobotKind;
@@ -65,7 +66,7 @@ pub struct EvalArgs {
     #[arg(long)]
     pub model: Option<PathBuf>,
     #[command(flatten)]
-    pub cfm: planners::CfmOptions,
+    pub config: PlannerConfigArgs,
 }
 
 /// The default worker count: the number of cores.
@@ -85,9 +86,9 @@ pub fn run(a: EvalArgs) -> Result<()> {
     let kind = a.dynamics.kind();
     let env = EnvSource::from_args(&a.env)?;
     let model = if planners::needs_model(&a.planner) { Some(planners::load_model(a.model.as_deref())?) } else { None };
-    // Fail early (before any thread starts) on an unknown planner name.
-    let options = a.cfm;
-    let name = planners::build_with_options(&a.planner, kind.model(), 0, model, &options)?.name();
+    let config = a.config.load()?;
+    // Fail early (before any thread starts) on an unknown planner name or a bad configuration.
+    let name = planners::build_with(&a.planner, kind.model(), 0, model, &config)?.name();
     let spec = EvalSpec {
         env,
         robot: kind,
@@ -98,16 +99,17 @@ pub fn run(a: EvalArgs) -> Result<()> {
         progress: true,
     };
     let planner = a.planner.clone();
-    let factory = move |seed: u64| planners::build_with_options(&planner, kind.model(), seed, model, &options);
+    let label = config.label().clone();
+    let factory = move |seed: u64| planners::build_with(&planner, kind.model(), seed, model, &config);
     let episodes = run_scenarios(&spec, &factory)?;
     let metrics: Vec<_> = episodes.into_iter().map(|e| e.metrics).collect();
-    let labels = RowLabels { env: spec.env.name(), dynamics: kind.name(), planner: name };
+    let labels = RowLabels { env: spec.env.name(), dynamics: kind.name(), planner: name, config: &label };
     write_file(&a.out, labels, &metrics, !a.no_timing)?;
     eprintln!("wrote {} rows to {}", metrics.len(), a.out.display());
     let errors: usize = metrics.iter().map(|m| m.planner_errors).sum();
     if errors > 0 {
         eprintln!("warning: {errors} planner errors (the robot stopped on those steps)");
     }
-    println!("{}", Summary::new(spec.env.name(), kind.name(), name, &metrics));
+    println!("{}", Summary::new(spec.env.name(), kind.name(), name, &metrics).with_config(&label));
     Ok(())
 }

@@ -2,11 +2,14 @@
 //!
 //! Columns: `scenario, env, dynamics, planner, steps, collision (0/1), first_collision_step
 //! (empty if none), collision_steps, reach_m, min_dist_m (inf without humans), path_len_m,
-//! step_ms_median, step_ms_p99, step_ms_max, deadline_misses, planner_errors`. Floats are
+//! step_ms_median, step_ms_p99, step_ms_max, deadline_misses, planner_errors, config,
+//! config_sha256, config_set` (the planner configuration: file name, first 16 hex digits of
+//! its SHA-256, `--set` overrides joined by `;`). Floats are
 //! written in Rust's shortest round-trip form. The timing columns ([`TIMING_COLUMNS`]) vary
 //! from run to run; everything else is a deterministic function of the scenario index.
 
 use super::metrics::EpisodeMetrics;
+use crate::planner_config::ConfigLabel;
 use anyhow::{Context, Result};
 use std::io::Write;
 use std::path::Path;
@@ -29,6 +32,9 @@ pub const COLUMNS: &[&str] = &[
     "step_ms_max",
     "deadline_misses",
     "planner_errors",
+    "config",
+    "config_sha256",
+    "config_set",
 ];
 
 /// The columns that depend on wall-clock time.
@@ -43,6 +49,8 @@ pub struct RowLabels<'a> {
     pub dynamics: &'a str,
     /// Planner name.
     pub planner: &'a str,
+    /// The planner configuration.
+    pub config: &'a ConfigLabel,
 }
 
 /// Writes the header and one row per episode; with `timing == false` the timing columns are
@@ -73,6 +81,9 @@ pub fn write_rows<W: Write>(w: W, labels: RowLabels<'_>, episodes: &[EpisodeMetr
             e.step_ms_max.to_string(),
             e.deadline_misses.to_string(),
             e.planner_errors.to_string(),
+            labels.config.name.clone(),
+            labels.config.sha256.clone(),
+            labels.config.sets.clone(),
         ];
         wr.write_record(pick(row))?;
     }

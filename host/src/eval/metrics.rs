@@ -12,6 +12,7 @@
 //! - Planning time: wall-clock of each `Planner::plan` call; a deadline miss is a call that took
 //!   strictly longer than the deadline.
 
+use crate::planner_config::ConfigLabel;
 use flowmppi_core::{Human, Vec2};
 
 /// Collision radius of the protocol, metres (robot–human centre distance).
@@ -180,9 +181,17 @@ pub struct Summary {
     pub deadline_misses: usize,
     /// Total planner errors.
     pub planner_errors: usize,
+    /// The planner configuration ([`ConfigLabel`]'s text), empty when not recorded.
+    pub config: String,
 }
 
 impl Summary {
+    /// This summary with the planner configuration that made it.
+    pub fn with_config(mut self, label: &ConfigLabel) -> Self {
+        self.config = label.to_string();
+        self
+    }
+
     /// Summarises `episodes`.
     pub fn new(env: &str, dynamics: &str, planner: &str, episodes: &[EpisodeMetrics]) -> Self {
         let n = episodes.len();
@@ -210,13 +219,15 @@ impl Summary {
             step_ms_p99: quantile(&all, 0.99),
             deadline_misses: episodes.iter().map(|e| e.deadline_misses).sum(),
             planner_errors: episodes.iter().map(|e| e.planner_errors).sum(),
+            config: String::new(),
         }
     }
 }
 
 impl std::fmt::Display for Summary {
     /// `summary env=… dynamics=… planner=… scenarios=… collision_pct=x.xx reach_m=x.xxx
-    /// min_dist_m=x.xxx step_ms_median=x.xxx step_ms_p99=x.xxx deadline_misses=n`.
+    /// min_dist_m=x.xxx step_ms_median=x.xxx step_ms_p99=x.xxx deadline_misses=n`, then the
+    /// configuration (`config=NAME config_sha256=HEX16 [config_set=…]`) when recorded.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
@@ -232,7 +243,11 @@ impl std::fmt::Display for Summary {
             self.step_ms_median,
             self.step_ms_p99,
             self.deadline_misses
-        )
+        )?;
+        if !self.config.is_empty() {
+            write!(f, " {}", self.config)?;
+        }
+        Ok(())
     }
 }
 
@@ -317,6 +332,12 @@ mod tests {
             s.to_string(),
             "summary env=sfm dynamics=unicycle planner=mppi scenarios=2 collision_pct=50.00 reach_m=1.500 \
              min_dist_m=0.400 step_ms_median=2.000 step_ms_p99=3.000 deadline_misses=2"
+        );
+        let label = ConfigLabel { name: "a.toml".into(), sha256: "0123456789abcdef".into(), sets: String::new() };
+        assert!(
+            s.with_config(&label)
+                .to_string()
+                .ends_with("deadline_misses=2 config=a.toml config_sha256=0123456789abcdef")
         );
     }
 }

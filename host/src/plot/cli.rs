@@ -4,6 +4,7 @@ use super::episode::{PlotOptions, render_svg};
 use crate::eval::cli::Dynamics;
 use crate::eval::runner::{EpisodeConfig, Record, run_episode};
 use crate::eval::scenario::{EnvArgs, EnvSource};
+use crate::planner_config::PlannerConfigArgs;
 use crate::planners;
 use anyhow::{Context, Result};
 use std::path::PathBuf;
@@ -32,7 +33,7 @@ pub struct PlotArgs {
     #[arg(long)]
     pub model: Option<PathBuf>,
     #[command(flatten)]
-    pub cfm: planners::CfmOptions,
+    pub config: PlannerConfigArgs,
 }
 
 /// Runs `flowmppi plot`.
@@ -44,7 +45,7 @@ pub fn run(a: PlotArgs) -> Result<()> {
     let source = EnvSource::from_args(&a.env)?;
     let mut env = source.build(a.scenario)?;
     let model = if planners::needs_model(&a.planner) { Some(planners::load_model(a.model.as_deref())?) } else { None };
-    let mut planner = planners::build_with_options(&a.planner, kind.model(), a.scenario as u64, model, &a.cfm)?;
+    let mut planner = planners::build_with(&a.planner, kind.model(), a.scenario as u64, model, &a.config.load()?)?;
     let cfg = EpisodeConfig { record: Record { trajectory: true, plan_steps: a.steps.clone() }, ..Default::default() };
     let ep = run_episode(a.scenario, env.as_mut(), kind.model(), planner.as_mut(), &cfg, None);
     let m = &ep.metrics;

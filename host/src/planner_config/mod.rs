@@ -1,0 +1,431 @@
+//! Planner configuration files: `--planner-config FILE.toml` and `--set KEY=VALUE`.
+//!
+//! A file states the values that differ from the reference (reference.md §3–§6; the core's
+//! `CfmPlannerConfig::reference` and `MppiPlannerConfig::reference`). Every key is optional and
+//! unknown keys are errors. Layers, lowest first, each over the one below:
+//!
+//! 1. the reference values for the robot;
+//! 2. the file's top level;
+//! 3. its `[robot.<kind>]` table (`unicycle`, `double-integrator`, `single-integrator`);
+//! 4. its `[planner.<name>]` table (`mppi`, `cfm`, `cfm-mppi`, `cfm-mppi-star`);
+//! 5. its `[planner.<name>.robot.<kind>]` table;
+//! 6. the `--set` overrides, which may name the same tables (`--set planner.mppi.cost.goal_weight=0.6`).
+//!
+//! `sampler.w_safe_scale` multiplies the final `w_safe`, and `warm.tau` rebuilds the warm
+//! schedule from the final cold schedule; a higher layer replaces either instead of
+//! compounding it.
+//!
+//! ```toml
+//! [sampler]
+//! w_safe_scale = 2.0          # every block's safety weight × 2
+//! [cost]
+//! goal_weight = 0.6           # MPPI goal pull × 6
+//! terminal_weight = 0.6
+//! [robot.double-integrator.refine]
+//! sigma = [0.4, 0.4]
+//! [planner.mppi.mppi]
+//! samples = 2000
+//! ```
+//!
+//! Without `--planner-config` the planners use the built-in default, `configs/default.toml`
+//! (compiled in); `configs/reference.toml` spells out every reference value. The names
+//! `default` and `reference` stand for those two files when no file of that name exists.
+//! Results record the configuration by name and the SHA-256 of its bytes ([`ConfigLabel`]).
+
+pub mod schema;
+
+use crate::planners;
+use anyhow::{Context, Result, anyhow, bail};
+use flowmppi_core::{
+    RobotKind,
+    planner::{CfmPlannerConfig, MppiPlannerConfig, Refinement},
+};
+use schema::{KeyError, Layer, Settings};
+use sha2::{Digest, Sha256};
+use std::path::{Path, PathBuf};
+
+/// The built-in default configuration's text (`configs/default.toml`).
+pub const DEFAULT_TOML: &str = include_str!("../../../configs/default.toml");
+/// The reference configuration's text (`configs/reference.toml`).
+pub const REFERENCE_TOML: &str = include_str!("../../../configs/reference.toml");
+
+/// Robot names of `[robot.<kind>]` tables.
+pub const ROBOT_KEYS: &[&str] = &["unicycle", "double-integrator", "single-integrator"];
+
+/// How a configuration is recorded in results.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ConfigLabel {
+    /// File name (without directories), or `default` / `reference` for the built-in files.
+    pub name: String,
+    /// First 16 hex digits of the SHA-256 of the file's bytes (`sha256sum FILE`).
+    pub sha256: String,
+    /// The `--set` overrides, `KEY=VALUE` joined by `;` (empty without any).
+    pub sets: String,
+}
+
+impl std::fmt::Display for ConfigLabel {
+    /// `config=NAME config_sha256=HEX16`, then ` config_set=K=V;K=V` when there are overrides.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "config={} config_sha256={}", self.name, self.sha256)?;
+        if !self.sets.is_empty() {
+            write!(f, " config_set={}", self.sets)?;
+        }
+        Ok(())
+    }
+}
+
+/// A planner configuration: a file's layers and the `--set` overrides on top.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlannerConfig {
+    label: ConfigLabel,
+    file: Layer,
+    sets: Layer,
+}
+
+fn sha256_16(bytes: &[u8]) -> String {
+    let d = Sha256::digest(bytes);
+    d.iter().take(8).map(|b| format!("{b:02x}")).collect()
+}
+
+/// Checks the robot and planner table names and how they nest.
+fn check_tables(layer: &Layer, at: &str, robot_ok: bool, planner_ok: bool) -> Result<(), KeyError> {
+    let err = |key: String, reason: &str| KeyError { key, reason: reason.to_owned() };
+    if let Some(r) = &layer.robot {
+        if !robot_ok {
+            return Err(err(format!("{at}robot"), "robot tables cannot nest here"));
+        }
+        for (k, l) in r {
+            if !ROBOT_KEYS.contains(&k.as_str()) {
+                return Err(err(format!("{at}robot.{k}"), &format!("unknown robot; known: {}", ROBOT_KEYS.join(", "))));
+            }
+            check_tables(l, &format!("{at}robot.{k}."), false, false)?;
+        }
+    }
+    if let Some(p) = &layer.planner {
+        if !planner_ok {
+            return Err(err(format!("{at}planner"), "planner tables cannot nest here"));
+        }
+        for (k, l) in p {
+            if !planners::NAMES.contains(&k.as_str()) {
+                return Err(err(
+                    format!("{at}planner.{k}"),
+                    &format!("unknown planner; known: {}", planners::NAMES.join(", ")),
+                ));
+            }
+            check_tables(l, &format!("{at}planner.{k}."), true, false)?;
+        }
+    }
+    Ok(())
+}
+
+/// The layers of `layer` that apply to `planner` on `robot`, lowest first.
+fn layers_for<'a>(layer: &'a Layer, planner: &str, robot: &str) -> Vec<&'a Layer> {
+    let mut out = vec![layer];
+    out.extend(layer.robot.as_ref().and_then(|r| r.get(robot)));
+    if let Some(p) = layer.planner.as_ref().and_then(|p| p.get(planner)) {
+        out.push(p);
+        out.extend(p.robot.as_ref().and_then(|r| r.get(robot)));
+    }
+    out
+}
+
+/// The reference values for `kind`, as [`Settings`].
+pub fn reference_settings(kind: RobotKind) -> Settings {
+    let c = CfmPlannerConfig::reference(kind, Refinement::ModeSelective);
+    let m = MppiPlannerConfig::reference(kind);
+    Settings {
+        frame: c.axis,
+        horizon: c.horizon,
+        warm: c.warm,
+        sampler: c.sampler,
+        refine: c.mppi,
+        modes: c.modes,
+        mppi: m.mppi,
+        cost: c.cost,
+        w_safe_scale: 1.0,
+        warm_tau: None,
+    }
+}
+
+/// Splits `KEY=VALUE` and parses the value as TOML (a bare word that is not TOML is a string:
+/// `frame=world`).
+///
+/// # Errors
+/// No `=`, or an empty key.
+pub fn parse_set(s: &str) -> Result<(String, toml::Value)> {
+    let (k, v) = s.split_once('=').ok_or_else(|| anyhow!("--set {s:?}: expected KEY=VALUE"))?;
+    let (k, v) = (k.trim(), v.trim());
+    if k.is_empty() || k.split('.').any(str::is_empty) {
+        bail!("--set {s:?}: the key must be dotted names, e.g. sampler.w_safe_scale");
+    }
+    let value = match toml::from_str::<toml::Table>(&format!("v = {v}")) {
+        Ok(mut t) => t.remove("v").unwrap_or_else(|| toml::Value::String(v.to_owned())),
+        Err(_) => toml::Value::String(v.to_owned()),
+    };
+    Ok((k.to_owned(), value))
+}
+
+fn insert_dotted(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<()> {
+    let mut parts = key.split('.').peekable();
+    let mut t = table;
+    while let Some(p) = parts.next() {
+        if parts.peek().is_none() {
+            t.insert(p.to_owned(), value);
+            return Ok(());
+        }
+        let entry = t.entry(p.to_owned()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        t = entry.as_table_mut().ok_or_else(|| anyhow!("--set {key}: {p} is a value, not a table"))?;
+    }
+    Ok(())
+}
+
+impl PlannerConfig {
+    /// Parses a configuration's text; `name` labels it in errors and results.
+    ///
+    /// # Errors
+    /// TOML syntax, unknown keys, values of the wrong type (each with its line), and unknown
+    /// robot or planner tables.
+    pub fn parse(name: &str, text: &str) -> Result<Self> {
+        let file: Layer = toml::from_str(text).map_err(|e| anyhow!("{name}: {e}"))?;
+        check_tables(&file, "", true, true).map_err(|e| anyhow!("{name}: {e}"))?;
+        let label = ConfigLabel { name: name.to_owned(), sha256: sha256_16(text.as_bytes()), sets: String::new() };
+        Ok(Self { label, file, sets: Layer::default() })
+    }
+
+    /// Reads a configuration file. `default` and `reference` name the built-in files when no
+    /// file of that name exists.
+    ///
+    /// # Errors
+    /// As [`PlannerConfig::parse`], and I/O.
+    pub fn from_file(path: &Path) -> Result<Self> {
+        if !path.exists() {
+            match path.to_str() {
+                Some("default") => return Ok(Self::builtin()),
+                Some("reference") => return Ok(Self::reference()),
+                _ => {}
+            }
+        }
+        let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        let name = path.file_name().map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into_owned());
+        Self::parse(&path.display().to_string(), &text).map(|mut c| {
+            c.label.name = name;
+            c
+        })
+    }
+
+    /// The built-in default (`configs/default.toml`).
+    pub fn builtin() -> Self {
+        // Checked by the tests: the shipped file parses.
+        Self::parse("default", DEFAULT_TOML).unwrap_or_else(|e| panic!("configs/default.toml is invalid: {e}"))
+    }
+
+    /// The reference (`configs/reference.toml`).
+    pub fn reference() -> Self {
+        Self::parse("reference", REFERENCE_TOML).unwrap_or_else(|e| panic!("configs/reference.toml is invalid: {e}"))
+    }
+
+    /// This configuration with one more override, `KEY=VALUE` ([`parse_set`]); a later
+    /// override of the same key replaces an earlier one.
+    ///
+    /// # Errors
+    /// A malformed override, or a key or value the schema does not take.
+    pub fn with_set(&self, set: &str) -> Result<Self> {
+        let (key, value) = parse_set(set)?;
+        let mut table = toml::Table::try_from(&self.sets).context("internal: overrides as a table")?;
+        insert_dotted(&mut table, &key, value)?;
+        let sets: Layer = toml::Value::Table(table).try_into().map_err(|e| anyhow!("--set {set}: {e}"))?;
+        check_tables(&sets, "", true, true).map_err(|e| anyhow!("--set {set}: {e}"))?;
+        let mut out = self.clone();
+        out.sets = sets;
+        let mut all: Vec<&str> = if out.label.sets.is_empty() { vec![] } else { out.label.sets.split(';').collect() };
+        all.push(set);
+        out.label.sets = all.join(";");
+        Ok(out)
+    }
+
+    /// How results record this configuration.
+    pub fn label(&self) -> &ConfigLabel {
+        &self.label
+    }
+
+    /// Every setting for `planner` on `kind`, checked.
+    ///
+    /// # Errors
+    /// A key whose value breaks its invariant (named, with the invariant).
+    pub fn settings(&self, planner: &str, kind: RobotKind) -> Result<Settings> {
+        let robot = kind.name();
+        let ctx = |e: KeyError| anyhow!("config {} ({planner}, {robot}): {e}", self.label.name);
+        let mut s = reference_settings(kind);
+        for layer in layers_for(&self.file, planner, robot).into_iter().chain(layers_for(&self.sets, planner, robot)) {
+            layer.apply(&mut s).map_err(ctx)?;
+        }
+        let s = s.finish().map_err(ctx)?;
+        s.cfm(Refinement::ModeSelective).validate().map_err(|e| ctx(KeyError::from_core(e, "refine")))?;
+        s.mppi_planner().validate().map_err(|e| ctx(KeyError::from_core(e, "mppi")))?;
+        if s.modes > planners::PAPER_MODES {
+            return Err(ctx(KeyError {
+                key: "refine.modes".into(),
+                reason: format!("at most {} on the host", planners::PAPER_MODES),
+            }));
+        }
+        Ok(s)
+    }
+
+    /// The resolved settings of `planner` on `kind` as a complete TOML file (every key).
+    ///
+    /// # Errors
+    /// As [`PlannerConfig::settings`].
+    pub fn resolved_toml(&self, planner: &str, kind: RobotKind) -> Result<String> {
+        let s = self.settings(planner, kind)?;
+        toml::to_string(&s.to_layer()).context("writing the resolved configuration")
+    }
+}
+
+impl Settings {
+    /// The CFM planner configuration with `refinement`.
+    pub fn cfm(&self, refinement: Refinement) -> CfmPlannerConfig {
+        CfmPlannerConfig {
+            sampler: self.sampler.clone(),
+            mppi: self.refine,
+            cost: self.cost,
+            horizon: self.horizon,
+            refinement,
+            warm: self.warm,
+            axis: self.frame,
+            modes: self.modes,
+        }
+    }
+
+    /// The plain MPPI planner's configuration.
+    pub fn mppi_planner(&self) -> MppiPlannerConfig {
+        MppiPlannerConfig { mppi: self.mppi, cost: self.cost, horizon: self.horizon }
+    }
+
+    /// Every setting as a layer (a complete file).
+    pub fn to_layer(&self) -> Layer {
+        use flowmppi_core::{
+            mppi::HorizonMode,
+            planner::{FrameAxis, WarmSource},
+            sampler::GradRescale,
+        };
+        use schema::*;
+        let c = &self.cost;
+        let g = &self.sampler.guidance;
+        Layer {
+            frame: Some(match self.frame {
+                FrameAxis::Heading => FrameKey::Heading,
+                FrameAxis::World => FrameKey::World,
+            }),
+            horizon: Some(match self.horizon {
+                HorizonMode::Shrinking { episode_steps } => {
+                    HorizonKeys { mode: Some(HorizonModeKey::Shrinking), episode_steps: Some(episode_steps) }
+                }
+                HorizonMode::Receding => HorizonKeys { mode: Some(HorizonModeKey::Receding), episode_steps: None },
+            }),
+            warm: Some(WarmKeys {
+                source: Some(match self.warm {
+                    Some(WarmSource::CfmSample) => WarmSourceKey::Cfm,
+                    Some(WarmSource::Refined) => WarmSourceKey::Refined,
+                    None => WarmSourceKey::None,
+                }),
+                tau: None,
+            }),
+            sampler: Some(SamplerKeys {
+                cold_schedule: Some(self.sampler.cold_schedule.to_vec()),
+                warm_schedule: Some(self.sampler.warm_schedule.to_vec()),
+                w_safe: Some(self.sampler.w_safe.to_vec()),
+                w_safe_scale: None,
+                goal_weight: Some(self.sampler.goal_weight),
+                markup: Some(self.sampler.markup),
+                rescale: Some(match self.sampler.rescale {
+                    GradRescale::BatchNorm => RescaleKey::BatchNorm,
+                    GradRescale::Raw => RescaleKey::Raw,
+                }),
+                history: Some(self.sampler.history),
+            }),
+            guidance: Some(GuidanceKeys {
+                scale: Some(g.scale),
+                radius_m: Some(g.radius_m),
+                alpha: Some(g.alpha),
+                top_weights: Some(g.top_weights),
+            }),
+            refine: Some(RefineKeys {
+                samples: Some(self.refine.samples),
+                lambda: Some(self.refine.lambda),
+                sigma: Some([self.refine.sigma.x, self.refine.sigma.y]),
+                iterations: Some(self.refine.iterations),
+                modes: Some(self.modes),
+            }),
+            mppi: Some(MppiKeys {
+                samples: Some(self.mppi.samples),
+                lambda: Some(self.mppi.lambda),
+                sigma: Some([self.mppi.sigma.x, self.mppi.sigma.y]),
+                iterations: Some(self.mppi.iterations),
+            }),
+            cost: Some(CostKeys {
+                goal_weight: Some(c.goal_weight),
+                proximity_weight: Some(c.proximity_weight),
+                proximity_decay: Some(c.proximity_decay),
+                beta: Some(c.beta),
+                radius_m: Some(c.radius_m),
+                smooth_weight: Some(c.smooth_weight),
+                terminal_weight: Some(c.terminal_weight),
+                selection_weight: Some(c.selection_weight),
+            }),
+            robot: None,
+            planner: None,
+        }
+    }
+}
+
+/// The command-line side of a planner configuration, shared by `eval`, `plot`, `bench`,
+/// `sweep` and `anatomy`.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct PlannerConfigArgs {
+    /// Planner configuration file (TOML; see `configs/`). Keys it leaves out keep the
+    /// reference values. Without it: the built-in default, `configs/default.toml`.
+    #[arg(long, value_name = "FILE")]
+    pub planner_config: Option<PathBuf>,
+    /// Overrides one key after the file, e.g. `--set sampler.w_safe_scale=2` or
+    /// `--set planner.mppi.cost.goal_weight=0.6`; repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Shorthand for `--set frame=…` (`heading` or `world`).
+    #[arg(long, value_enum)]
+    pub frame: Option<planners::FrameArg>,
+    /// Shorthand for `--set warm.source=…` (`cfm`, `refined` or `none`).
+    #[arg(long, value_enum)]
+    pub warm_from: Option<planners::WarmArg>,
+    /// Shorthand for `--set warm.tau=…`.
+    #[arg(long)]
+    pub warm_tau: Option<f32>,
+}
+
+impl PlannerConfigArgs {
+    /// The configuration these arguments describe.
+    ///
+    /// # Errors
+    /// An unreadable or invalid file, or an invalid override.
+    pub fn load(&self) -> Result<PlannerConfig> {
+        let mut c = match &self.planner_config {
+            Some(p) => PlannerConfig::from_file(p)?,
+            None => PlannerConfig::builtin(),
+        };
+        if let Some(f) = self.frame {
+            c = c.with_set(&format!("frame={}", f.key()))?;
+        }
+        if let Some(w) = self.warm_from {
+            c = c.with_set(&format!("warm.source={}", w.key()))?;
+        }
+        if let Some(t) = self.warm_tau {
+            c = c.with_set(&format!("warm.tau={t}"))?;
+        }
+        for s in &self.set {
+            c = c.with_set(s)?;
+        }
+        Ok(c)
+    }
+}
+
+#[cfg(test)]
+mod tests;

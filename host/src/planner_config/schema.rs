@@ -1,0 +1,407 @@
+//! The keys of a planner configuration file and how each lands on the core's configuration.
+//!
+//! Every section and every key is optional: a file (or a `--set`) states what differs from the
+//! values below it. Unknown keys are errors (serde's `deny_unknown_fields`), so a typo is named
+//! with its line instead of silently ignored.
+
+use flowmppi_core::{
+    ConfigError, Vec2,
+    cost::CostParams,
+    mppi::{HorizonMode, MppiParams},
+    planner::{FrameAxis, WarmSource},
+    reward::TOP_K,
+    sampler::{GradRescale, MAX_BLOCKS, MAX_SCHEDULE, SamplerConfig},
+};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// One layer of settings: the file's top level, a `[robot.<kind>]` table, a
+/// `[planner.<name>]` table or a `[planner.<name>.robot.<kind>]` table.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Layer {
+    /// Model-frame axis of the CFM planners: `"heading"` or `"world"`.
+    pub frame: Option<FrameKey>,
+    /// The horizon rule.
+    pub horizon: Option<HorizonKeys>,
+    /// The CFM planners' warm start.
+    pub warm: Option<WarmKeys>,
+    /// Guided sampling (reference §3).
+    pub sampler: Option<SamplerKeys>,
+    /// The guidance rewards (CBF safety and goal).
+    pub guidance: Option<GuidanceKeys>,
+    /// The CFM planners' MPPI: per-mode refinement of "cfm-mppi-star", λ of "cfm-mppi".
+    pub refine: Option<RefineKeys>,
+    /// The plain "mppi" planner.
+    pub mppi: Option<MppiKeys>,
+    /// MPPI costs and the mode-selection score (every planner).
+    pub cost: Option<CostKeys>,
+    /// Per-robot layers: `unicycle`, `double-integrator`, `single-integrator`.
+    pub robot: Option<BTreeMap<String, Layer>>,
+    /// Per-planner layers: `mppi`, `cfm`, `cfm-mppi`, `cfm-mppi-star`.
+    pub planner: Option<BTreeMap<String, Layer>>,
+}
+
+/// `frame = "heading" | "world"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FrameKey {
+    /// +x along the robot's heading (direction of motion, or the goal when at rest).
+    Heading,
+    /// World axes, positions only translated (the reference code).
+    World,
+}
+
+/// `[horizon]`.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct HorizonKeys {
+    /// `"shrinking"` (the paper's protocol: every plan ends at the episode's end) or
+    /// `"receding"` (the planner's full capacity at every step).
+    pub mode: Option<HorizonModeKey>,
+    /// Episode length of the shrinking horizon, steps (80).
+    pub episode_steps: Option<usize>,
+}
+
+/// `horizon.mode`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum HorizonModeKey {
+    /// Plan `episode_steps − t` steps at episode step `t`.
+    Shrinking,
+    /// Plan the full capacity every step.
+    Receding,
+}
+
+/// `[warm]`.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct WarmKeys {
+    /// `"cfm"` (the winning CFM sample before refinement, the reference code), `"refined"`
+    /// (the refined plan, the paper's text) or `"none"` (sample cold at every step).
+    pub source: Option<WarmSourceKey>,
+    /// Flow time the warm start begins at; the warm schedule becomes this time followed by
+    /// the cold schedule's later times. Not together with `sampler.warm_schedule`.
+    pub tau: Option<f32>,
+}
+
+/// `warm.source`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WarmSourceKey {
+    /// The winning CFM sample before refinement.
+    Cfm,
+    /// The refined plan, as single-integrator velocities.
+    Refined,
+    /// No warm start.
+    None,
+}
+
+/// `[sampler]`.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SamplerKeys {
+    /// Cold-start flow times, increasing from 0 to 1 (at most 16).
+    pub cold_schedule: Option<Vec<f32>>,
+    /// Warm-start flow times, increasing from τ₀ to 1 (at most 16).
+    pub warm_schedule: Option<Vec<f32>>,
+    /// Safety weight of each block of samples (at most 8 blocks).
+    pub w_safe: Option<Vec<f32>>,
+    /// Factor on every `w_safe` (1); for sweeps.
+    pub w_safe_scale: Option<f32>,
+    /// Weight of the goal gradient (0.1).
+    pub goal_weight: Option<f32>,
+    /// Base μ of the CBF markup `μ^(L−1−t)` (1.01).
+    pub markup: Option<f32>,
+    /// Gradient scaling: `"batch-norm"` (the reference) or `"raw"`.
+    pub rescale: Option<RescaleKey>,
+    /// Most executed velocities inpainted at the start of each sequence (10, at most 16).
+    pub history: Option<usize>,
+}
+
+/// `sampler.rescale`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RescaleKey {
+    /// `ĝ = g·‖v‖/(‖g‖ + 1e-8)`, norms over the batch.
+    BatchNorm,
+    /// Raw gradients.
+    Raw,
+}
+
+/// `[guidance]` (the reward parameters; the step length is the protocol's 0.1 s).
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct GuidanceKeys {
+    /// Divisor from metres to model units (10).
+    pub scale: Option<f32>,
+    /// CBF safety radius, metres (0.5).
+    pub radius_m: Option<f32>,
+    /// CBF class-K gain α, 1/s (1).
+    pub alpha: Option<f32>,
+    /// Weights of the 5 most violated humans per step, worst first ([5, 4, 3, 2, 1]).
+    pub top_weights: Option<[f32; TOP_K]>,
+}
+
+/// `[refine]`.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RefineKeys {
+    /// Perturbed rollouts per mode (200).
+    pub samples: Option<usize>,
+    /// Softmax temperature λ (0.1).
+    pub lambda: Option<f32>,
+    /// Perturbation σ per control component, robot units ((0.3, 0.6) unicycle, (0.4, 0.4)
+    /// double integrator).
+    pub sigma: Option<[f32; 2]>,
+    /// MPPI updates per mode (1).
+    pub iterations: Option<usize>,
+    /// K*, modes refined (10; at most the planner's capacity, 10 on the host).
+    pub modes: Option<usize>,
+}
+
+/// `[mppi]`.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct MppiKeys {
+    /// Perturbed rollouts per step (2000).
+    pub samples: Option<usize>,
+    /// Softmax temperature λ (0.1).
+    pub lambda: Option<f32>,
+    /// Perturbation σ per control component, robot units.
+    pub sigma: Option<[f32; 2]>,
+    /// MPPI updates per step (1).
+    pub iterations: Option<usize>,
+}
+
+/// `[cost]`.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct CostKeys {
+    /// Weight of the distance to the goal at every step, 1/m (0.1).
+    pub goal_weight: Option<f32>,
+    /// Weight of the proximity penalty (100).
+    pub proximity_weight: Option<f32>,
+    /// Per-step decay γ of the proximity weight's extra term `1 + γ^t` (0.99).
+    pub proximity_decay: Option<f32>,
+    /// Steepness β of the proximity penalty, 1/m (20).
+    pub beta: Option<f32>,
+    /// Radius where the proximity penalty saturates, metres (0.5).
+    pub radius_m: Option<f32>,
+    /// Weight of the control-smoothness term (0.1).
+    pub smooth_weight: Option<f32>,
+    /// Weight of the terminal distance to the goal, 1/m (0.1).
+    pub terminal_weight: Option<f32>,
+    /// Weight of the squared distance to the previous optimum in the selection score (0.1).
+    pub selection_weight: Option<f32>,
+}
+
+/// Every setting of every planner, resolved for one robot and planner.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Settings {
+    /// Model-frame axis.
+    pub frame: FrameAxis,
+    /// Horizon rule.
+    pub horizon: HorizonMode,
+    /// Warm-start source (`None`: cold every step).
+    pub warm: Option<WarmSource>,
+    /// Guided sampling.
+    pub sampler: SamplerConfig,
+    /// The CFM planners' MPPI.
+    pub refine: MppiParams,
+    /// K*.
+    pub modes: usize,
+    /// The plain MPPI planner.
+    pub mppi: MppiParams,
+    /// Costs.
+    pub cost: CostParams,
+    /// `sampler.w_safe_scale` in force (applied by [`Settings::finish`]).
+    pub w_safe_scale: f32,
+    /// `warm.tau` in force, unless a later layer gave a warm schedule (applied by
+    /// [`Settings::finish`]).
+    pub warm_tau: Option<f32>,
+}
+
+impl Settings {
+    /// Applies the factors that depend on the final values: `w_safe × w_safe_scale`, and the
+    /// warm schedule built from `warm.tau` and the final cold schedule.
+    ///
+    /// # Errors
+    /// A warm schedule that would not fit.
+    pub fn finish(mut self) -> Result<Self, KeyError> {
+        for w in self.sampler.w_safe.iter_mut() {
+            *w *= self.w_safe_scale;
+        }
+        self.w_safe_scale = 1.0;
+        if let Some(tau) = self.warm_tau.take() {
+            let mut sched = heapless::Vec::new();
+            let later = self.sampler.cold_schedule.iter().copied().filter(|&t| t > tau);
+            for t in std::iter::once(tau).chain(later) {
+                sched.push(t).map_err(|_| KeyError::new("warm.tau", "the warm schedule would exceed 16 times"))?;
+            }
+            self.sampler.warm_schedule = sched;
+        }
+        Ok(self)
+    }
+}
+
+/// A key whose value breaks its invariant, with the reason.
+#[derive(Debug, Clone, PartialEq)]
+pub struct KeyError {
+    /// The key's path (`sampler.cold_schedule`).
+    pub key: String,
+    /// What is wrong.
+    pub reason: String,
+}
+
+impl std::fmt::Display for KeyError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.key, self.reason)
+    }
+}
+
+impl KeyError {
+    fn new(key: &str, reason: impl Into<String>) -> Self {
+        Self { key: key.to_owned(), reason: reason.into() }
+    }
+
+    /// The core's verdict on a field, under the section it was read from.
+    pub fn from_core(e: ConfigError, mppi_section: &str) -> Self {
+        let field = e.field();
+        let key = if matches!(
+            e,
+            ConfigError::MppiSamples | ConfigError::MppiLambda | ConfigError::MppiSigma | ConfigError::MppiIterations
+        ) {
+            format!("{mppi_section}.{field}")
+        } else {
+            field.to_owned()
+        };
+        Self { key, reason: e.invariant().to_owned() }
+    }
+}
+
+fn bounded<const C: usize>(key: &str, xs: &[f32]) -> Result<heapless::Vec<f32, C>, KeyError> {
+    heapless::Vec::from_slice(xs).map_err(|_| KeyError::new(key, format!("at most {C} values, got {}", xs.len())))
+}
+
+fn set<T: Copy>(dst: &mut T, v: Option<T>) {
+    if let Some(v) = v {
+        *dst = v;
+    }
+}
+
+fn vec2(a: [f32; 2]) -> Vec2 {
+    Vec2::new(a[0], a[1])
+}
+
+impl Layer {
+    /// Writes this layer's keys over `s` (the robot and planner tables are not read here).
+    /// `sampler.w_safe_scale` and `warm.tau` are remembered and applied by
+    /// [`Settings::finish`], so a higher layer replaces them instead of compounding; a layer
+    /// that gives `sampler.warm_schedule` cancels a `warm.tau` from below.
+    ///
+    /// # Errors
+    /// A list longer than its capacity, a non-finite `w_safe_scale`, a `warm.tau` outside
+    /// [0, 1), or `warm.tau` together with `sampler.warm_schedule` in the same layer.
+    pub fn apply(&self, s: &mut Settings) -> Result<(), KeyError> {
+        if let Some(f) = self.frame {
+            s.frame = match f {
+                FrameKey::Heading => FrameAxis::Heading,
+                FrameKey::World => FrameAxis::World,
+            };
+        }
+        if let Some(h) = &self.horizon {
+            let steps = match (h.episode_steps, s.horizon) {
+                (Some(n), _) => n,
+                (None, HorizonMode::Shrinking { episode_steps }) => episode_steps,
+                (None, HorizonMode::Receding) => flowmppi_core::HORIZON,
+            };
+            s.horizon = match (h.mode, s.horizon) {
+                (Some(HorizonModeKey::Receding), _) | (None, HorizonMode::Receding) => HorizonMode::Receding,
+                _ => HorizonMode::Shrinking { episode_steps: steps },
+            };
+        }
+        if let Some(sm) = &self.sampler {
+            let c = &mut s.sampler;
+            if let Some(v) = &sm.cold_schedule {
+                c.cold_schedule = bounded::<MAX_SCHEDULE>("sampler.cold_schedule", v)?;
+            }
+            if let Some(v) = &sm.warm_schedule {
+                c.warm_schedule = bounded::<MAX_SCHEDULE>("sampler.warm_schedule", v)?;
+                s.warm_tau = None;
+            }
+            if let Some(v) = &sm.w_safe {
+                c.w_safe = bounded::<MAX_BLOCKS>("sampler.w_safe", v)?;
+            }
+            if let Some(k) = sm.w_safe_scale {
+                if !k.is_finite() {
+                    return Err(KeyError::new("sampler.w_safe_scale", "must be finite"));
+                }
+                s.w_safe_scale = k;
+            }
+            set(&mut c.goal_weight, sm.goal_weight);
+            set(&mut c.markup, sm.markup);
+            set(&mut c.history, sm.history);
+            if let Some(r) = sm.rescale {
+                c.rescale = match r {
+                    RescaleKey::BatchNorm => GradRescale::BatchNorm,
+                    RescaleKey::Raw => GradRescale::Raw,
+                };
+            }
+        }
+        if let Some(w) = &self.warm {
+            if let Some(src) = w.source {
+                s.warm = match src {
+                    WarmSourceKey::Cfm => Some(WarmSource::CfmSample),
+                    WarmSourceKey::Refined => Some(WarmSource::Refined),
+                    WarmSourceKey::None => None,
+                };
+            }
+            if let Some(tau) = w.tau {
+                if self.sampler.as_ref().is_some_and(|sm| sm.warm_schedule.is_some()) {
+                    return Err(KeyError::new("warm.tau", "give either warm.tau or sampler.warm_schedule, not both"));
+                }
+                if !(tau.is_finite() && (0.0..1.0).contains(&tau)) {
+                    return Err(KeyError::new("warm.tau", "must lie in [0, 1)"));
+                }
+                s.warm_tau = Some(tau);
+            }
+        }
+        if let Some(g) = &self.guidance {
+            let p = &mut s.sampler.guidance;
+            set(&mut p.scale, g.scale);
+            set(&mut p.radius_m, g.radius_m);
+            set(&mut p.alpha, g.alpha);
+            set(&mut p.top_weights, g.top_weights);
+        }
+        if let Some(r) = &self.refine {
+            set(&mut s.refine.samples, r.samples);
+            set(&mut s.refine.lambda, r.lambda);
+            set(&mut s.refine.iterations, r.iterations);
+            if let Some(sg) = r.sigma {
+                s.refine.sigma = vec2(sg);
+            }
+            set(&mut s.modes, r.modes);
+        }
+        if let Some(m) = &self.mppi {
+            set(&mut s.mppi.samples, m.samples);
+            set(&mut s.mppi.lambda, m.lambda);
+            set(&mut s.mppi.iterations, m.iterations);
+            if let Some(sg) = m.sigma {
+                s.mppi.sigma = vec2(sg);
+            }
+        }
+        if let Some(c) = &self.cost {
+            let p = &mut s.cost;
+            set(&mut p.goal_weight, c.goal_weight);
+            set(&mut p.proximity_weight, c.proximity_weight);
+            set(&mut p.proximity_decay, c.proximity_decay);
+            set(&mut p.beta, c.beta);
+            set(&mut p.radius_m, c.radius_m);
+            set(&mut p.smooth_weight, c.smooth_weight);
+            set(&mut p.terminal_weight, c.terminal_weight);
+            set(&mut p.selection_weight, c.selection_weight);
+        }
+        Ok(())
+    }
+}

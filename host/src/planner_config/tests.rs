@@ -1,0 +1,203 @@
+use super::*;
+use flowmppi_core::{mppi::HorizonMode, planner::FrameAxis, planner::WarmSource};
+
+const KINDS: [RobotKind; 3] = [RobotKind::Unicycle, RobotKind::DoubleIntegrator, RobotKind::SingleIntegrator];
+
+fn err(r: Result<impl std::fmt::Debug>) -> String {
+    format!("{:#}", r.expect_err("expected an error"))
+}
+
+#[test]
+fn reference_file_is_the_cores_reference_for_every_robot_and_planner() {
+    let empty = PlannerConfig::parse("empty", "").unwrap();
+    for kind in KINDS {
+        for name in planners::NAMES {
+            for c in [PlannerConfig::reference(), empty.clone()] {
+                let s = c.settings(name, kind).unwrap();
+                for r in [Refinement::None, Refinement::Joint, Refinement::ModeSelective] {
+                    assert_eq!(s.cfm(r), CfmPlannerConfig::reference(kind, r), "{name} {kind:?}");
+                }
+                assert_eq!(s.mppi_planner(), MppiPlannerConfig::reference(kind), "{name} {kind:?}");
+            }
+        }
+    }
+}
+
+#[test]
+fn default_file_parses_and_resolves_for_every_robot_and_planner() {
+    for kind in KINDS {
+        for name in planners::NAMES {
+            PlannerConfig::builtin().settings(name, kind).unwrap();
+        }
+    }
+    assert_eq!(PlannerConfig::builtin().label().name, "default");
+    assert_eq!(PlannerConfig::builtin().label().sha256, sha256_16(DEFAULT_TOML.as_bytes()));
+}
+
+#[test]
+fn shipped_configs_all_parse() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs");
+    let mut n = 0;
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "toml") {
+            let c = PlannerConfig::from_file(&p).unwrap();
+            for kind in KINDS {
+                for name in planners::NAMES {
+                    c.settings(name, kind).unwrap_or_else(|e| panic!("{}: {e:#}", p.display()));
+                }
+            }
+            n += 1;
+        }
+    }
+    assert!(n >= 2, "configs/ holds default.toml and reference.toml at least");
+}
+
+#[test]
+fn unknown_keys_and_wrong_types_are_named_with_their_line() {
+    let e = err(PlannerConfig::parse("x.toml", "[sampler]\nw_safee = [1.0]\n"));
+    assert!(e.contains("x.toml") && e.contains("w_safee") && e.contains("line 2"), "{e}");
+    let e = err(PlannerConfig::parse("x.toml", "[cost]\ngoal_weight = \"high\"\n"));
+    assert!(e.contains("line 2") && e.contains("goal_weight") || e.contains("invalid type"), "{e}");
+    let e = err(PlannerConfig::parse("x.toml", "frame = \"sideways\"\n"));
+    assert!(e.contains("sideways"), "{e}");
+    let e = err(PlannerConfig::parse("x.toml", "[robot.tricycle.cost]\ngoal_weight = 1.0\n"));
+    assert!(e.contains("robot.tricycle") && e.contains("unknown robot"), "{e}");
+    let e = err(PlannerConfig::parse("x.toml", "[planner.rrt.cost]\ngoal_weight = 1.0\n"));
+    assert!(e.contains("planner.rrt") && e.contains("unknown planner"), "{e}");
+    let e = err(PlannerConfig::parse("x.toml", "[robot.unicycle.planner.mppi.cost]\ngoal_weight = 1.0\n"));
+    assert!(e.contains("robot.unicycle.planner") && e.contains("cannot nest"), "{e}");
+    let e = err(PlannerConfig::parse("x.toml", "[sampler]\nw_safe = [1,2,3,4,5,6,7,8,9]\n")
+        .and_then(|c| c.settings("cfm", RobotKind::Unicycle)));
+    assert!(e.contains("sampler.w_safe") && e.contains("at most 8"), "{e}");
+}
+
+#[test]
+fn invalid_values_name_the_key_and_its_invariant() {
+    let cases = [
+        ("[sampler]\ncold_schedule = [0.0, 0.5, 0.4, 1.0]", "sampler.cold_schedule"),
+        ("[sampler]\nwarm_schedule = [0.8, 0.9]", "sampler.warm_schedule"),
+        ("[sampler]\nw_safe = []", "sampler.w_safe"),
+        ("[sampler]\nmarkup = 0.0", "sampler.markup"),
+        ("[sampler]\nhistory = 17", "sampler.history"),
+        ("[guidance]\nscale = -1.0", "guidance.scale"),
+        ("[guidance]\nradius_m = -0.1", "guidance.radius_m"),
+        ("[refine]\nlambda = 0.0", "refine.lambda"),
+        ("[refine]\nsamples = 0", "refine.samples"),
+        ("[refine]\nsigma = [-1.0, 0.3]", "refine.sigma"),
+        ("[refine]\nmodes = 0", "refine.modes"),
+        ("[refine]\nmodes = 11", "refine.modes"),
+        ("[mppi]\niterations = 0", "mppi.iterations"),
+        ("[cost]\nproximity_weight = -1.0", "cost"),
+        ("[cost]\nbeta = 0.0", "cost.beta"),
+        ("[cost]\nproximity_decay = 1.5", "cost.proximity_decay"),
+        ("[horizon]\nepisode_steps = 0", "horizon.episode_steps"),
+        ("[warm]\ntau = 1.0", "warm.tau"),
+        ("[warm]\ntau = 0.5\n[sampler]\nwarm_schedule = [0.5, 1.0]", "warm.tau"),
+        ("[sampler]\nw_safe_scale = nan", "sampler.w_safe_scale"),
+    ];
+    for (text, key) in cases {
+        let c = PlannerConfig::parse("bad.toml", text).unwrap();
+        let e = err(c.settings("cfm-mppi-star", RobotKind::Unicycle));
+        assert!(e.contains(&format!("{key}:")) && e.contains("bad.toml"), "{text:?} gave {e}");
+    }
+    let e =
+        err(PlannerConfig::builtin().with_set("mppi.lambda=-1").and_then(|c| c.settings("mppi", RobotKind::Unicycle)));
+    assert!(e.contains("mppi.lambda:"), "{e}");
+}
+
+#[test]
+fn layers_apply_lowest_first() {
+    let text = "
+        [cost]
+        goal_weight = 1.0
+        [robot.unicycle.cost]
+        goal_weight = 2.0
+        [planner.mppi.cost]
+        goal_weight = 3.0
+        [planner.mppi.robot.unicycle.cost]
+        goal_weight = 4.0
+    ";
+    let c = PlannerConfig::parse("l.toml", text).unwrap();
+    let g = |c: &PlannerConfig, p: &str, k| c.settings(p, k).unwrap().cost.goal_weight;
+    assert_eq!(g(&c, "cfm", RobotKind::DoubleIntegrator), 1.0);
+    assert_eq!(g(&c, "cfm", RobotKind::Unicycle), 2.0);
+    assert_eq!(g(&c, "mppi", RobotKind::DoubleIntegrator), 3.0);
+    assert_eq!(g(&c, "mppi", RobotKind::Unicycle), 4.0);
+    let c = c.with_set("cost.goal_weight=5").unwrap();
+    assert_eq!(g(&c, "mppi", RobotKind::Unicycle), 5.0, "--set is the top layer");
+    let c = c.with_set("planner.cfm.cost.goal_weight=6").unwrap();
+    assert_eq!((g(&c, "cfm", RobotKind::Unicycle), g(&c, "mppi", RobotKind::Unicycle)), (6.0, 5.0));
+    assert_eq!(c.label().sets, "cost.goal_weight=5;planner.cfm.cost.goal_weight=6");
+    assert!(c.label().to_string().ends_with(" config_set=cost.goal_weight=5;planner.cfm.cost.goal_weight=6"));
+}
+
+#[test]
+fn w_safe_scale_and_warm_tau_are_replaced_not_compounded() {
+    let c = PlannerConfig::parse("s.toml", "[sampler]\nw_safe_scale = 2.0\n").unwrap();
+    let w = |c: &PlannerConfig| c.settings("cfm", RobotKind::Unicycle).unwrap().sampler.w_safe.to_vec();
+    assert_eq!(w(&c), vec![0.2, 0.6, 1.0, 1.4, 1.8]);
+    let c = c.with_set("sampler.w_safe_scale=0.5").unwrap();
+    assert_eq!(w(&c), vec![0.05, 0.15, 0.25, 0.35, 0.45]);
+    let c = c.with_set("sampler.w_safe=[1.0, 2.0]").unwrap();
+    assert_eq!(w(&c), vec![0.5, 1.0], "the scale applies to the final weights");
+
+    let c = PlannerConfig::builtin().with_set("warm.tau=0.5").unwrap();
+    let s = c.settings("cfm", RobotKind::Unicycle).unwrap();
+    assert_eq!(&s.sampler.warm_schedule[..], &[0.5, 0.8, 0.85, 0.9, 0.92, 0.94, 0.96, 0.98, 1.0]);
+    let c = c.with_set("sampler.cold_schedule=[0.0, 0.6, 1.0]").unwrap();
+    let s = c.settings("cfm", RobotKind::Unicycle).unwrap();
+    assert_eq!(&s.sampler.warm_schedule[..], &[0.5, 0.6, 1.0], "built from the final cold schedule");
+    let c = PlannerConfig::parse("t.toml", "[warm]\ntau = 0.5\n[robot.unicycle.sampler]\nwarm_schedule = [0.9, 1.0]")
+        .unwrap();
+    let s = c.settings("cfm", RobotKind::Unicycle).unwrap();
+    assert_eq!(&s.sampler.warm_schedule[..], &[0.9, 1.0], "a higher warm schedule cancels a lower tau");
+}
+
+#[test]
+fn sets_parse_bare_words_numbers_and_arrays() {
+    let c = PlannerConfig::builtin()
+        .with_set("frame=world")
+        .unwrap()
+        .with_set("warm.source=none")
+        .unwrap()
+        .with_set("horizon.mode=receding")
+        .unwrap()
+        .with_set("refine.sigma = [0.1, 0.2]")
+        .unwrap()
+        .with_set("refine.modes=4")
+        .unwrap();
+    let s = c.settings("cfm-mppi-star", RobotKind::Unicycle).unwrap();
+    assert_eq!((s.frame, s.warm, s.horizon, s.modes), (FrameAxis::World, None, HorizonMode::Receding, 4));
+    assert_eq!(s.refine.sigma, flowmppi_core::Vec2::new(0.1, 0.2));
+    let s = PlannerConfig::builtin().with_set("warm.source=refined").unwrap().settings("cfm", RobotKind::Unicycle);
+    assert_eq!(s.unwrap().warm, Some(WarmSource::Refined));
+    for bad in ["novalue", "=1", "a..b=1", "sampler.nope=1", "sampler=1", "cost.goal_weight.x=1", "frame=sideways"] {
+        assert!(PlannerConfig::builtin().with_set(bad).is_err(), "{bad}");
+    }
+    let e = err(PlannerConfig::builtin().with_set("sampler.nope=1"));
+    assert!(e.contains("--set sampler.nope=1") && e.contains("nope"), "{e}");
+}
+
+#[test]
+fn resolved_toml_round_trips_and_label_hashes_the_bytes() {
+    let c = PlannerConfig::builtin().with_set("sampler.w_safe_scale=1.5").unwrap().with_set("warm.tau=0.6").unwrap();
+    for kind in KINDS {
+        for name in planners::NAMES {
+            let text = c.resolved_toml(name, kind).unwrap();
+            let again = PlannerConfig::parse("resolved", &text).unwrap().settings(name, kind).unwrap();
+            assert_eq!(again, c.settings(name, kind).unwrap(), "{name} {kind:?}:\n{text}");
+        }
+    }
+    let c = PlannerConfig::parse("h.toml", "").unwrap();
+    assert_eq!(c.label().sha256, "e3b0c44298fc1c14", "SHA-256 of no bytes");
+    assert_eq!(c.label().to_string(), "config=h.toml config_sha256=e3b0c44298fc1c14");
+}
+
+#[test]
+fn builtin_names_stand_for_the_shipped_files() {
+    assert_eq!(PlannerConfig::from_file(Path::new("reference")).unwrap(), PlannerConfig::reference());
+    assert_eq!(PlannerConfig::from_file(Path::new("default")).unwrap(), PlannerConfig::builtin());
+    let e = err(PlannerConfig::from_file(Path::new("/nonexistent/x.toml")));
+    assert!(e.contains("/nonexistent/x.toml"), "{e}");
+}
