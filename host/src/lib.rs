@@ -5,6 +5,7 @@
 //! name) → `eval` (closed-loop runner, metrics, CSV) → `plot` (SVG figures); `train` fits
 //! the CFM velocity fields that `models/` ships.
 
+pub mod anatomy;
 pub mod bench;
 pub mod data;
 pub mod env;

@@ -2,7 +2,7 @@
 //! module that owns them; this file only wires them together.
 
 use clap::{Parser, Subcommand};
-use flowmppi_host::{bench, data, eval, firmware_scenario, plot, train};
+use flowmppi_host::{anatomy, bench, data, eval, firmware_scenario, plot, train};
 
 #[derive(Parser)]
 #[command(name = "flowmppi", version, about = "CFM-MPPI social navigation: train, replay, simulate, evaluate, plot")]
@@ -15,6 +15,8 @@ struct Cli {
 enum Command {
     /// Closed-loop evaluation of a planner over many scenarios (CSV + summary line).
     Eval(eval::cli::EvalArgs),
+    /// Why a planner collides and why it ends far from the goal: tables of causes.
+    Anatomy(anatomy::AnatomyArgs),
     /// Pedestrian datasets: training windows and replay suites.
     #[command(subcommand)]
     Data(data::cli::DataCommand),
@@ -36,6 +38,7 @@ fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Command::Eval(a) => eval::cli::run(a),
+        Command::Anatomy(a) => anatomy::run(a),
         Command::Data(c) => data::cli::run(c),
         Command::Plot(a) => plot::cli::run(a),
         Command::Train(a) => train::cli::train(a),

@@ -83,6 +83,9 @@ pub struct Trajectory {
     /// The true humans at the same instants (`T + 1` entries; the set may change over time
     /// in a replay).
     pub humans: Vec<Vec<Human>>,
+    /// What the planner observed at each step `k = 0..T` (`T` entries; noisy in
+    /// `sfm-noisy`).
+    pub observed: Vec<Vec<Human>>,
     /// The executed controls (`T` entries).
     pub controls: Vec<Vec2>,
     /// Planned sequences at the requested steps.
@@ -173,6 +176,7 @@ pub fn run_episode(
         if let Some(t) = traj.as_mut() {
             t.robot.push(state);
             t.humans.push(env.humans().to_vec());
+            t.observed.push(observed.clone());
             t.controls.push(control);
         }
     }

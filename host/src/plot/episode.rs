@@ -232,6 +232,7 @@ mod tests {
             robot: robot.clone(),
             humans,
             controls: vec![Vec2::zeros(); 3],
+            observed: vec![Vec::new(); 3],
             snapshots: vec![PlanSnapshot {
                 step: 1,
                 state: robot[1],
