@@ -14,6 +14,7 @@ pub mod firmware_scenario;
 pub mod planner_config;
 pub mod planners;
 pub mod plot;
+pub mod sweep;
 pub mod train;
 
 /// The default location of the shared pedestrian datasets: `../shared/data` relative to the

@@ -2,7 +2,7 @@
 //! module that owns them; this file only wires them together.
 
 use clap::{Parser, Subcommand};
-use flowmppi_host::{anatomy, bench, data, eval, firmware_scenario, plot, train};
+use flowmppi_host::{anatomy, bench, data, eval, firmware_scenario, plot, sweep, train};
 
 #[derive(Parser)]
 #[command(name = "flowmppi", version, about = "CFM-MPPI social navigation: train, replay, simulate, evaluate, plot")]
@@ -20,6 +20,8 @@ enum Command {
     /// Pedestrian datasets: training windows and replay suites.
     #[command(subcommand)]
     Data(data::cli::DataCommand),
+    /// Evaluate a grid of planner settings and draw the safety–progress front.
+    Sweep(sweep::SweepArgs),
     /// SVG figures of episodes and samples.
     Plot(plot::cli::PlotArgs),
     /// Train a CFM velocity field from a config file.
@@ -41,6 +43,7 @@ fn main() -> anyhow::Result<()> {
         Command::Anatomy(a) => anatomy::run(a),
         Command::Data(c) => data::cli::run(c),
         Command::Plot(a) => plot::cli::run(a),
+        Command::Sweep(a) => sweep::run(a),
         Command::Train(a) => train::cli::train(a),
         Command::Export(a) => train::cli::export(a),
         Command::ModelCheck(a) => train::cli::model_check(a),

@@ -100,3 +100,59 @@ pub fn write_file(path: &Path, labels: RowLabels<'_>, episodes: &[EpisodeMetrics
     write_rows(std::io::BufWriter::new(f), labels, episodes, timing)
         .with_context(|| format!("writing {}", path.display()))
 }
+
+/// The outcome columns of one row, read back (everything a front or a table needs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RowOutcome {
+    /// Scenario index.
+    pub scenario: usize,
+    /// Whether it collided.
+    pub collision: bool,
+    /// Reaching distance, m.
+    pub reach_m: f64,
+    /// Minimum robot–human distance, m.
+    pub min_dist_m: f64,
+    /// Path length, m.
+    pub path_len_m: f64,
+}
+
+/// Reads the outcome columns of a file [`write_rows`] wrote (with or without timing).
+///
+/// # Errors
+/// I/O, a missing column, or a field that does not parse (file and line named).
+pub fn read_outcomes(path: &Path) -> Result<Vec<RowOutcome>> {
+    let mut rd = ::csv::Reader::from_path(path).with_context(|| format!("cannot open {}", path.display()))?;
+    let header = rd.headers().with_context(|| format!("{}: no header", path.display()))?.clone();
+    let col = |name: &str| {
+        header.iter().position(|h| h == name).with_context(|| format!("{}: no column {name:?}", path.display()))
+    };
+    let (sc, co, re, mi, pl) =
+        (col("scenario")?, col("collision")?, col("reach_m")?, col("min_dist_m")?, col("path_len_m")?);
+    let mut out = Vec::new();
+    for (i, rec) in rd.records().enumerate() {
+        let line = i + 2;
+        let rec = rec.with_context(|| format!("{}:{line}", path.display()))?;
+        let get = |c: usize, name: &str| -> Result<&str> {
+            rec.get(c).with_context(|| format!("{}:{line}: no {name} field", path.display()))
+        };
+        let num = |c: usize, name: &str| -> Result<f64> {
+            let v = get(c, name)?;
+            v.parse().with_context(|| format!("{}:{line}: {name} {v:?} is not a number", path.display()))
+        };
+        let scenario = get(sc, "scenario")?;
+        out.push(RowOutcome {
+            scenario: scenario
+                .parse()
+                .with_context(|| format!("{}:{line}: scenario {scenario:?} is not an index", path.display()))?,
+            collision: match get(co, "collision")? {
+                "1" => true,
+                "0" => false,
+                v => anyhow::bail!("{}:{line}: collision {v:?} is not 0 or 1", path.display()),
+            },
+            reach_m: num(re, "reach_m")?,
+            min_dist_m: num(mi, "min_dist_m")?,
+            path_len_m: num(pl, "path_len_m")?,
+        });
+    }
+    Ok(out)
+}

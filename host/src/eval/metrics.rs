@@ -156,6 +156,20 @@ pub fn quantile(sorted: &[f64], q: f64) -> f64 {
     if lo == hi { sorted[lo] } else { sorted[lo] + (sorted[hi] - sorted[lo]) * f }
 }
 
+/// The Wilson score interval of a rate of `k` in `n` at 95 % (z = 1.96), as fractions
+/// `(low, high)`; `(0, 1)` for `n = 0`.
+pub fn wilson95(k: usize, n: usize) -> (f64, f64) {
+    if n == 0 {
+        return (0.0, 1.0);
+    }
+    let (z, n_f) = (1.96f64, n as f64);
+    let p = k as f64 / n_f;
+    let d = 1.0 + z * z / n_f;
+    let c = (p + z * z / (2.0 * n_f)) / d;
+    let h = z * (p * (1.0 - p) / n_f + z * z / (4.0 * n_f * n_f)).sqrt() / d;
+    ((c - h).max(0.0), (c + h).min(1.0))
+}
+
 /// The summary over a set of episodes, printed as the last line of `flowmppi eval`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Summary {
@@ -299,6 +313,18 @@ mod tests {
         assert_eq!(e.step_ms_median, 5.0);
         assert_eq!(e.step_ms_max, 100.5);
         assert!((e.step_ms_p99 - (100.0 + 0.5 * 0.96)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn wilson_interval_matches_known_values() {
+        // 3 of 300 (1 %): 0.34 % .. 2.90 %; 0 of 300: 0 .. 1.26 %.
+        let (lo, hi) = wilson95(3, 300);
+        assert!((lo - 0.00340).abs() < 5e-5 && (hi - 0.02897).abs() < 5e-5, "{lo} {hi}");
+        let (lo, hi) = wilson95(0, 300);
+        assert!(lo == 0.0 && (hi - 0.01264).abs() < 5e-5, "{hi}");
+        assert_eq!(wilson95(0, 0), (0.0, 1.0));
+        let (lo, hi) = wilson95(10, 10);
+        assert!(hi == 1.0 && lo > 0.69);
     }
 
     #[test]

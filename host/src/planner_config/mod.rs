@@ -271,13 +271,20 @@ impl PlannerConfig {
         Ok(s)
     }
 
-    /// The resolved settings of `planner` on `kind` as a complete TOML file (every key).
+    /// The resolved settings of `planner` on `kind` as a TOML file with every key that
+    /// planner reads (plain MPPI reads `horizon`, `mppi` and `cost`; the CFM planners all but
+    /// `mppi`), so that two configurations that plan alike give the same text.
     ///
     /// # Errors
     /// As [`PlannerConfig::settings`].
     pub fn resolved_toml(&self, planner: &str, kind: RobotKind) -> Result<String> {
-        let s = self.settings(planner, kind)?;
-        toml::to_string(&s.to_layer()).context("writing the resolved configuration")
+        let mut l = self.settings(planner, kind)?.to_layer();
+        if planner == "mppi" {
+            (l.frame, l.warm, l.sampler, l.guidance, l.refine) = (None, None, None, None, None);
+        } else {
+            l.mppi = None;
+        }
+        toml::to_string(&l).context("writing the resolved configuration")
     }
 }
 

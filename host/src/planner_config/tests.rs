@@ -184,11 +184,17 @@ fn resolved_toml_round_trips_and_label_hashes_the_bytes() {
     let c = PlannerConfig::builtin().with_set("sampler.w_safe_scale=1.5").unwrap().with_set("warm.tau=0.6").unwrap();
     for kind in KINDS {
         for name in planners::NAMES {
-            let text = c.resolved_toml(name, kind).unwrap();
+            let text = toml::to_string(&c.settings(name, kind).unwrap().to_layer()).unwrap();
             let again = PlannerConfig::parse("resolved", &text).unwrap().settings(name, kind).unwrap();
             assert_eq!(again, c.settings(name, kind).unwrap(), "{name} {kind:?}:\n{text}");
         }
     }
+    let other =
+        PlannerConfig::builtin().with_set("sampler.w_safe_scale=3").unwrap().with_set("mppi.samples=7").unwrap();
+    let r = |c: &PlannerConfig, p| c.resolved_toml(p, RobotKind::Unicycle).unwrap();
+    assert_eq!(r(&c, "mppi"), r(&other.with_set("mppi.samples=2000").unwrap(), "mppi"), "MPPI reads no sampler key");
+    assert_eq!(r(&c, "cfm"), r(&c.with_set("mppi.samples=7").unwrap(), "cfm"), "CFM reads no mppi key");
+    assert_ne!(r(&c, "cfm"), r(&other, "cfm"));
     let c = PlannerConfig::parse("h.toml", "").unwrap();
     assert_eq!(c.label().sha256, "e3b0c44298fc1c14", "SHA-256 of no bytes");
     assert_eq!(c.label().to_string(), "config=h.toml config_sha256=e3b0c44298fc1c14");

@@ -1,0 +1,426 @@
+//! `flowmppi sweep`: a grid of planner settings evaluated on the same scenarios, and the
+//! safety–progress front it traces.
+//!
+//! Each `--set KEY=V1,V2,…` is an axis of the grid (one value: a fixed override); keys joined
+//! by `+` move together (`--set cost.goal_weight+cost.terminal_weight=0.1,0.6`). Every point
+//! of the grid × planner × robot × environment is one evaluation of the scenarios
+//! `K..K+N−1`, written atomically to `runs/` under the SHA-256 of what decides its result (the
+//! resolved configuration of that planner and robot, the environment, the scenarios and the
+//! model), so a rerun skips what is done, and points that resolve to the same settings (say,
+//! a sampler weight for plain MPPI) run once.
+//!
+//! Outputs in `--out`: `points.csv` (one row per point and cell, with the Wilson 95 %
+//! interval of the collision rate and the reach tail), `summaries.txt` (one line each) and
+//! `front.svg` (collision % against mean reach, one panel per environment and robot, one
+//! colour per planner, the paper's points beside them).
+
+use crate::eval::cli::{Dynamics, default_threads};
+use crate::eval::csv::{RowLabels, RowOutcome, read_outcomes, write_file};
+use crate::eval::metrics::{quantile, wilson95};
+use crate::eval::paper;
+use crate::eval::runner::{EpisodeConfig, EvalSpec, run_scenarios};
+use crate::eval::scenario::EnvSource;
+use crate::planner_config::PlannerConfig;
+use crate::plot::front::{FrontPanel, FrontPoint, FrontSeries, render_front};
+use crate::{data::suite, env::SfmParams, planners};
+use anyhow::{Context, Result, bail, ensure};
+use sha2::{Digest, Sha256};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// Arguments of `flowmppi sweep`.
+#[derive(clap::Args, Debug)]
+pub struct SweepArgs {
+    /// Environments, comma-separated: `sfm`, `sfm-noisy`, or `NAME=SUITE_FILE` for a replay
+    /// suite labelled NAME (e.g. `ucy-clear=ucy-clear.suite`).
+    #[arg(long, value_delimiter = ',', default_value = "sfm")]
+    pub env: Vec<String>,
+    /// Robot models, comma-separated.
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "unicycle,double-integrator")]
+    pub dynamics: Vec<Dynamics>,
+    /// Planners, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "cfm-mppi-star")]
+    pub planner: Vec<String>,
+    /// Scenarios per evaluation.
+    #[arg(long, default_value_t = 300)]
+    pub scenarios: usize,
+    /// Runs scenarios K..K+N−1.
+    #[arg(long, default_value_t = 0)]
+    pub seed_offset: usize,
+    /// The configuration the grid varies (default: the built-in default).
+    #[arg(long, value_name = "FILE")]
+    pub planner_config: Option<PathBuf>,
+    /// A grid axis `KEY[+KEY…]=V1,V2,…` (commas inside `[…]` belong to the value); repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUES")]
+    pub set: Vec<String>,
+    /// Model blob for the CFM planners (default: the shipped model).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// Worker threads per evaluation (default: the number of cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Title of the front plot.
+    #[arg(long, default_value = "safety–progress front")]
+    pub title: String,
+    /// Output directory (created; reused to resume).
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// One axis of the grid: keys that move together and their values.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Axis {
+    /// The keys.
+    pub keys: Vec<String>,
+    /// The values, as written.
+    pub values: Vec<String>,
+}
+
+/// Splits at commas outside brackets and quotes.
+pub fn split_values(s: &str) -> Vec<String> {
+    let (mut out, mut cur, mut depth, mut quoted) = (Vec::new(), String::new(), 0i32, false);
+    for ch in s.chars() {
+        match ch {
+            '"' => quoted = !quoted,
+            '[' if !quoted => depth += 1,
+            ']' if !quoted => depth -= 1,
+            ',' if depth == 0 && !quoted => {
+                out.push(cur.trim().to_owned());
+                cur.clear();
+                continue;
+            }
+            _ => {}
+        }
+        cur.push(ch);
+    }
+    out.push(cur.trim().to_owned());
+    out
+}
+
+/// Parses `KEY[+KEY…]=V1,V2,…`.
+///
+/// # Errors
+/// No `=`, an empty key or an empty value.
+pub fn parse_axis(s: &str) -> Result<Axis> {
+    let (k, v) = s.split_once('=').with_context(|| format!("--set {s:?}: expected KEY=V1,V2,…"))?;
+    let keys: Vec<String> = k.split('+').map(|x| x.trim().to_owned()).collect();
+    ensure!(keys.iter().all(|k| !k.is_empty()), "--set {s:?}: empty key");
+    let values = split_values(v);
+    ensure!(values.iter().all(|v| !v.is_empty()), "--set {s:?}: empty value");
+    Ok(Axis { keys, values })
+}
+
+/// The grid's points, the first axis varying slowest; each point is its `KEY=VALUE` overrides.
+pub fn grid(axes: &[Axis]) -> Vec<Vec<String>> {
+    let mut points = vec![Vec::new()];
+    for a in axes {
+        points = points
+            .into_iter()
+            .flat_map(|p| {
+                a.values.iter().map(move |v| {
+                    let mut q = p.clone();
+                    q.extend(a.keys.iter().map(|k| format!("{k}={v}")));
+                    q
+                })
+            })
+            .collect();
+    }
+    points
+}
+
+/// An environment of the sweep.
+#[derive(Debug, Clone)]
+pub struct SweepEnv {
+    /// Its label.
+    pub name: String,
+    /// Where its scenarios come from.
+    pub source: EnvSource,
+    /// What identifies its scenarios (the suite file's SHA-256, or the crowd's name).
+    pub identity: String,
+}
+
+/// Parses `sfm`, `sfm-noisy` or `NAME=SUITE_FILE`.
+///
+/// # Errors
+/// An unknown name or an unreadable suite.
+pub fn parse_env(s: &str) -> Result<SweepEnv> {
+    match s.split_once('=') {
+        None => match s {
+            "sfm" => Ok(SweepEnv {
+                name: s.into(),
+                source: EnvSource::Sfm { name: "sfm", params: SfmParams::default() },
+                identity: s.into(),
+            }),
+            "sfm-noisy" => Ok(SweepEnv {
+                name: s.into(),
+                source: EnvSource::Sfm { name: "sfm-noisy", params: SfmParams::noisy() },
+                identity: s.into(),
+            }),
+            _ => bail!("--env {s:?}: expected sfm, sfm-noisy or NAME=SUITE_FILE"),
+        },
+        Some((name, file)) => {
+            let bytes = std::fs::read(file).with_context(|| format!("reading suite {file}"))?;
+            let suite = suite::read_suite(Path::new(file)).with_context(|| format!("reading suite {file}"))?;
+            // One label per environment for the whole process: leaked, like the model blob.
+            let label: &'static str = Box::leak(name.to_owned().into_boxed_str());
+            Ok(SweepEnv {
+                name: name.into(),
+                source: EnvSource::Replay { name: label, suite: Arc::new(suite) },
+                identity: hex(&Sha256::digest(&bytes)),
+            })
+        }
+    }
+}
+
+fn hex(b: &[u8]) -> String {
+    b.iter().map(|x| format!("{x:02x}")).collect()
+}
+
+/// One row of `points.csv`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PointResult {
+    /// Point number in grid order.
+    pub point: usize,
+    /// Its overrides, `;`-joined.
+    pub sets: String,
+    /// Environment label.
+    pub env: String,
+    /// Robot.
+    pub dynamics: &'static str,
+    /// Planner.
+    pub planner: String,
+    /// The run file (relative to the output directory).
+    pub run: String,
+    /// Its outcomes.
+    pub rows: Vec<RowOutcome>,
+}
+
+/// The statistics of a point's outcomes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointStats {
+    /// Episodes.
+    pub n: usize,
+    /// Episodes with a collision.
+    pub collisions: usize,
+    /// Collision rate and its Wilson 95 % interval, percent.
+    pub collision_pct: (f64, f64, f64),
+    /// Mean and median reaching distance, metres.
+    pub reach_m: (f64, f64),
+    /// Share of episodes ending more than 0.5 m and more than 2 m from the goal, percent.
+    pub reach_over_pct: (f64, f64),
+    /// Mean minimum distance (over episodes with humans) and mean path length, metres.
+    pub min_dist_path_m: (f64, f64),
+}
+
+impl PointStats {
+    /// The statistics of `rows`.
+    pub fn of(rows: &[RowOutcome]) -> Self {
+        let n = rows.len();
+        let k = rows.iter().filter(|r| r.collision).count();
+        let (lo, hi) = wilson95(k, n);
+        let nf = n.max(1) as f64;
+        let mut reach: Vec<f64> = rows.iter().map(|r| r.reach_m).collect();
+        reach.sort_by(f64::total_cmp);
+        let mean = |v: &mut dyn Iterator<Item = f64>| {
+            let (s, c) = v.fold((0.0, 0usize), |(s, c), x| (s + x, c + 1));
+            if c == 0 { f64::NAN } else { s / c as f64 }
+        };
+        Self {
+            n,
+            collisions: k,
+            collision_pct: (100.0 * k as f64 / nf, 100.0 * lo, 100.0 * hi),
+            reach_m: (mean(&mut reach.iter().copied()), quantile(&reach, 0.5)),
+            reach_over_pct: (
+                100.0 * reach.iter().filter(|r| **r > 0.5).count() as f64 / nf,
+                100.0 * reach.iter().filter(|r| **r > 2.0).count() as f64 / nf,
+            ),
+            min_dist_path_m: (
+                mean(&mut rows.iter().map(|r| r.min_dist_m).filter(|d| d.is_finite())),
+                mean(&mut rows.iter().map(|r| r.path_len_m)),
+            ),
+        }
+    }
+}
+
+/// The header of `points.csv`.
+pub const POINTS_HEADER: &str = "point,sets,env,dynamics,planner,scenarios,collisions,collision_pct,collision_lo_pct,\
+collision_hi_pct,reach_mean_m,reach_median_m,reach_over_0_5_pct,reach_over_2_pct,min_dist_mean_m,path_len_mean_m,run";
+
+/// One `points.csv` row.
+pub fn points_row(p: &PointResult) -> String {
+    let s = PointStats::of(&p.rows);
+    format!(
+        "{},\"{}\",{},{},{},{},{},{:.2},{:.2},{:.2},{:.4},{:.4},{:.2},{:.2},{:.4},{:.4},{}",
+        p.point,
+        p.sets.replace('"', "\"\""),
+        p.env,
+        p.dynamics,
+        p.planner,
+        s.n,
+        s.collisions,
+        s.collision_pct.0,
+        s.collision_pct.1,
+        s.collision_pct.2,
+        s.reach_m.0,
+        s.reach_m.1,
+        s.reach_over_pct.0,
+        s.reach_over_pct.1,
+        s.min_dist_path_m.0,
+        s.min_dist_path_m.1,
+        p.run
+    )
+}
+
+/// The summary line of a point.
+pub fn summary_line(p: &PointResult) -> String {
+    let s = PointStats::of(&p.rows);
+    format!(
+        "point={} env={} dynamics={} planner={} scenarios={} collision_pct={:.2} collision_ci95=[{:.2},{:.2}] \
+         reach_m={:.3} reach_median_m={:.3} reach_over_0.5_pct={:.1} set={}",
+        p.point,
+        p.env,
+        p.dynamics,
+        p.planner,
+        s.n,
+        s.collision_pct.0,
+        s.collision_pct.1,
+        s.collision_pct.2,
+        s.reach_m.0,
+        s.reach_m.1,
+        s.reach_over_pct.0,
+        if p.sets.is_empty() { "-" } else { &p.sets }
+    )
+}
+
+/// The front panels of `results`, one per environment and robot, in first-seen order.
+pub fn panels(results: &[PointResult]) -> Vec<FrontPanel> {
+    let mut cells: Vec<(String, &'static str)> = Vec::new();
+    for r in results {
+        if !cells.iter().any(|c| c.0 == r.env && c.1 == r.dynamics) {
+            cells.push((r.env.clone(), r.dynamics));
+        }
+    }
+    cells
+        .into_iter()
+        .map(|(env, dynamics)| {
+            let mut series: Vec<FrontSeries> = Vec::new();
+            for r in results.iter().filter(|r| r.env == env && r.dynamics == dynamics) {
+                let s = PointStats::of(&r.rows);
+                let point = FrontPoint {
+                    label: r.point.to_string(),
+                    collision_pct: s.collision_pct.0,
+                    interval_pct: (s.collision_pct.1, s.collision_pct.2),
+                    reach_m: s.reach_m.0,
+                };
+                match series.iter_mut().find(|x| x.planner == r.planner) {
+                    Some(x) => x.points.push(point),
+                    None => series.push(FrontSeries { planner: r.planner.clone(), points: vec![point] }),
+                }
+            }
+            let title = format!("{env} / {dynamics}");
+            FrontPanel { title, series, paper: paper::points(&env, dynamics) }
+        })
+        .collect()
+}
+
+/// Runs `flowmppi sweep`.
+///
+/// # Errors
+/// Bad arguments, a point whose configuration is invalid (before anything runs), a failing
+/// evaluation, or output that cannot be written.
+pub fn run(a: SweepArgs) -> Result<()> {
+    ensure!(a.scenarios >= 1, "--scenarios must be at least 1");
+    std::fs::create_dir_all(a.out.join("runs")).with_context(|| format!("cannot create {}/runs", a.out.display()))?;
+    let threads = a.threads.unwrap_or_else(default_threads);
+    let base = match &a.planner_config {
+        Some(p) => PlannerConfig::from_file(p)?,
+        None => PlannerConfig::builtin(),
+    };
+    let axes: Vec<Axis> = a.set.iter().map(|s| parse_axis(s)).collect::<Result<_>>()?;
+    let points = grid(&axes);
+    let envs: Vec<SweepEnv> = a.env.iter().map(|e| parse_env(e)).collect::<Result<_>>()?;
+    let needs = a.planner.iter().any(|p| planners::needs_model(p));
+    let model = if needs { Some(planners::load_model(a.model.as_deref())?) } else { None };
+    let model_id = model.map_or_else(|| "none".to_owned(), |m| hex(&Sha256::digest(m)));
+    // Every configuration resolved before anything runs, so a bad point fails at once.
+    let mut jobs = Vec::new();
+    for (i, sets) in points.iter().enumerate() {
+        let mut cfg = base.clone();
+        for s in sets {
+            cfg = cfg.with_set(s)?;
+        }
+        for env in &envs {
+            for d in &a.dynamics {
+                for p in &a.planner {
+                    let kind = d.kind();
+                    planners::build_with(p, kind.model(), 0, model, &cfg)?;
+                    let resolved = cfg.resolved_toml(p, kind)?;
+                    let key = format!(
+                        "{resolved}\nplanner={p}\ndynamics={}\nenv={}\nscenarios={}+{}\nmodel={model_id}\n",
+                        kind.name(),
+                        env.identity,
+                        a.seed_offset,
+                        a.scenarios
+                    );
+                    let id = &hex(&Sha256::digest(key.as_bytes()))[..16];
+                    let run = format!("runs/{}_{}_{p}_{id}.csv", env.name, kind.name());
+                    jobs.push((i, sets.join(";"), env, *d, p.clone(), cfg.clone(), run));
+                }
+            }
+        }
+    }
+    let total = jobs.len();
+    let mut results: Vec<PointResult> = Vec::new();
+    for (n, (point, sets, env, d, planner, cfg, run)) in jobs.into_iter().enumerate() {
+        let kind = d.kind();
+        let path = a.out.join(&run);
+        if !path.exists() {
+            eprintln!("[{}/{total}] point {point} {} {} {planner}: {}", n + 1, env.name, kind.name(), sets);
+            let spec = EvalSpec {
+                env: env.source.clone(),
+                robot: kind,
+                first: a.seed_offset,
+                count: a.scenarios,
+                threads,
+                episode: EpisodeConfig::default(),
+                progress: true,
+            };
+            let factory = |seed: u64| planners::build_with(&planner, kind.model(), seed, model, &cfg);
+            let eps = run_scenarios(&spec, &factory)?;
+            let metrics: Vec<_> = eps.into_iter().map(|e| e.metrics).collect();
+            let tmp = path.with_extension("csv.tmp");
+            let labels = RowLabels { env: &env.name, dynamics: kind.name(), planner: &planner, config: cfg.label() };
+            write_file(&tmp, labels, &metrics, false)?;
+            std::fs::rename(&tmp, &path)
+                .with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))?;
+        }
+        let rows = read_outcomes(&path)?;
+        let r = PointResult { point, sets, env: env.name.clone(), dynamics: kind.name(), planner, run, rows };
+        println!("{}", summary_line(&r));
+        results.push(r);
+    }
+    let mut csv = String::from(POINTS_HEADER);
+    csv.push('\n');
+    let mut lines = String::new();
+    for r in &results {
+        csv.push_str(&points_row(r));
+        csv.push('\n');
+        let _ = writeln!(lines, "{}", summary_line(r));
+    }
+    let write = |name: &str, text: &str| -> Result<()> {
+        let p = a.out.join(name);
+        let tmp = a.out.join(format!("{name}.tmp"));
+        std::fs::write(&tmp, text).with_context(|| format!("cannot write {}", tmp.display()))?;
+        std::fs::rename(&tmp, &p).with_context(|| format!("cannot write {}", p.display()))
+    };
+    write("points.csv", &csv)?;
+    write("summaries.txt", &lines)?;
+    let title = format!("{} — {} scenarios from {}, base {}", a.title, a.scenarios, a.seed_offset, base.label());
+    write("front.svg", &render_front(&title, &panels(&results)))?;
+    eprintln!("wrote {}/points.csv, summaries.txt and front.svg", a.out.display());
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests;

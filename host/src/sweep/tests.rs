@@ -1,0 +1,85 @@
+use super::*;
+
+#[test]
+fn values_split_at_top_level_commas() {
+    assert_eq!(split_values("0.5,1, 1.5"), vec!["0.5", "1", "1.5"]);
+    assert_eq!(split_values("[0.1, 0.3],[1.0]"), vec!["[0.1, 0.3]", "[1.0]"]);
+    assert_eq!(split_values("\"a,b\",c"), vec!["\"a,b\"", "c"]);
+    let a = parse_axis("cost.goal_weight+cost.terminal_weight=0.1,0.6").unwrap();
+    assert_eq!(a.keys, vec!["cost.goal_weight", "cost.terminal_weight"]);
+    assert_eq!(a.values, vec!["0.1", "0.6"]);
+    for bad in ["nothing", "=1", "a+=1", "a=1,,2"] {
+        assert!(parse_axis(bad).is_err(), "{bad}");
+    }
+}
+
+#[test]
+fn grid_is_the_cartesian_product_first_axis_slowest() {
+    let a = parse_axis("a=1,2").unwrap();
+    let b = parse_axis("b+c=x,y,z").unwrap();
+    let g = grid(&[a, b]);
+    assert_eq!(g.len(), 6);
+    assert_eq!(g[0], vec!["a=1", "b=x", "c=x"]);
+    assert_eq!(g[5], vec!["a=2", "b=z", "c=z"]);
+    assert_eq!(grid(&[]), vec![Vec::<String>::new()], "no axis: one point, the base");
+}
+
+#[test]
+fn stats_count_rates_intervals_and_the_tail() {
+    let row = |scenario, collision, reach_m| RowOutcome {
+        scenario,
+        collision,
+        reach_m,
+        min_dist_m: if scenario == 0 { f64::INFINITY } else { 1.0 },
+        path_len_m: 8.0,
+    };
+    let rows = vec![row(0, true, 0.1), row(1, false, 0.4), row(2, false, 1.0), row(3, false, 3.0)];
+    let s = PointStats::of(&rows);
+    assert_eq!((s.n, s.collisions), (4, 1));
+    assert_eq!(s.collision_pct.0, 25.0);
+    assert!(s.collision_pct.1 < 25.0 && s.collision_pct.2 > 25.0);
+    assert_eq!(s.reach_m, (1.125, 0.7));
+    assert_eq!(s.reach_over_pct, (50.0, 25.0));
+    assert_eq!(s.min_dist_path_m, (1.0, 8.0), "episodes without humans leave the mean alone");
+}
+
+#[test]
+fn a_small_sweep_runs_once_resumes_and_shares_identical_points() {
+    let dir = std::env::temp_dir().join(format!("flowmppi-sweep-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let args = || SweepArgs {
+        env: vec!["sfm".into()],
+        dynamics: vec![Dynamics::DoubleIntegrator],
+        planner: vec!["mppi".into()],
+        scenarios: 2,
+        seed_offset: 3,
+        planner_config: None,
+        set: vec!["mppi.samples=16".into(), "sampler.w_safe_scale=1,2".into(), "cost.goal_weight=0.1,0.6".into()],
+        model: None,
+        threads: Some(1),
+        title: "t".into(),
+        out: dir.clone(),
+    };
+    run(args()).unwrap();
+    let points = std::fs::read_to_string(dir.join("points.csv")).unwrap();
+    assert_eq!(points.lines().count(), 1 + 4, "four points");
+    let runs: Vec<_> = std::fs::read_dir(dir.join("runs")).unwrap().map(|e| e.unwrap().path()).collect();
+    assert_eq!(runs.len(), 2, "MPPI ignores the sampler weight: two distinct runs, not four");
+    let stamp = |p: &Path| std::fs::metadata(p).unwrap().modified().unwrap();
+    let before: Vec<_> = runs.iter().map(|p| stamp(p)).collect();
+    run(args()).unwrap();
+    let after: Vec<_> = runs.iter().map(|p| stamp(p)).collect();
+    assert_eq!(before, after, "a rerun reuses finished runs");
+    assert_eq!(std::fs::read_to_string(dir.join("points.csv")).unwrap(), points, "and gives the same table");
+    let svg = std::fs::read_to_string(dir.join("front.svg")).unwrap();
+    assert!(svg.contains("sfm / double-integrator") && svg.contains("CFM-MPPI*"));
+    // A run file reads back the rows the runner wrote.
+    let rows = read_outcomes(&runs[0]).unwrap();
+    assert_eq!(rows.iter().map(|r| r.scenario).collect::<Vec<_>>(), vec![3, 4]);
+    // A bad point fails before anything runs.
+    let mut bad = args();
+    bad.set.push("cost.beta=1,-1".into());
+    let e = format!("{:#}", run(bad).unwrap_err());
+    assert!(e.contains("cost.beta"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
