@@ -90,6 +90,8 @@ pub enum ConfigError {
     Modes,
     /// A shrinking horizon needs an episode of at least one step.
     EpisodeSteps,
+    /// The samples' arrival speed must be finite and ≥ 0 (m/s).
+    ArrivalSpeed,
 }
 
 impl ConfigError {
@@ -121,6 +123,7 @@ impl ConfigError {
             ConfigError::CostDecay => "cost.proximity_decay",
             ConfigError::Modes => "refine.modes",
             ConfigError::EpisodeSteps => "horizon.episode_steps",
+            ConfigError::ArrivalSpeed => "sampler.arrival_speed",
         }
     }
 
@@ -138,9 +141,10 @@ impl ConfigError {
             | ConfigError::MppiLambda
             | ConfigError::CostBeta => "must be finite and positive",
             ConfigError::History => "is longer than the planner keeps (16)",
-            ConfigError::GuidanceRadius | ConfigError::MppiSigma | ConfigError::CostRadius => {
-                "must be finite and not negative"
-            }
+            ConfigError::GuidanceRadius
+            | ConfigError::MppiSigma
+            | ConfigError::CostRadius
+            | ConfigError::ArrivalSpeed => "must be finite and not negative",
             ConfigError::MppiSamples | ConfigError::MppiIterations | ConfigError::Modes | ConfigError::EpisodeSteps => {
                 "must be at least 1"
             }

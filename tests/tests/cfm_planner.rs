@@ -148,3 +148,33 @@ fn a_planner_built_in_place_equals_one_built_by_value() {
     let mut slot = Box::new_uninit();
     assert_eq!(Small::new_in(&mut slot, field(), kind.model(), cfg, 3).err(), Some(Error::InvalidConfig));
 }
+
+/// With an arrival speed the samples reach the goal early and hold still for the rest of the
+/// horizon; with 0 (the reference) they span the whole horizon.
+#[test]
+fn arrival_speed_shortens_the_samples_and_holds_still_after() {
+    let kind = RobotKind::SingleIntegrator;
+    let goal = Vec2::new(3.0, 0.0);
+    let obs = Observation { robot: RobotState::AT_REST_ORIGIN, goal, humans: &[] };
+    let plan_with = |speed: f32| {
+        let mut cfg = CfmPlannerConfig::reference(kind, Refinement::None);
+        cfg.arrival_speed = speed;
+        let mut p = Box::new(Small::new(field(), kind.model(), cfg, 2).unwrap());
+        let plan = p.plan(&obs).unwrap();
+        plan.sequence.to_vec()
+    };
+    // 3 m at 1 m/s: 30 steps of motion, then 50 of zero velocity.
+    let early = plan_with(1.0);
+    assert_eq!(early.len(), 80, "the horizon itself is unchanged");
+    assert!(early[..30].iter().all(|u| u.norm() > 0.0));
+    assert!(early[30..].iter().all(|u| *u == Vec2::zeros()), "holds still after arriving");
+    // Far too fast: at least MIN_SAMPLE_STEPS of motion.
+    let fast = plan_with(1000.0);
+    let moving = fast.iter().take_while(|u| u.norm() > 0.0).count();
+    assert_eq!(moving, flowmppi_core::planner::MIN_SAMPLE_STEPS);
+    let reference = plan_with(0.0);
+    assert!(reference.iter().all(|u| u.norm() > 0.0), "the reference spans the horizon");
+    let mut cfg = CfmPlannerConfig::reference(kind, Refinement::None);
+    cfg.arrival_speed = f32::NAN;
+    assert_eq!(cfg.validate(), Err(flowmppi_core::ConfigError::ArrivalSpeed));
+}

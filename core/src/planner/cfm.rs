@@ -92,7 +92,17 @@ pub struct CfmPlannerConfig {
     /// K*: how many of the best candidates mode-selective MPPI refines (10). The planner
     /// refines `min(modes, KS)`; only [`Refinement::ModeSelective`] reads it.
     pub modes: usize,
+    /// Average speed (m/s) at which the guided samples are asked to reach the goal; 0 asks
+    /// them to arrive at the end of the horizon (the reference). With a speed `v`, a goal `d`
+    /// metres away is sampled over `⌈d/(v·dt)⌉` steps (at least [`MIN_SAMPLE_STEPS`], at most
+    /// the horizon) and the rest of the horizon holds still, so that a plan keeps slack
+    /// before a shrinking horizon's end instead of arriving just in time.
+    pub arrival_speed: f32,
 }
+
+/// Fewest steps a sample plans when [`CfmPlannerConfig::arrival_speed`] shortens it (the
+/// training windows are at least 10 steps long).
+pub const MIN_SAMPLE_STEPS: usize = 10;
 
 impl CfmPlannerConfig {
     /// The reference configuration for `kind` and `refinement`: reference sampler, 200
@@ -108,6 +118,7 @@ impl CfmPlannerConfig {
             warm: Some(WarmSource::CfmSample),
             axis: FrameAxis::Heading,
             modes: 10,
+            arrival_speed: 0.0,
         }
     }
 
@@ -126,6 +137,9 @@ impl CfmPlannerConfig {
         self.horizon.validate()?;
         if self.modes == 0 {
             return Err(ConfigError::Modes);
+        }
+        if !(self.arrival_speed.is_finite() && self.arrival_speed >= 0.0) {
+            return Err(ConfigError::ArrivalSpeed);
         }
         Ok(())
     }
@@ -264,6 +278,18 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         &self.cfg
     }
 
+    /// Steps the guided samples plan for a horizon of `h` ([`CfmPlannerConfig::arrival_speed`]).
+    fn sample_steps(&self, h: usize) -> usize {
+        let v = self.cfg.arrival_speed;
+        if v <= 0.0 {
+            return h;
+        }
+        let d = (self.scene.goal() - self.scene.robot().pos).norm();
+        let steps = libm::ceilf(d / (v * DT));
+        // `steps` is finite and ≥ 0 for a finite scene and v > 0; NaN casts to 0.
+        (steps as usize).clamp(MIN_SAMPLE_STEPS.min(h), h)
+    }
+
     fn plan_inner(&mut self, obs: &Observation<'_>) -> Result<f32, Error> {
         let t = self.step;
         self.step += 1;
@@ -280,7 +306,8 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         let cap = H.min(self.field.max_len());
         let nh = self.history.len().min(self.cfg.sampler.history).min(cap.saturating_sub(1));
         let h = self.cfg.horizon.horizon(t, H).min(cap - nh);
-        let len = nh + h;
+        let hs = self.sample_steps(h);
+        let len = nh + hs;
         self.horizon = h;
         let axis = self.axis();
         let w2m = WorldToModel::new(axis, self.cfg.sampler.guidance.scale);
@@ -298,7 +325,7 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
             Some(_) if self.prev_len > 0 => {
                 self.warm[..nh].copy_from_slice(&self.hist_model[..nh]);
                 let last = self.prev_world[self.prev_len - 1];
-                for k in 0..h {
+                for k in 0..hs {
                     let w = if k + 1 < self.prev_len { self.prev_world[k + 1] } else { last };
                     self.warm[nh + k] = w2m.apply(w);
                 }
@@ -317,13 +344,12 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
             &mut self.scratch.buf,
         )?;
 
-        // Robot controls of every sample, tracked in closed loop from the current state.
+        // Robot controls of every sample, tracked in closed loop from the current state; a
+        // sample shorter than the horizon holds still after it.
         let state = *self.scene.robot();
         for b in 0..S {
             let seq = self.sampler.sequence(b).ok_or(Error::BufferTooSmall)?;
-            for (w, m) in self.tmp[..h].iter_mut().zip(&seq[nh..len]) {
-                *w = w2m.invert(*m);
-            }
+            sample_world(seq, nh, &mut self.tmp[..h], &w2m);
             self.robot.track(&state, &self.tmp[..h], &mut self.controls[b][..h])?;
         }
 
@@ -409,13 +435,20 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
             }
             _ => {
                 let seq = self.sampler.sequence(winner).ok_or(Error::BufferTooSmall)?;
-                for (w, m) in self.prev_world[..h].iter_mut().zip(&seq[nh..len]) {
-                    *w = w2m.invert(*m);
-                }
+                sample_world(seq, nh, &mut self.prev_world[..h], &w2m);
             }
         }
         self.prev_len = h;
         Ok(plan_cost)
+    }
+}
+
+/// The world-frame velocities of model-frame sample `seq` (history `nh` long) into `out`,
+/// zero after the sample's end.
+fn sample_world(seq: &[Vec2], nh: usize, out: &mut [Vec2], w2m: &WorldToModel) {
+    let planned = seq.get(nh..).unwrap_or_default();
+    for (k, w) in out.iter_mut().enumerate() {
+        *w = planned.get(k).map_or(Vec2::zeros(), |m| w2m.invert(*m));
     }
 }
 

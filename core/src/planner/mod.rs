@@ -46,7 +46,7 @@ pub trait Planner {
 mod cfm;
 mod mppi;
 
-pub use self::cfm::{CfmPlanner, CfmPlannerConfig, FrameAxis, MAX_HISTORY, Refinement, WarmSource};
+pub use self::cfm::{CfmPlanner, CfmPlannerConfig, FrameAxis, MAX_HISTORY, MIN_SAMPLE_STEPS, Refinement, WarmSource};
 pub use self::mppi::{MppiPlanner, MppiPlannerConfig};
 
 /// Shifts a plan by one step for the next control period: `seq[t] ← seq[t+1]`, the last

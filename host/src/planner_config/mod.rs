@@ -140,6 +140,7 @@ pub fn reference_settings(kind: RobotKind) -> Settings {
         sampler: c.sampler,
         refine: c.mppi,
         modes: c.modes,
+        arrival_speed: c.arrival_speed,
         mppi: m.mppi,
         cost: c.cost,
         w_safe_scale: 1.0,
@@ -300,6 +301,7 @@ impl Settings {
             warm: self.warm,
             axis: self.frame,
             modes: self.modes,
+            arrival_speed: self.arrival_speed,
         }
     }
 
@@ -349,6 +351,7 @@ impl Settings {
                     GradRescale::Raw => RescaleKey::Raw,
                 }),
                 history: Some(self.sampler.history),
+                arrival_speed: Some(self.arrival_speed),
             }),
             guidance: Some(GuidanceKeys {
                 scale: Some(g.scale),

@@ -117,6 +117,9 @@ pub struct SamplerKeys {
     pub rescale: Option<RescaleKey>,
     /// Most executed velocities inpainted at the start of each sequence (10, at most 16).
     pub history: Option<usize>,
+    /// Average speed, m/s, at which the samples are asked to reach the goal before holding
+    /// still; 0 (the reference) asks them to arrive at the horizon's end.
+    pub arrival_speed: Option<f32>,
 }
 
 /// `sampler.rescale`.
@@ -211,6 +214,8 @@ pub struct Settings {
     pub refine: MppiParams,
     /// K*.
     pub modes: usize,
+    /// The samples' arrival speed, m/s (0: at the horizon's end).
+    pub arrival_speed: f32,
     /// The plain MPPI planner.
     pub mppi: MppiParams,
     /// Costs.
@@ -342,6 +347,7 @@ impl Layer {
             set(&mut c.goal_weight, sm.goal_weight);
             set(&mut c.markup, sm.markup);
             set(&mut c.history, sm.history);
+            set(&mut s.arrival_speed, sm.arrival_speed);
             if let Some(r) = sm.rescale {
                 c.rescale = match r {
                     RescaleKey::BatchNorm => GradRescale::BatchNorm,

@@ -95,6 +95,7 @@ fn invalid_values_name_the_key_and_its_invariant() {
         ("[warm]\ntau = 1.0", "warm.tau"),
         ("[warm]\ntau = 0.5\n[sampler]\nwarm_schedule = [0.5, 1.0]", "warm.tau"),
         ("[sampler]\nw_safe_scale = nan", "sampler.w_safe_scale"),
+        ("[sampler]\narrival_speed = -1.0", "sampler.arrival_speed"),
     ];
     for (text, key) in cases {
         let c = PlannerConfig::parse("bad.toml", text).unwrap();
