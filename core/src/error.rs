@@ -92,6 +92,10 @@ pub enum ConfigError {
     EpisodeSteps,
     /// The samples' arrival speed must be finite and ≥ 0 (m/s).
     ArrivalSpeed,
+    /// The modes' minimum separation must be finite and ≥ 0 (m).
+    Diversity,
+    /// The modes' key point must be at least one step ahead.
+    DiversitySteps,
 }
 
 impl ConfigError {
@@ -124,6 +128,8 @@ impl ConfigError {
             ConfigError::Modes => "refine.modes",
             ConfigError::EpisodeSteps => "horizon.episode_steps",
             ConfigError::ArrivalSpeed => "sampler.arrival_speed",
+            ConfigError::Diversity => "refine.diversity_m",
+            ConfigError::DiversitySteps => "refine.diversity_steps",
         }
     }
 
@@ -144,10 +150,13 @@ impl ConfigError {
             ConfigError::GuidanceRadius
             | ConfigError::MppiSigma
             | ConfigError::CostRadius
-            | ConfigError::ArrivalSpeed => "must be finite and not negative",
-            ConfigError::MppiSamples | ConfigError::MppiIterations | ConfigError::Modes | ConfigError::EpisodeSteps => {
-                "must be at least 1"
-            }
+            | ConfigError::ArrivalSpeed
+            | ConfigError::Diversity => "must be finite and not negative",
+            ConfigError::MppiSamples
+            | ConfigError::MppiIterations
+            | ConfigError::Modes
+            | ConfigError::EpisodeSteps
+            | ConfigError::DiversitySteps => "must be at least 1",
             ConfigError::CostWeight => "every weight must be finite and not negative",
             ConfigError::CostDecay => "must lie in [0, 1]",
         }

@@ -60,6 +60,7 @@ pub mod rng;
 pub mod robot;
 pub mod sampler;
 pub mod scene;
+pub mod select;
 
 pub use error::{ConfigError, Error};
 pub use planner::{Plan, Planner};

@@ -322,10 +322,51 @@ impl<const H: usize, const KS: usize> ModeSelectiveMppi<H, KS> {
         // At least one candidate was offered and KS > 0, so `best` is not empty; the first
         // `modes` of the ascending list are the `modes` lowest.
         let best = best.as_slice();
-        let best = &best[..best.len().min(modes)];
-        self.n_modes = best.len();
-        let mut winner = ModeChoice { candidate: best.first().map_or(0, |b| b.1), slot: 0, cost: f32::INFINITY };
-        for (slot, &(_, idx)) in best.iter().enumerate() {
+        let mut chosen = [0usize; KS];
+        let n = best.len().min(modes);
+        for (c, b) in chosen.iter_mut().zip(&best[..n]) {
+            *c = b.1;
+        }
+        self.refine_chosen(model, pred, cost, params, rng, u_before, candidates, stride, h, &chosen[..n])
+    }
+
+    /// Refines the candidates `chosen` (indices, at most `KS`, in the order given) each with
+    /// its own MPPI run and returns the cheapest refined one: the refinement half of
+    /// [`ModeSelectiveMppi::refine`], for a caller that selects the modes itself.
+    ///
+    /// # Errors
+    /// [`Error::EmptySequence`] when `chosen` is empty or `h == 0`, [`Error::BufferTooSmall`]
+    /// when `chosen` has more than `KS` entries, `h > H`, `h > stride` or an index is past
+    /// the candidates, and the errors of [`Mppi::optimize`].
+    #[allow(clippy::too_many_arguments)]
+    pub fn refine_chosen<const N: usize, M: RobotModel + ?Sized>(
+        &mut self,
+        model: &M,
+        pred: &Prediction<N, H>,
+        cost: &CostParams,
+        params: &MppiParams,
+        rng: &mut Gaussian,
+        u_before: Vec2,
+        candidates: &[Vec2],
+        stride: usize,
+        h: usize,
+        chosen: &[usize],
+    ) -> Result<ModeChoice, Error> {
+        if chosen.is_empty() || h == 0 {
+            return Err(Error::EmptySequence);
+        }
+        if chosen.len() > KS || h > H || h > stride {
+            return Err(Error::BufferTooSmall);
+        }
+        if chosen
+            .iter()
+            .any(|&i| i.checked_mul(stride).and_then(|o| o.checked_add(h)).is_none_or(|e| e > candidates.len()))
+        {
+            return Err(Error::BufferTooSmall);
+        }
+        self.n_modes = chosen.len();
+        let mut winner = ModeChoice { candidate: chosen[0], slot: 0, cost: f32::INFINITY };
+        for (slot, &idx) in chosen.iter().enumerate() {
             self.chosen[slot] = idx;
             let seq = &mut self.refined[slot][..h];
             seq.copy_from_slice(&candidates[idx * stride..idx * stride + h]);
@@ -336,7 +377,7 @@ impl<const H: usize, const KS: usize> ModeSelectiveMppi<H, KS> {
         cost.for_each_rollout_cost(
             model,
             pred,
-            best.len(),
+            self.n_modes,
             |slot| &refined[slot][..h],
             u_before,
             |slot, c| {

@@ -178,3 +178,28 @@ fn arrival_speed_shortens_the_samples_and_holds_still_after() {
     cfg.arrival_speed = f32::NAN;
     assert_eq!(cfg.validate(), Err(flowmppi_core::ConfigError::ArrivalSpeed));
 }
+
+/// Diverse mode selection refines other candidates than the K* lowest scores, plans
+/// deterministically, and with a separation of 0 is the reference.
+#[test]
+fn diverse_modes_differ_from_the_lowest_scores_and_zero_is_the_reference() {
+    let kind = RobotKind::DoubleIntegrator;
+    let humans = [Human::new(Vec2::new(1.5, 1.5), Vec2::new(-0.2, -0.2))];
+    let obs = Observation { robot: RobotState::AT_REST_ORIGIN, goal: Vec2::new(6.0, 6.0), humans: &humans };
+    let run = |sep: f32| {
+        let mut cfg = CfmPlannerConfig::reference(kind, Refinement::ModeSelective);
+        cfg.mppi.samples = 20;
+        cfg.diversity_m = sep;
+        let mut p = Box::new(Small::new(GaussianField { spread: 0.3, ..field() }, kind.model(), cfg, 4).unwrap());
+        let u = p.plan(&obs).unwrap().control;
+        let mut modes: Vec<usize> = p.modes().mode_costs().map(|(i, _)| i).collect();
+        modes.sort_unstable();
+        (modes, u.x.to_bits(), u.y.to_bits())
+    };
+    let reference = run(0.0);
+    assert_eq!(reference.0.len(), 4);
+    let diverse = run(3.0);
+    assert_eq!(diverse.0.len(), 4, "as many modes as K*");
+    assert_ne!(diverse.0, reference.0, "a 3 m separation (two of the lowest four are 2.8 m apart) picks other modes");
+    assert_eq!(run(3.0), diverse, "deterministic");
+}

@@ -24,6 +24,7 @@ use crate::{
     rng::Gaussian,
     sampler::{GuidedSampler, SamplerConfig, Start},
     scene::Prediction,
+    select::select_diverse,
 };
 use core::mem::MaybeUninit;
 use heapless::Deque;
@@ -98,6 +99,13 @@ pub struct CfmPlannerConfig {
     /// the horizon) and the rest of the horizon holds still, so that a plan keeps slack
     /// before a shrinking horizon's end instead of arriving just in time.
     pub arrival_speed: f32,
+    /// Mode-selective MPPI takes its `K*` modes greedily by score but at least this far apart
+    /// (metres, at the key point below; [`crate::select::select_diverse`]); 0 takes the `K*`
+    /// lowest scores (the reference).
+    pub diversity_m: f32,
+    /// The key point of a candidate for [`CfmPlannerConfig::diversity_m`]: where its sample
+    /// puts the robot after this many steps (20 = 2 s, or the sample's end if sooner).
+    pub diversity_steps: usize,
 }
 
 /// Fewest steps a sample plans when [`CfmPlannerConfig::arrival_speed`] shortens it (the
@@ -119,6 +127,8 @@ impl CfmPlannerConfig {
             axis: FrameAxis::Heading,
             modes: 10,
             arrival_speed: 0.0,
+            diversity_m: 0.0,
+            diversity_steps: 20,
         }
     }
 
@@ -141,6 +151,12 @@ impl CfmPlannerConfig {
         if !(self.arrival_speed.is_finite() && self.arrival_speed >= 0.0) {
             return Err(ConfigError::ArrivalSpeed);
         }
+        if !(self.diversity_m.is_finite() && self.diversity_m >= 0.0) {
+            return Err(ConfigError::Diversity);
+        }
+        if self.diversity_steps == 0 {
+            return Err(ConfigError::DiversitySteps);
+        }
         Ok(())
     }
 }
@@ -156,6 +172,7 @@ pub struct CfmPlanner<V, const N: usize, const S: usize, const H: usize, const K
     sampler: GuidedSampler<S, H>,
     controls: [[Vec2; H]; S],
     costs: [f32; S],
+    keys: [Vec2; S],
     modes: ModeSelectiveMppi<H, KS>,
     scratch: Scratch<W>,
     rng: Gaussian,
@@ -227,6 +244,7 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
             sampler: GuidedSampler::new(),
             controls: [z; S],
             costs: [f32::INFINITY; S],
+            keys: [Vec2::new(0.0, 0.0); S],
             modes: ModeSelectiveMppi::new(),
             scratch: Scratch::new(),
             rng: Gaussian::new(seed),
@@ -266,6 +284,11 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
     /// The guided sampler of the last step (model-frame sequences).
     pub fn sampler(&self) -> &GuidedSampler<S, H> {
         &self.sampler
+    }
+
+    /// Mode-selective MPPI's working memory: the modes it refined at the last step.
+    pub fn modes(&self) -> &ModeSelectiveMppi<H, KS> {
+        &self.modes
     }
 
     /// The scene of the last step.
@@ -347,10 +370,15 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         // Robot controls of every sample, tracked in closed loop from the current state; a
         // sample shorter than the horizon holds still after it.
         let state = *self.scene.robot();
+        let diverse = self.cfg.refinement == Refinement::ModeSelective && self.cfg.diversity_m > 0.0;
+        let key_steps = self.cfg.diversity_steps.min(hs);
         for b in 0..S {
             let seq = self.sampler.sequence(b).ok_or(Error::BufferTooSmall)?;
             sample_world(seq, nh, &mut self.tmp[..h], &w2m);
             self.robot.track(&state, &self.tmp[..h], &mut self.controls[b][..h])?;
+            if diverse {
+                self.keys[b] = self.tmp[..key_steps].iter().sum::<Vec2>() * DT;
+            }
         }
 
         let cost = &self.cfg.cost;
@@ -400,19 +428,47 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
             Refinement::ModeSelective => {
                 let prev_n = self.prev_opt_len.saturating_sub(1);
                 let previous = &self.prev_opt[1..1 + prev_n.min(H - 1)];
-                let choice = self.modes.refine(
-                    &self.robot,
-                    &self.pred,
-                    cost,
-                    &self.cfg.mppi,
-                    &mut self.rng,
-                    Vec2::zeros(),
-                    previous,
-                    self.controls.as_flattened(),
-                    H,
-                    h,
-                    self.cfg.modes,
-                )?;
+                let choice = if diverse {
+                    let (controls, scores) = (&self.controls, &mut self.costs);
+                    cost.for_each_rollout_cost(
+                        &self.robot,
+                        &self.pred,
+                        S,
+                        |b| &controls[b][..h],
+                        Vec2::zeros(),
+                        |b, c| scores[b] = cost.selection_score_of(c, &controls[b][..h], previous),
+                    );
+                    let mut chosen = [0usize; KS];
+                    let k = self.cfg.modes.min(KS);
+                    // No finite score at all: refine the first candidate, as LowestK would.
+                    let n = select_diverse(&self.costs, &self.keys, self.cfg.diversity_m, &mut chosen[..k]).max(1);
+                    self.modes.refine_chosen(
+                        &self.robot,
+                        &self.pred,
+                        cost,
+                        &self.cfg.mppi,
+                        &mut self.rng,
+                        Vec2::zeros(),
+                        self.controls.as_flattened(),
+                        H,
+                        h,
+                        &chosen[..n],
+                    )?
+                } else {
+                    self.modes.refine(
+                        &self.robot,
+                        &self.pred,
+                        cost,
+                        &self.cfg.mppi,
+                        &mut self.rng,
+                        Vec2::zeros(),
+                        previous,
+                        self.controls.as_flattened(),
+                        H,
+                        h,
+                        self.cfg.modes,
+                    )?
+                };
                 let refined = self.modes.refined(choice.slot).ok_or(Error::BufferTooSmall)?;
                 self.solution[..h].copy_from_slice(&refined[..h]);
                 (choice.candidate, choice.cost)

@@ -141,6 +141,8 @@ pub fn reference_settings(kind: RobotKind) -> Settings {
         refine: c.mppi,
         modes: c.modes,
         arrival_speed: c.arrival_speed,
+        diversity_m: c.diversity_m,
+        diversity_steps: c.diversity_steps,
         mppi: m.mppi,
         cost: c.cost,
         w_safe_scale: 1.0,
@@ -302,6 +304,8 @@ impl Settings {
             axis: self.frame,
             modes: self.modes,
             arrival_speed: self.arrival_speed,
+            diversity_m: self.diversity_m,
+            diversity_steps: self.diversity_steps,
         }
     }
 
@@ -365,6 +369,8 @@ impl Settings {
                 sigma: Some([self.refine.sigma.x, self.refine.sigma.y]),
                 iterations: Some(self.refine.iterations),
                 modes: Some(self.modes),
+                diversity_m: Some(self.diversity_m),
+                diversity_steps: Some(self.diversity_steps),
             }),
             mppi: Some(MppiKeys {
                 samples: Some(self.mppi.samples),

@@ -161,6 +161,11 @@ pub struct RefineKeys {
     pub iterations: Option<usize>,
     /// K*, modes refined (10; at most the planner's capacity, 10 on the host).
     pub modes: Option<usize>,
+    /// Least separation of the refined modes, metres, at their key point; 0 (the
+    /// reference) refines the K* lowest scores.
+    pub diversity_m: Option<f32>,
+    /// The key point: where a candidate's sample is after this many steps (20).
+    pub diversity_steps: Option<usize>,
 }
 
 /// `[mppi]`.
@@ -216,6 +221,10 @@ pub struct Settings {
     pub modes: usize,
     /// The samples' arrival speed, m/s (0: at the horizon's end).
     pub arrival_speed: f32,
+    /// Least separation of the refined modes, m (0: the K* lowest scores).
+    pub diversity_m: f32,
+    /// Steps to the modes' key point.
+    pub diversity_steps: usize,
     /// The plain MPPI planner.
     pub mppi: MppiParams,
     /// Costs.
@@ -388,6 +397,8 @@ impl Layer {
                 s.refine.sigma = vec2(sg);
             }
             set(&mut s.modes, r.modes);
+            set(&mut s.diversity_m, r.diversity_m);
+            set(&mut s.diversity_steps, r.diversity_steps);
         }
         if let Some(m) = &self.mppi {
             set(&mut s.mppi.samples, m.samples);

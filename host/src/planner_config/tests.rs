@@ -96,6 +96,8 @@ fn invalid_values_name_the_key_and_its_invariant() {
         ("[warm]\ntau = 0.5\n[sampler]\nwarm_schedule = [0.5, 1.0]", "warm.tau"),
         ("[sampler]\nw_safe_scale = nan", "sampler.w_safe_scale"),
         ("[sampler]\narrival_speed = -1.0", "sampler.arrival_speed"),
+        ("[refine]\ndiversity_m = inf", "refine.diversity_m"),
+        ("[refine]\ndiversity_steps = 0", "refine.diversity_steps"),
     ];
     for (text, key) in cases {
         let c = PlannerConfig::parse("bad.toml", text).unwrap();
