@@ -74,6 +74,12 @@ pub struct BuildSuiteArgs {
     /// through without a collision. 0 (the default) is the committed rule.
     #[arg(long, default_value_t = 0.0)]
     pub min_path_clearance: f64,
+    /// Take the candidates a fraction F of the way into each stride (`⌊(i + F)·C/n⌋`); 0.5
+    /// gives a suite disjoint from the default one (when there are at least 2n candidates),
+    /// for tuning on scenes that the reported suite does not hold. 0 (the default) is the
+    /// committed rule.
+    #[arg(long, default_value_t = 0.0)]
+    pub pick_offset: f64,
 }
 
 /// `data suite-info`.
@@ -121,7 +127,16 @@ pub fn run(c: DataCommand) -> Result<()> {
                 "--min-path-clearance must be a finite distance >= 0 (metres), not {}",
                 a.min_path_clearance
             );
-            let rule = suite::SuiteRule { min_path_clearance: a.min_path_clearance, ..Default::default() };
+            ensure!(
+                a.pick_offset.is_finite() && (0.0..1.0).contains(&a.pick_offset),
+                "--pick-offset must lie in [0, 1), not {}",
+                a.pick_offset
+            );
+            let rule = suite::SuiteRule {
+                min_path_clearance: a.min_path_clearance,
+                pick_offset: a.pick_offset,
+                ..Default::default()
+            };
             let s = match a.env {
                 SuiteEnv::Ucy => suite::build_ucy_suite(&resolve_data_dir(a.data)?, a.n, &rule)?,
                 SuiteEnv::Sdd => suite::build_sdd_suite(&resolve_data_dir(a.data)?, a.n, &rule)?,

@@ -87,6 +87,11 @@ pub struct SuiteRule {
     /// (the default, as in the committed suites). At the collision radius (0.5 m) it keeps
     /// only scenes that the recorded pedestrian itself got through without a collision.
     pub min_path_clearance: f64,
+    /// Where in each stride of `C/n` candidates the pick falls, a fraction in [0, 1): number
+    /// `⌊(i + f)·C/n⌋` is taken. 0 (the default, the committed suites) takes `⌊i·C/n⌋`; 0.5
+    /// takes the candidates halfway between, a suite disjoint from the default one when
+    /// `C ≥ 2n` (for tuning on scenes that the reported suite does not hold).
+    pub pick_offset: f64,
 }
 
 impl Default for SuiteRule {
@@ -100,6 +105,7 @@ impl Default for SuiteRule {
             max_gap: resample::MAX_GAP,
             robot_labels: vec![AgentLabel::Pedestrian],
             min_path_clearance: 0.0,
+            pick_offset: 0.0,
         }
     }
 }
@@ -110,11 +116,14 @@ impl SuiteRule {
     /// The path-clearance condition is named only when it is on, so suites built without it
     /// keep their text.
     pub fn describe(&self) -> String {
-        let clearance = if self.min_path_clearance > 0.0 {
+        let mut clearance = if self.min_path_clearance > 0.0 {
             format!(" min_path_clearance={}m", self.min_path_clearance)
         } else {
             String::new()
         };
+        if self.pick_offset > 0.0 {
+            clearance.push_str(&format!(" pick_offset={}", self.pick_offset));
+        }
         format!(
             "dt=0.1 steps={STEPS} start_stride={} max_gap={}s min_displacement={}m near={}m min_near_agents={} \
              min_start_clearance={}m{clearance} robot_labels={} gap_agents=dropped pick=evenly_spaced",
@@ -569,7 +578,14 @@ pub fn build_suite(name: &str, sources: &[Source], n: usize, rule: &SuiteRule) -
         }
     }
     let c = candidates.len();
-    let picks: Vec<usize> = if c <= n { (0..c).collect() } else { (0..n).map(|i| i * c / n).collect() };
+    let f = rule.pick_offset;
+    let picks: Vec<usize> = if c <= n {
+        (0..c).collect()
+    } else if f > 0.0 {
+        (0..n).map(|i| (((i as f64 + f) * c as f64 / n as f64).floor() as usize).min(c - 1)).collect()
+    } else {
+        (0..n).map(|i| i * c / n).collect()
+    };
     let scenarios = picks
         .into_iter()
         .filter_map(|i| {
@@ -733,6 +749,13 @@ mod tests {
         if all.len() >= 2 {
             assert_eq!(two.scenarios[1], all.scenarios[all.len() / 2]);
         }
+        // An offset of one half picks the candidates halfway between.
+        let half = SuiteRule { pick_offset: 0.5, ..SuiteRule::default() };
+        let shifted = build_suite("t", &[crossing_source()], 2, &half);
+        assert!(all.len() >= 4, "{} candidates", all.len());
+        assert_eq!(shifted.scenarios[0], all.scenarios[all.len() / 4]);
+        assert_eq!(shifted.scenarios[1], all.scenarios[3 * all.len() / 4]);
+        assert!(shifted.rule.contains("pick_offset=0.5") && !two.rule.contains("pick_offset"));
     }
 
     #[test]
