@@ -10,6 +10,7 @@ fn eval(args: &[&str]) -> (bool, String) {
 #[test]
 fn bad_arguments_are_errors() {
     let dir = std::env::temp_dir().join(format!("flowmppi-eval-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("x.csv");
     let out = out.to_str().unwrap();
     let base = ["--dynamics", "unicycle", "--out", out];
@@ -33,6 +34,7 @@ fn bad_arguments_are_errors() {
 #[test]
 fn replay_needs_its_file() {
     let dir = std::env::temp_dir().join(format!("flowmppi-eval-cli-r-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("x.csv");
     let out = out.to_str().unwrap();
     let base = ["--dynamics", "unicycle", "--planner", "mppi", "--out", out];
@@ -51,4 +53,13 @@ fn replay_needs_its_file() {
         assert!(err.contains(msg), "{a:?}: {err}");
         assert!(!err.contains("panicked"), "{a:?}: {err}");
     }
+}
+
+/// An output that cannot be written fails before any scenario runs (300 of them here).
+#[test]
+fn an_unwritable_output_fails_at_once() {
+    let (ok, err) =
+        eval(&["--env", "sfm", "--dynamics", "unicycle", "--planner", "cfm-mppi-star", "--out", "/nonexistent/x.csv"]);
+    assert!(!ok && err.contains("cannot create /nonexistent/x.csv"), "{err}");
+    assert!(!err.contains("scenarios"), "no scenario ran: {err}");
 }

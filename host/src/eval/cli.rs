@@ -84,6 +84,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
     let threads = a.threads.unwrap_or_else(default_threads);
     ensure!(threads >= 1, "--threads must be at least 1");
     let kind = a.dynamics.kind();
+    super::csv::check_writable(&a.out)?;
     let env = EnvSource::from_args(&a.env)?;
     let model = if planners::needs_model(&a.planner) { Some(planners::load_model(a.model.as_deref())?) } else { None };
     let config = a.config.load()?;

@@ -91,14 +91,36 @@ pub fn write_rows<W: Write>(w: W, labels: RowLabels<'_>, episodes: &[EpisodeMetr
     Ok(())
 }
 
-/// [`write_rows`] into a new file at `path`.
+/// The temporary file next to `path` that [`write_file`] writes before renaming it.
+pub fn partial_path(path: &Path) -> std::path::PathBuf {
+    let mut name = path.file_name().map(|n| n.to_os_string()).unwrap_or_default();
+    name.push(".partial");
+    path.with_file_name(name)
+}
+
+/// Fails at once when `path` could not be written later: creates and removes its
+/// [`partial_path`]. Call it before long work.
 ///
 /// # Errors
-/// The file cannot be created or written.
+/// The directory does not exist or is not writable.
+pub fn check_writable(path: &Path) -> Result<()> {
+    let p = partial_path(path);
+    std::fs::File::create(&p).with_context(|| format!("cannot create {}", path.display()))?;
+    let _ = std::fs::remove_file(&p);
+    Ok(())
+}
+
+/// [`write_rows`] into the file at `path`, atomically: written to [`partial_path`] first and
+/// renamed, so `path` is either the old file or the whole new one.
+///
+/// # Errors
+/// The file cannot be created, written or renamed.
 pub fn write_file(path: &Path, labels: RowLabels<'_>, episodes: &[EpisodeMetrics], timing: bool) -> Result<()> {
-    let f = std::fs::File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
+    let tmp = partial_path(path);
+    let f = std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", path.display()))?;
     write_rows(std::io::BufWriter::new(f), labels, episodes, timing)
-        .with_context(|| format!("writing {}", path.display()))
+        .with_context(|| format!("writing {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
 }
 
 /// The outcome columns of one row, read back (everything a front or a table needs).

@@ -415,6 +415,19 @@ pub struct PlannerConfigArgs {
     /// Shorthand for `--set warm.tau=…`.
     #[arg(long)]
     pub warm_tau: Option<f32>,
+    /// Shorthand for `--set horizon.mode=…`: `shrinking` (every plan ends at the episode's
+    /// end, the paper's protocol) or `receding` (the full horizon at every step).
+    #[arg(long, value_enum)]
+    pub horizon: Option<HorizonArg>,
+}
+
+/// `--horizon`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum HorizonArg {
+    /// Every plan ends at the episode's end.
+    Shrinking,
+    /// The planner's full horizon at every step.
+    Receding,
 }
 
 impl PlannerConfigArgs {
@@ -435,6 +448,13 @@ impl PlannerConfigArgs {
         }
         if let Some(t) = self.warm_tau {
             c = c.with_set(&format!("warm.tau={t}"))?;
+        }
+        if let Some(h) = self.horizon {
+            let mode = match h {
+                HorizonArg::Shrinking => "shrinking",
+                HorizonArg::Receding => "receding",
+            };
+            c = c.with_set(&format!("horizon.mode={mode}"))?;
         }
         for s in &self.set {
             c = c.with_set(s)?;

@@ -210,3 +210,23 @@ fn builtin_names_stand_for_the_shipped_files() {
     let e = err(PlannerConfig::from_file(Path::new("/nonexistent/x.toml")));
     assert!(e.contains("/nonexistent/x.toml"), "{e}");
 }
+
+#[test]
+fn shorthand_flags_are_overrides() {
+    let a = PlannerConfigArgs {
+        frame: Some(planners::FrameArg::World),
+        warm_from: Some(planners::WarmArg::Refined),
+        warm_tau: Some(0.5),
+        horizon: Some(HorizonArg::Receding),
+        set: vec!["refine.modes=3".into()],
+        ..PlannerConfigArgs::default()
+    };
+    let c = a.load().unwrap();
+    let s = c.settings("cfm-mppi-star", RobotKind::Unicycle).unwrap();
+    assert_eq!(
+        (s.frame, s.warm, s.horizon, s.modes),
+        (FrameAxis::World, Some(WarmSource::Refined), HorizonMode::Receding, 3)
+    );
+    assert_eq!(s.sampler.warm_schedule[0], 0.5);
+    assert_eq!(c.label().sets, "frame=world;warm.source=refined;warm.tau=0.5;horizon.mode=receding;refine.modes=3");
+}
