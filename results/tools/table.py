@@ -4,7 +4,7 @@
 usage: table.py POINTS.csv [--point N]
 
 One table per planner: rows = environments, columns = robots; each cell
-"collision % [Wilson 95 %] / mean reach m (median)". The paper's cell follows in brackets
+"collision % [Wilson 95 %] / mean reach m ±95 % (median)". The paper's cell follows in brackets
 where reference.md §9 has one.
 """
 import csv
@@ -38,7 +38,7 @@ def main():
     planners = list(dict.fromkeys(r["planner"] for r in rows))
     envs = list(dict.fromkeys(r["env"] for r in rows))
     dyns = list(dict.fromkeys(r["dynamics"] for r in rows))
-    print("Cells: collision % [Wilson 95 %] / mean reach m (median); the paper's in brackets.\n")
+    print("Cells: collision % [Wilson 95 %] / mean reach m ±95 % (median); the paper's in brackets.\n")
     for p in planners:
         print(f"### {p}\n")
         print("| env | " + " | ".join(dyns) + " |")
@@ -52,8 +52,9 @@ def main():
                     continue
                 r = r[0]
                 c = (f"{float(r['collision_pct']):.2f} [{float(r['collision_lo_pct']):.2f}, "
-                     f"{float(r['collision_hi_pct']):.2f}] / {float(r['reach_mean_m']):.3f} "
-                     f"({float(r['reach_median_m']):.3f})")
+                     f"{float(r['collision_hi_pct']):.2f}] / {float(r['reach_mean_m']):.3f}"
+                     f" ±{(float(r['reach_hi_m']) - float(r['reach_lo_m'])) / 2:.3f}"
+                     f" ({float(r['reach_median_m']):.3f})")
                 ref = PAPER.get((p, e, d))
                 if ref:
                     c += f" [paper {ref[0]:g} / {ref[1]:g}]"

@@ -207,6 +207,8 @@ pub struct PointStats {
     pub collision_pct: (f64, f64, f64),
     /// Mean and median reaching distance, metres.
     pub reach_m: (f64, f64),
+    /// Normal-approximation 95 % interval of the mean reach, `mean ± 1.96·sd/√n`, metres.
+    pub reach_ci95_m: (f64, f64),
     /// Share of episodes ending more than 0.5 m and more than 2 m from the goal, percent.
     pub reach_over_pct: (f64, f64),
     /// Mean minimum distance (over episodes with humans) and mean path length, metres.
@@ -226,11 +228,15 @@ impl PointStats {
             let (s, c) = v.fold((0.0, 0usize), |(s, c), x| (s + x, c + 1));
             if c == 0 { f64::NAN } else { s / c as f64 }
         };
+        let reach_mean = mean(&mut reach.iter().copied());
+        let var = reach.iter().map(|r| (r - reach_mean).powi(2)).sum::<f64>() / (n.max(2) - 1) as f64;
+        let half = 1.96 * (var / nf).sqrt();
         Self {
             n,
             collisions: k,
             collision_pct: (100.0 * k as f64 / nf, 100.0 * lo, 100.0 * hi),
-            reach_m: (mean(&mut reach.iter().copied()), quantile(&reach, 0.5)),
+            reach_m: (reach_mean, quantile(&reach, 0.5)),
+            reach_ci95_m: (reach_mean - half, reach_mean + half),
             reach_over_pct: (
                 100.0 * reach.iter().filter(|r| **r > 0.5).count() as f64 / nf,
                 100.0 * reach.iter().filter(|r| **r > 2.0).count() as f64 / nf,
@@ -245,13 +251,13 @@ impl PointStats {
 
 /// The header of `points.csv`.
 pub const POINTS_HEADER: &str = "point,sets,env,dynamics,planner,scenarios,collisions,collision_pct,collision_lo_pct,\
-collision_hi_pct,reach_mean_m,reach_median_m,reach_over_0_5_pct,reach_over_2_pct,min_dist_mean_m,path_len_mean_m,run";
+collision_hi_pct,reach_mean_m,reach_lo_m,reach_hi_m,reach_median_m,reach_over_0_5_pct,reach_over_2_pct,min_dist_mean_m,path_len_mean_m,run";
 
 /// One `points.csv` row.
 pub fn points_row(p: &PointResult) -> String {
     let s = PointStats::of(&p.rows);
     format!(
-        "{},\"{}\",{},{},{},{},{},{:.2},{:.2},{:.2},{:.4},{:.4},{:.2},{:.2},{:.4},{:.4},{}",
+        "{},\"{}\",{},{},{},{},{},{:.2},{:.2},{:.2},{:.4},{:.4},{:.4},{:.4},{:.2},{:.2},{:.4},{:.4},{}",
         p.point,
         p.sets.replace('"', "\"\""),
         p.env,
@@ -263,6 +269,8 @@ pub fn points_row(p: &PointResult) -> String {
         s.collision_pct.1,
         s.collision_pct.2,
         s.reach_m.0,
+        s.reach_ci95_m.0,
+        s.reach_ci95_m.1,
         s.reach_m.1,
         s.reach_over_pct.0,
         s.reach_over_pct.1,
@@ -277,7 +285,7 @@ pub fn summary_line(p: &PointResult) -> String {
     let s = PointStats::of(&p.rows);
     format!(
         "point={} env={} dynamics={} planner={} scenarios={} collision_pct={:.2} collision_ci95=[{:.2},{:.2}] \
-         reach_m={:.3} reach_median_m={:.3} reach_over_0.5_pct={:.1} set={}",
+         reach_m={:.3} reach_ci95=[{:.3},{:.3}] reach_median_m={:.3} reach_over_0.5_pct={:.1} set={}",
         p.point,
         p.env,
         p.dynamics,
@@ -287,6 +295,8 @@ pub fn summary_line(p: &PointResult) -> String {
         s.collision_pct.1,
         s.collision_pct.2,
         s.reach_m.0,
+        s.reach_ci95_m.0,
+        s.reach_ci95_m.1,
         s.reach_m.1,
         s.reach_over_pct.0,
         if p.sets.is_empty() { "-" } else { &p.sets }

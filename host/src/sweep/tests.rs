@@ -39,6 +39,8 @@ fn stats_count_rates_intervals_and_the_tail() {
     assert_eq!(s.collision_pct.0, 25.0);
     assert!(s.collision_pct.1 < 25.0 && s.collision_pct.2 > 25.0);
     assert_eq!(s.reach_m, (1.125, 0.7));
+    // sd of [0.1, 0.4, 1.0, 3.0] is 1.3048; half-width 1.96·1.3048/2.
+    assert!((s.reach_ci95_m.1 - s.reach_m.0 - 1.96 * 1.304_8 / 2.0).abs() < 1e-3, "{:?}", s.reach_ci95_m);
     assert_eq!(s.reach_over_pct, (50.0, 25.0));
     assert_eq!(s.min_dist_path_m, (1.0, 8.0), "episodes without humans leave the mean alone");
 }
