@@ -77,10 +77,14 @@ fn nice_max(v: f64) -> f64 {
     [1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0].into_iter().map(|m| m * mag).find(|&s| s >= v).unwrap_or(v)
 }
 
+/// Paper points beyond this collision rate (percent) do not widen the axis; they are drawn
+/// at its edge with their value.
+const PAPER_X_CAP: f64 = 12.0;
+
 fn panel(out: &mut String, p: &FrontPanel, ox: f64, oy: f64, planners: &[String]) {
     let xs = p.series.iter().flat_map(|s| s.points.iter().map(|q| q.interval_pct.1.max(q.collision_pct)));
-    let x_max =
-        nice_max(xs.chain(p.paper.iter().map(|q| q.collision_pct)).filter(|v| v.is_finite()).fold(1.0, f64::max));
+    let paper_x = p.paper.iter().map(|q| q.collision_pct).filter(|c| *c <= PAPER_X_CAP);
+    let x_max = nice_max(xs.chain(paper_x).filter(|v| v.is_finite()).fold(1.0, f64::max));
     let ys = p.series.iter().flat_map(|s| s.points.iter().map(|q| q.reach_m));
     let y_max = nice_max(ys.chain(p.paper.iter().map(|q| q.reach_m)).filter(|v| v.is_finite()).fold(0.1, f64::max));
     let (w, h) = (PW - ML - 12.0, PH - MT - MB);
@@ -123,14 +127,20 @@ fn panel(out: &mut String, p: &FrontPanel, ox: f64, oy: f64, planners: &[String]
     );
     for q in &p.paper {
         let (cx, cy) = (x(q.collision_pct), y(q.reach_m));
+        let label = if q.collision_pct > x_max {
+            format!("{} ({} %) →", q.method, q.collision_pct)
+        } else {
+            q.method.to_owned()
+        };
+        let lx = if q.collision_pct > x_max { cx - 8.0 - 6.0 * label.len() as f64 } else { cx + 6.0 };
         let _ = writeln!(
             out,
             r##"<rect x="{:.1}" y="{:.1}" width="8" height="8" fill="none" stroke="#555"/><text x="{:.1}" y="{:.1}" fill="#555" font-size="10">{}</text>"##,
             cx - 4.0,
             cy - 4.0,
-            cx + 6.0,
+            lx,
             cy - 5.0,
-            xml_escape(q.method)
+            xml_escape(&label)
         );
     }
     for s in &p.series {
@@ -235,11 +245,14 @@ mod tests {
             ],
             paper,
         };
-        let svg = render_front("front & more", &[panel.clone(), panel]);
+        let svg = render_front("front & more", &[panel.clone(), panel.clone()]);
         assert!(svg.starts_with("<svg") && svg.ends_with("</svg>\n"));
         assert_eq!(svg.matches("<circle").count(), 2 * 3 + 2, "3 points per panel and 2 legend dots");
         assert_eq!(svg.matches("<polyline").count(), 4);
         assert!(svg.contains("CFM-MPPI*") && svg.contains("mppi&lt;") && svg.contains("front &amp; more"));
+        // sfm / double-integrator has the paper's MPPI at 31 %: drawn at the edge, with its value.
+        let di = FrontPanel { paper: crate::eval::paper::points("sfm", "double-integrator"), ..panel };
+        assert!(render_front("", &[di]).contains("MPPI (31 %) →"));
         let empty = render_front("", &[]);
         assert!(empty.contains("</svg>") && !empty.contains("<circle"));
     }
