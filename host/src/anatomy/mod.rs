@@ -197,20 +197,38 @@ fn f(x: f32) -> String {
 }
 
 /// `collisions.csv`: one row per collision (the look-back columns are those of the latest
-/// look-back step; `clear_back` is the nearest look-back with a candidate clear of the truth).
+/// look-back step; `clear_back` is the nearest look-back with a candidate clear of the truth;
+/// `lookbacks` lists every look-back as `BACK:candidates/clear_of_truth/clear_of_prediction/
+/// chosen_clear_of_truth/chosen_clear_of_prediction:verdict`, space-separated).
 pub fn collisions_csv(env: &str, rows: &[CollisionRow]) -> String {
     let mut s = String::from(
         "env,dynamics,planner,scenario,step,dist_m,robot_toward_mps,human_toward_mps,mover,robot_speed_mps,\
          cv_error_1_m,cv_error_10_m,cause,lookback_step,candidates,clear_of_truth,clear_of_prediction,\
-         chosen_clear_of_truth,chosen_clear_of_prediction,clear_back\n",
+         chosen_clear_of_truth,chosen_clear_of_prediction,clear_back,lookbacks\n",
     );
     for r in rows {
         let c = &r.facts;
         let l = c.lookbacks.first();
         let clear_back = c.lookbacks.iter().find(|l| l.clear_of_truth > 0).map(|l| c.step - l.step);
+        let all: Vec<String> = c
+            .lookbacks
+            .iter()
+            .map(|l| {
+                format!(
+                    "{}:{}/{}/{}/{}/{}:{}",
+                    c.step - l.step,
+                    l.candidates,
+                    l.clear_of_truth,
+                    l.clear_of_prediction,
+                    l.chosen_clear_of_truth as u8,
+                    l.chosen_clear_of_prediction as u8,
+                    classify::verdict(l).name()
+                )
+            })
+            .collect();
         let _ = writeln!(
             s,
-            "{env},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{env},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             r.dynamics,
             r.planner,
             r.scenario,
@@ -230,6 +248,7 @@ pub fn collisions_csv(env: &str, rows: &[CollisionRow]) -> String {
             l.is_some_and(|l| l.chosen_clear_of_truth) as u8,
             l.is_some_and(|l| l.chosen_clear_of_prediction) as u8,
             clear_back.map_or(String::new(), |b| b.to_string()),
+            all.join(" "),
         );
     }
     s
