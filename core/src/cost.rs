@@ -2,9 +2,12 @@
 //!
 //! Stage cost of control `u_t`, with `p` the robot centre after it (time `(t+1)·dt`) and the
 //! humans predicted to that same instant:
-//! `w_goal·‖p − g‖ + w_prox·(1 + γ^t)·Σ_i min(1, exp(−β(‖p − q_i‖ − r))) + w_smooth·‖u_t − u_{t−1}‖`
+//! `w_goal·‖p − g‖ + w_prox·(1 + γ^t)·Σ_i min(c, exp(−β(‖p − q_i‖ − r))) + w_smooth·‖u_t − u_{t−1}‖`
 //! with the reference values `w_goal = 0.1`, `w_prox = 100`, `γ = 0.99`, `β = 20`, `r = 0.5 m`,
-//! `w_smooth = 0.1` and `u_{−1}` given by the caller (0 in the reference). Terminal cost
+//! `c = 1`, `w_smooth = 0.1` and `u_{−1}` given by the caller (0 in the reference). With the
+//! reference's cap `c = 1` the penalty is flat inside the radius: a rollout that passes 0.1 m
+//! from a human costs what one that grazes the radius does. A cap above 1 lets the penalty
+//! keep growing inside the radius (`e^{βr}` = e^10 at the centre), so deeper is worse. Terminal cost
 //! `w_term·‖p_T − g‖`, `w_term = 0.1`. The selection score adds
 //! `w_sel·Σ_t ‖u_t − u*_t‖²` against the previous optimum (`w_sel = 0.1`).
 //!
@@ -35,6 +38,9 @@ pub struct CostParams {
     pub terminal_weight: f32,
     /// Weight of the squared distance to the previous optimum in the selection score.
     pub selection_weight: f32,
+    /// Largest value of one human's proximity term (1 in the reference: flat inside the
+    /// radius); at least 1.
+    pub proximity_cap: f32,
 }
 
 impl Default for CostParams {
@@ -48,18 +54,30 @@ impl Default for CostParams {
             smooth_weight: 0.1,
             terminal_weight: 0.1,
             selection_weight: 0.1,
+            proximity_cap: 1.0,
         }
     }
 }
 
 /// The saturated exponential proximity penalty `min(1, exp(−β(d − r)))` of a distance `d`
-/// (m). It is 1 for `d ≤ r`, decreases with `d`, and is 1 (the worst) for a NaN distance.
+/// (m): the reference's [`proximity_capped`] with cap 1. It is 1 for `d ≤ r`, decreases with
+/// `d`, and is 1 (the worst) for a NaN distance.
 #[inline]
 pub fn proximity(d: f32, beta: f32, radius: f32) -> f32 {
-    if d.is_nan() || d <= radius {
+    proximity_capped(d, beta, radius, 1.0)
+}
+
+/// The proximity penalty `min(cap, exp(−β(d − r)))` of a distance `d` (m), for `cap ≥ 1`: it
+/// decreases with `d`, is at least 1 for `d ≤ r`, and is `cap` (the worst) for a NaN distance.
+#[inline]
+pub fn proximity_capped(d: f32, beta: f32, radius: f32, cap: f32) -> f32 {
+    if d.is_nan() {
+        return cap;
+    }
+    if d <= radius && cap <= 1.0 {
         return 1.0;
     }
-    libm::expf(-beta * (d - radius)).min(1.0)
+    libm::expf(-beta * (d - radius)).min(cap)
 }
 
 impl CostParams {
@@ -83,6 +101,9 @@ impl CostParams {
         if !(self.proximity_decay.is_finite() && (0.0..=1.0).contains(&self.proximity_decay)) {
             return Err(ConfigError::CostDecay);
         }
+        if !(self.proximity_cap.is_finite() && self.proximity_cap >= 1.0) {
+            return Err(ConfigError::CostCap);
+        }
         Ok(())
     }
 
@@ -103,7 +124,7 @@ impl CostParams {
             + self.smooth_weight * (u - u_prev).norm()
     }
 
-    /// `Σ_i min(1, exp(−β(‖p − q_i‖ − r)))` over the humans predicted at the end of control `t`.
+    /// `Σ_i min(c, exp(−β(‖p − q_i‖ − r)))` over the humans predicted at the end of control `t`.
     ///
     /// Beyond `r + 30/β` a term is below e^−30 ≈ 1e-13, under an f32 ulp of any stage cost,
     /// so it is skipped; a first pass asks whether any human is that near (a loop the
@@ -127,7 +148,7 @@ impl CostParams {
             let (dx, dy) = (pos.x - x, pos.y - y);
             let d2 = dx * dx + dy * dy;
             if d2 < reach2 {
-                prox += proximity(libm::sqrtf(d2), self.beta, self.radius_m);
+                prox += proximity_capped(libm::sqrtf(d2), self.beta, self.radius_m, self.proximity_cap);
             }
         }
         prox
@@ -273,6 +294,7 @@ impl CostParams {
     ) -> Lanes {
         let reach = self.radius_m + 30.0 / self.beta;
         let reach2 = if reach.is_finite() && reach > 0.0 { reach * reach } else { f32::INFINITY };
+        let cap = self.proximity_cap;
         let (xs, ys) = pred.slots(t);
         let n = pred.humans().min(N);
         // Squared distances of every (human, lane) pair, and which humans some lane is near.
@@ -302,7 +324,9 @@ impl CostParams {
                 core::array::from_fn(|j| if dd[j] < reach2 { -self.beta * (d[j] - self.radius_m) } else { 0.0 });
             let e = lanes::expf(&arg);
             let term: [f32; ROWS * LANES] = core::array::from_fn(|j| {
-                let term = if d[j] <= self.radius_m { 1.0 } else { e[j].min(1.0) };
+                // With the reference's cap of 1 a lane inside the radius is exactly 1 (its
+                // exponential is ≥ 1); a NaN exponential (NaN distance) gives the cap.
+                let term = if d[j] <= self.radius_m && cap <= 1.0 { 1.0 } else { e[j].min(cap) };
                 if dd[j] < reach2 { term } else { 0.0 }
             });
             for r in 0..chunk.len() {
@@ -348,6 +372,23 @@ impl CostParams {
 mod tests {
     use super::*;
     use crate::{Human, Observation, RobotKind};
+
+    #[test]
+    fn a_cap_above_one_keeps_the_penalty_growing_inside_the_radius() {
+        let (b, r) = (20.0, 0.5);
+        assert_eq!(proximity_capped(0.3, b, r, 1.0), 1.0, "the reference is flat inside");
+        let mut last = 0.0;
+        for k in (0..=60).rev() {
+            let d = 0.01 * k as f32;
+            let v = proximity_capped(d, b, r, 1e6);
+            assert!(v > last, "deeper is worse: {d} gives {v} after {last}");
+            last = v;
+        }
+        assert_eq!(proximity_capped(0.0, b, r, 100.0), 100.0, "at most the cap");
+        assert_eq!(proximity_capped(f32::NAN, b, r, 7.0), 7.0, "NaN is the worst");
+        let bad = CostParams { proximity_cap: 0.5, ..CostParams::default() };
+        assert_eq!(bad.validate(), Err(ConfigError::CostCap));
+    }
 
     #[test]
     fn proximity_shape() {
@@ -404,7 +445,7 @@ mod tests {
             let robot = RobotState { pos: Vec2::new(0.1, -0.2), heading, vel: Vec2::new(0.2, 0.1) };
             let obs = Observation { robot, goal: Vec2::new(4.0, 1.0), humans: &humans[..n] };
             let pred = Prediction::<20, 40>::from_scene(&crate::Scene::<20>::from_observation(&obs).unwrap());
-            let p = CostParams::default();
+            let p = CostParams { proximity_cap: [1.0, 50.0, 1.0, 1.0, 1e4, 3.0][case], ..CostParams::default() };
             for kind in [RobotKind::Unicycle, RobotKind::DoubleIntegrator, RobotKind::SingleIntegrator] {
                 let m = kind.model();
                 let mut rows = [[Vec2::zeros(); 40]; LANES];
@@ -444,22 +485,24 @@ mod tests {
             let obs =
                 Observation { robot: RobotState::AT_REST_ORIGIN, goal: Vec2::new(3.0, 0.0), humans: &humans[..n] };
             let pred = Prediction::<N, 2>::from_scene(&crate::Scene::<N>::from_observation(&obs).unwrap());
-            let p = CostParams::default();
-            let (xs, ys) = pred.at(0);
-            for k in 0..400 {
-                let pos = Vec2::new(-6.0 + 0.03 * k as f32, 4.0 - 0.021 * k as f32);
-                let plain: f32 = xs
-                    .iter()
-                    .zip(ys)
-                    .map(|(x, y)| {
-                        let (dx, dy) = (pos.x - x, pos.y - y);
-                        let d2 = dx * dx + dy * dy;
-                        if d2 < 4.0 { proximity(libm::sqrtf(d2), p.beta, p.radius_m) } else { 0.0 }
-                    })
-                    .fold(0.0, |a, b| if b == 0.0 { a } else { a + b });
-                assert_eq!(p.crowd_proximity(&pred, 0, pos).to_bits(), plain.to_bits(), "N {N} n {n} pos {pos:?}");
+            for cap in [1.0, 20.0, 1e6] {
+                let p = CostParams { proximity_cap: cap, ..CostParams::default() };
+                let (xs, ys) = pred.at(0);
+                for k in 0..400 {
+                    let pos = Vec2::new(-6.0 + 0.03 * k as f32, 4.0 - 0.021 * k as f32);
+                    let plain: f32 = xs
+                        .iter()
+                        .zip(ys)
+                        .map(|(x, y)| {
+                            let (dx, dy) = (pos.x - x, pos.y - y);
+                            let d2 = dx * dx + dy * dy;
+                            if d2 < 4.0 { proximity_capped(libm::sqrtf(d2), p.beta, p.radius_m, cap) } else { 0.0 }
+                        })
+                        .fold(0.0, |a, b| if b == 0.0 { a } else { a + b });
+                    assert_eq!(p.crowd_proximity(&pred, 0, pos).to_bits(), plain.to_bits(), "N {N} n {n} pos {pos:?}");
+                }
+                assert!(p.crowd_proximity(&pred, 0, Vec2::new(f32::NAN, 0.0)).is_nan());
             }
-            assert!(p.crowd_proximity(&pred, 0, Vec2::new(f32::NAN, 0.0)).is_nan());
         }
         check::<20>(20);
         check::<32>(7);

@@ -86,6 +86,8 @@ pub enum ConfigError {
     CostRadius,
     /// The proximity decay γ must be finite and in [0, 1].
     CostDecay,
+    /// The proximity cap must be finite and at least 1.
+    CostCap,
     /// Mode-selective MPPI needs at least one mode (K* ≥ 1).
     Modes,
     /// A shrinking horizon needs an episode of at least one step.
@@ -125,6 +127,7 @@ impl ConfigError {
             ConfigError::CostBeta => "cost.beta",
             ConfigError::CostRadius => "cost.radius_m",
             ConfigError::CostDecay => "cost.proximity_decay",
+            ConfigError::CostCap => "cost.proximity_cap",
             ConfigError::Modes => "refine.modes",
             ConfigError::EpisodeSteps => "horizon.episode_steps",
             ConfigError::ArrivalSpeed => "sampler.arrival_speed",
@@ -159,6 +162,7 @@ impl ConfigError {
             | ConfigError::DiversitySteps => "must be at least 1",
             ConfigError::CostWeight => "every weight must be finite and not negative",
             ConfigError::CostDecay => "must lie in [0, 1]",
+            ConfigError::CostCap => "must be finite and at least 1",
         }
     }
 }

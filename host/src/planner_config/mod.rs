@@ -387,6 +387,7 @@ impl Settings {
                 smooth_weight: Some(c.smooth_weight),
                 terminal_weight: Some(c.terminal_weight),
                 selection_weight: Some(c.selection_weight),
+                proximity_cap: Some(c.proximity_cap),
             }),
             robot: None,
             planner: None,

@@ -202,6 +202,9 @@ pub struct CostKeys {
     pub terminal_weight: Option<f32>,
     /// Weight of the squared distance to the previous optimum in the selection score (0.1).
     pub selection_weight: Option<f32>,
+    /// Largest value of one human's proximity term: 1 (the reference) makes it flat inside
+    /// the radius; above 1 it keeps growing inside, up to the cap.
+    pub proximity_cap: Option<f32>,
 }
 
 /// Every setting of every planner, resolved for one robot and planner.
@@ -418,6 +421,7 @@ impl Layer {
             set(&mut p.smooth_weight, c.smooth_weight);
             set(&mut p.terminal_weight, c.terminal_weight);
             set(&mut p.selection_weight, c.selection_weight);
+            set(&mut p.proximity_cap, c.proximity_cap);
         }
         Ok(())
     }

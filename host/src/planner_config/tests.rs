@@ -91,6 +91,7 @@ fn invalid_values_name_the_key_and_its_invariant() {
         ("[cost]\nproximity_weight = -1.0", "cost"),
         ("[cost]\nbeta = 0.0", "cost.beta"),
         ("[cost]\nproximity_decay = 1.5", "cost.proximity_decay"),
+        ("[cost]\nproximity_cap = 0.5", "cost.proximity_cap"),
         ("[horizon]\nepisode_steps = 0", "horizon.episode_steps"),
         ("[warm]\ntau = 1.0", "warm.tau"),
         ("[warm]\ntau = 0.5\n[sampler]\nwarm_schedule = [0.5, 1.0]", "warm.tau"),
