@@ -11,7 +11,10 @@
 //! `w_term·‖p_T − g‖`, `w_term = 0.1`. The selection score adds
 //! `w_sel·Σ_t ‖u_t − u*_t‖²` against the previous optimum (`w_sel = 0.1`).
 //!
-//! A NaN anywhere makes a cost `+∞`, so such a rollout gets zero MPPI weight.
+//! Controls are clamped to the robot's limits before they are rolled out, and a non-finite
+//! control component becomes 0 there ([`crate::ControlLimits::clamp`]), so a NaN control
+//! costs what a zero control does. Any other non-finite value (a NaN position, an overflowing
+//! sum) makes the rollout cost `+∞`, so such a rollout gets zero MPPI weight.
 
 use crate::{
     ConfigError, LaneStates, RobotModel, RobotState, Vec2,
