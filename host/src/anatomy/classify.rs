@@ -75,6 +75,9 @@ pub enum CollisionCause {
     /// The chosen plan entered the radius under the prediction, and the planner shows no
     /// candidates to judge (plain MPPI).
     Optimizer,
+    /// The human was not among the humans at the planning step (a replayed agent that
+    /// entered the scene, or a track that resumed), so no planner could have seen it coming.
+    Unseen,
 }
 
 impl CollisionCause {
@@ -85,12 +88,18 @@ impl CollisionCause {
             CollisionCause::Selection => "selection",
             CollisionCause::Sampler => "sampler",
             CollisionCause::Optimizer => "optimizer",
+            CollisionCause::Unseen => "unseen",
         }
     }
 
     /// Every cause, in table order.
-    pub const ALL: [CollisionCause; 4] =
-        [CollisionCause::Prediction, CollisionCause::Selection, CollisionCause::Sampler, CollisionCause::Optimizer];
+    pub const ALL: [CollisionCause; 5] = [
+        CollisionCause::Unseen,
+        CollisionCause::Prediction,
+        CollisionCause::Selection,
+        CollisionCause::Sampler,
+        CollisionCause::Optimizer,
+    ];
 }
 
 /// The plans of one planning step before a collision.
@@ -130,6 +139,9 @@ pub struct CollisionFacts {
     pub cv_error_1_m: f32,
     /// The same from the observation 10 steps (1 s) before (NaN when there is none).
     pub cv_error_10_m: f32,
+    /// For how many instants before `k` that human's track can be followed back (at most
+    /// the deepest look-back); 0: it was not there one step before.
+    pub tracked_steps: usize,
     /// The plans at the steps the analysis looked back to, latest first.
     pub lookbacks: Vec<Lookback>,
     /// The verdict at the latest look-back step.
@@ -300,7 +312,25 @@ pub fn collision_facts(
     let mut snaps: Vec<&PlanSnapshot> = snaps.iter().filter(|s| s.step < k).collect();
     snaps.sort_by_key(|s| std::cmp::Reverse(s.step));
     let lookbacks: Vec<Lookback> = snaps.iter().map(|s| lookback(traj, s, p)).collect();
-    let cause = lookbacks.first().map_or(CollisionCause::Optimizer, verdict);
+    // How far back the colliding human's track goes (as far as the deepest look-back).
+    let deepest = snaps.iter().map(|s| k - s.step).max().unwrap_or(1).max(10);
+    let mut tracked_steps = 0;
+    let mut cur = h;
+    for t in (k.saturating_sub(deepest)..k).rev() {
+        match traj.humans.get(t).and_then(|hs| came_from(&cur, hs)) {
+            Some(q) => {
+                cur = q;
+                tracked_steps += 1;
+            }
+            None => break,
+        }
+    }
+    let cause = match lookbacks.first() {
+        Some(l) if k - l.step > tracked_steps => CollisionCause::Unseen,
+        Some(l) => verdict(l),
+        None if tracked_steps == 0 => CollisionCause::Unseen,
+        None => CollisionCause::Optimizer,
+    };
     Some(CollisionFacts {
         step: k,
         dist_m: dist,
@@ -310,6 +340,7 @@ pub fn collision_facts(
         robot_speed_mps: v_robot.norm(),
         cv_error_1_m: cv_error(1),
         cv_error_10_m: cv_error(10),
+        tracked_steps,
         lookbacks,
         cause,
     })

@@ -203,7 +203,7 @@ fn f(x: f32) -> String {
 pub fn collisions_csv(env: &str, rows: &[CollisionRow]) -> String {
     let mut s = String::from(
         "env,dynamics,planner,scenario,step,dist_m,robot_toward_mps,human_toward_mps,mover,robot_speed_mps,\
-         cv_error_1_m,cv_error_10_m,cause,lookback_step,candidates,clear_of_truth,clear_of_prediction,\
+         cv_error_1_m,cv_error_10_m,tracked_steps,cause,lookback_step,candidates,clear_of_truth,clear_of_prediction,\
          chosen_clear_of_truth,chosen_clear_of_prediction,clear_back,lookbacks\n",
     );
     for r in rows {
@@ -228,7 +228,7 @@ pub fn collisions_csv(env: &str, rows: &[CollisionRow]) -> String {
             .collect();
         let _ = writeln!(
             s,
-            "{env},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{env},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             r.dynamics,
             r.planner,
             r.scenario,
@@ -240,6 +240,7 @@ pub fn collisions_csv(env: &str, rows: &[CollisionRow]) -> String {
             f(c.robot_speed_mps),
             f(c.cv_error_1_m),
             f(c.cv_error_10_m),
+            c.tracked_steps,
             c.cause.name(),
             l.map_or(String::new(), |l| l.step.to_string()),
             l.map_or(0, |l| l.candidates),

@@ -37,6 +37,7 @@ fn robot_driving_into_a_standing_human() {
     assert!((c.robot_toward_mps - 1.0).abs() < 1e-4 && c.human_toward_mps.abs() < 1e-6);
     assert!(c.cv_error_1_m < 1e-6 && c.cv_error_10_m < 1e-6, "a standing human is predicted exactly");
     assert_eq!(c.cause, CollisionCause::Optimizer, "no snapshots: nothing to judge");
+    assert_eq!(c.tracked_steps, 10);
     assert!(collision_facts(&tr, 10, &[], &AnatomyParams::default()).is_none(), "1 m away at k = 10");
 }
 
@@ -148,4 +149,15 @@ fn analyse_agrees_with_the_eval_summary_and_writes_its_tables() {
     assert!(md.contains("| mppi | double-integrator | 6 |"), "{md}");
     let csv = short_csv("sfm", &a.short);
     assert_eq!(csv.lines().count(), 1 + a.short.len());
+}
+
+#[test]
+fn a_human_who_appears_next_to_the_robot_is_unseen() {
+    // Nobody until k = 8, then a human 0.3 m from the standing robot.
+    let pop = |k: usize| if k < 8 { vec![] } else { vec![Human::new(Vec2::new(0.3, 0.0), Vec2::zeros())] };
+    let tr = traj(12, |_| Vec2::zeros(), pop, Vec2::new(5.0, 0.0));
+    let snap = snapshot(7, path(Vec2::zeros(), Vec2::zeros(), 10), vec![path(Vec2::zeros(), Vec2::zeros(), 10)]);
+    let c = collision_facts(&tr, 8, &[snap], &AnatomyParams::default()).unwrap();
+    assert_eq!((c.tracked_steps, c.cause), (0, CollisionCause::Unseen));
+    assert!(c.cv_error_1_m.is_nan());
 }
