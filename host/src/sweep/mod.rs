@@ -2,7 +2,9 @@
 //! safety–progress front it traces.
 //!
 //! Each `--set KEY=V1,V2,…` is an axis of the grid (one value: a fixed override); keys joined
-//! by `+` move together (`--set cost.goal_weight+cost.terminal_weight=0.1,0.6`). Every point
+//! by `+` move together (`--set cost.goal_weight+cost.terminal_weight=0.1,0.6`). Each
+//! `--variant "KEY=VALUE;KEY=VALUE"` is one alternative point (one lever at a time, say); the
+//! variants are crossed with the grid. Every point
 //! of the grid × planner × robot × environment is one evaluation of the scenarios
 //! `K..K+N−1`, written atomically to `runs/` under the SHA-256 of what decides its result (the
 //! resolved configuration of that planner and robot, the environment, the scenarios and the
@@ -54,6 +56,11 @@ pub struct SweepArgs {
     /// A grid axis `KEY[+KEY…]=V1,V2,…` (commas inside `[…]` belong to the value); repeatable.
     #[arg(long = "set", value_name = "KEY=VALUES")]
     pub set: Vec<String>,
+    /// One alternative point, `KEY=VALUE;KEY=VALUE` (empty: the base itself); repeatable.
+    /// The variants, in order, form one more axis of the grid (the slowest), for lists of
+    /// settings that are not a product, such as one lever at a time.
+    #[arg(long, value_name = "KEY=VALUE;…")]
+    pub variant: Vec<String>,
     /// Model blob for the CFM planners (default: the shipped model).
     #[arg(long)]
     pub model: Option<PathBuf>,
@@ -348,7 +355,24 @@ pub fn run(a: SweepArgs) -> Result<()> {
         None => PlannerConfig::builtin(),
     };
     let axes: Vec<Axis> = a.set.iter().map(|s| parse_axis(s)).collect::<Result<_>>()?;
-    let points = grid(&axes);
+    let mut points = grid(&axes);
+    if !a.variant.is_empty() {
+        let variants: Vec<Vec<String>> = a
+            .variant
+            .iter()
+            .map(|v| v.split(';').map(str::trim).filter(|x| !x.is_empty()).map(str::to_owned).collect())
+            .collect();
+        points = variants
+            .iter()
+            .flat_map(|v| {
+                points.iter().map(move |p| {
+                    let mut q = v.clone();
+                    q.extend(p.iter().cloned());
+                    q
+                })
+            })
+            .collect();
+    }
     let envs: Vec<SweepEnv> = a.env.iter().map(|e| parse_env(e)).collect::<Result<_>>()?;
     let needs = a.planner.iter().any(|p| planners::needs_model(p));
     let model = if needs { Some(planners::load_model(a.model.as_deref())?) } else { None };

@@ -57,6 +57,7 @@ fn a_small_sweep_runs_once_resumes_and_shares_identical_points() {
         seed_offset: 3,
         planner_config: None,
         set: vec!["mppi.samples=16".into(), "sampler.w_safe_scale=1,2".into(), "cost.goal_weight=0.1,0.6".into()],
+        variant: vec![],
         model: None,
         threads: Some(1),
         title: "t".into(),
@@ -78,6 +79,14 @@ fn a_small_sweep_runs_once_resumes_and_shares_identical_points() {
     // A run file reads back the rows the runner wrote.
     let rows = read_outcomes(&runs[0]).unwrap();
     assert_eq!(rows.iter().map(|r| r.scenario).collect::<Vec<_>>(), vec![3, 4]);
+    // Variants cross the grid: two variants (one that MPPI reads, one it does not) × four.
+    let mut v = args();
+    v.variant = vec![String::new(), "cost.smooth_weight=0.2; sampler.goal_weight=0.5".into()];
+    run(v).unwrap();
+    let points = std::fs::read_to_string(dir.join("points.csv")).unwrap();
+    assert_eq!(points.lines().count(), 1 + 8, "eight points");
+    assert!(points.contains("\"cost.smooth_weight=0.2;sampler.goal_weight=0.5;mppi.samples=16;"), "{points}");
+    assert_eq!(std::fs::read_dir(dir.join("runs")).unwrap().count(), 4, "the first variant's two runs, and two new");
     // A bad point fails before anything runs.
     let mut bad = args();
     bad.set.push("cost.beta=1,-1".into());
