@@ -20,10 +20,19 @@
 //! Guidance rewards (CBF safety, goal) and      reward
 //!    │  their exact gradients
 //!    ▼
+//! Guided sampling of S velocity sequences      field, sampler
+//!    │  (the CFM prior, bent by the rewards)
+//!    ▼
 //! Robot model: velocity sequence → controls    robot
 //!    │
 //!    ▼
-//! MPPI costs, one-pass MPPI, mode selection    cost, mppi
+//! MPPI costs of every candidate                cost
+//!    │
+//!    ▼
+//! Mode selection (K* lowest, or diverse)       select, mppi
+//!    │
+//!    ▼
+//! One-pass MPPI refinement of each mode        mppi
 //!    │
 //!    ▼
 //! Plan: control to execute + planned sequence  planner

@@ -115,7 +115,9 @@ pub const MIN_SAMPLE_STEPS: usize = 10;
 impl CfmPlannerConfig {
     /// The reference configuration for `kind` and `refinement`: reference sampler, 200
     /// perturbations per mode, λ = 0.1, σ per model, shrinking 80-step horizon, warm start
-    /// from the CFM sample, heading-aligned frame.
+    /// from the CFM sample, heading-aligned frame, and none of our levers (arrival speed,
+    /// diverse modes, proximity cap) switched on. The `flowmppi` command's tuned default is
+    /// `configs/default.toml`, written over this.
     pub fn reference(kind: RobotKind, refinement: Refinement) -> Self {
         Self {
             sampler: SamplerConfig::default(),
