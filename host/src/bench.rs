@@ -20,7 +20,7 @@ use crate::{
     },
     eval::cli::Dynamics,
     eval::metrics::quantile,
-    planner_config::PlannerConfigArgs,
+    planner_config::{ConfigLabel, PlannerConfigArgs},
     planners,
     plot::step_times::{Series, render_step_times},
 };
@@ -241,13 +241,15 @@ pub fn run(a: BenchArgs) -> Result<()> {
     } else {
         None
     };
+    // Checked once up front so a bad file fails before any timing; the label ends every line.
+    let label = a.config.load()?.label().clone();
     if a.episode {
-        return run_episode(&a, model);
+        return run_episode(&a, model, &label);
     }
     for name in &a.planner {
         let r = bench_planner(name, &a, model)?;
         println!(
-            "bench planner={} dynamics={} iters={} step_ms_median={:.3} step_ms_p10={:.3} step_ms_p90={:.3} simd={}",
+            "bench planner={} dynamics={} iters={} step_ms_median={:.3} step_ms_p10={:.3} step_ms_p90={:.3} simd={} {label}",
             r.planner,
             a.dynamics.kind().name(),
             r.iters,
@@ -261,7 +263,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
 }
 
 /// `flowmppi bench --episode`: one summary line per planner, and the per-step CSV.
-fn run_episode(a: &BenchArgs, model: Option<&'static [u8]>) -> Result<()> {
+fn run_episode(a: &BenchArgs, model: Option<&'static [u8]>, label: &ConfigLabel) -> Result<()> {
     let mut csv = match &a.out {
         Some(p) => {
             let mut w = csv::Writer::from_path(p).with_context(|| format!("cannot create {}", p.display()))?;
@@ -277,7 +279,7 @@ fn run_episode(a: &BenchArgs, model: Option<&'static [u8]>) -> Result<()> {
         let first = r.steps.first().map_or(f64::NAN, |s| s.1);
         println!(
             "bench-episode planner={} dynamics={} steps={} rounds={} step_ms_median={:.3} step_ms_p90={:.3} \
-             step_ms_max={:.3} first_step_ms={:.3} simd={}",
+             step_ms_max={:.3} first_step_ms={:.3} simd={} {label}",
             r.planner,
             a.dynamics.kind().name(),
             r.steps.len(),

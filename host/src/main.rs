@@ -30,7 +30,7 @@ enum Command {
     Export(train::cli::ExportArgs),
     /// Quality of a trained model without guidance, on held-out windows.
     ModelCheck(train::cli::ModelCheckArgs),
-    /// Time one planning step of each planner in the paper configuration, on one core.
+    /// Time one planning step of each planner (the configuration of `--planner-config`: built-in default unless named), on one core.
     Bench(bench::BenchArgs),
     /// Record a few crowd steps as the scenario file the firmware replays (`firmware/scenario.bin`).
     FirmwareScenario(firmware_scenario::FirmwareScenarioArgs),
