@@ -20,7 +20,7 @@ use crate::{
     },
     eval::cli::Dynamics,
     eval::metrics::quantile,
-    planner_config::{ConfigLabel, PlannerConfigArgs},
+    planner_config::{PlannerConfig, PlannerConfigArgs},
     planners,
     plot::step_times::{Series, render_step_times},
 };
@@ -111,6 +111,7 @@ fn setup(
     name: &str,
     a: &BenchArgs,
     model: Option<&'static [u8]>,
+    config: &PlannerConfig,
     steps: usize,
 ) -> Result<(Box<dyn flowmppi_core::Planner + Send>, Vec2, Recording)> {
     ensure!(a.iters > 0, "--iters must be at least 1");
@@ -118,7 +119,7 @@ fn setup(
     let mut env = SocialForceEnv::new(SfmParams::default(), a.scenario)?;
     let goal = env.goal();
     let steps = steps.min(env.steps());
-    let mut planner = planners::build_with(name, robot, a.scenario, model, &a.config.load()?)?;
+    let mut planner = planners::build_with(name, robot, a.scenario, model, config)?;
     let recorded = record(planner.as_mut(), &robot, &mut env, steps)?;
     Ok((planner, goal, recorded))
 }
@@ -132,9 +133,14 @@ fn timed_plan(planner: &mut dyn flowmppi_core::Planner, obs: &Observation<'_>) -
 }
 
 /// Times `name` as [`BenchArgs`] says.
-pub fn bench_planner(name: &str, a: &BenchArgs, model: Option<&'static [u8]>) -> Result<BenchResult> {
+pub fn bench_planner(
+    name: &str,
+    a: &BenchArgs,
+    model: Option<&'static [u8]>,
+    config: &PlannerConfig,
+) -> Result<BenchResult> {
     // Record the warm-up episode once.
-    let (mut planner, goal, recorded) = setup(name, a, model, a.at_step)?;
+    let (mut planner, goal, recorded) = setup(name, a, model, config, a.at_step)?;
     ensure!(
         recorded.len() == a.at_step + 1,
         "--at-step {} is past the end of the {}-step episode",
@@ -187,8 +193,13 @@ impl EpisodeBench {
 }
 
 /// Times every step of scenario `--scenario`'s episode, `--iters` replays (see the module docs).
-pub fn bench_episode(name: &str, a: &BenchArgs, model: Option<&'static [u8]>) -> Result<EpisodeBench> {
-    let (mut planner, goal, recorded) = setup(name, a, model, usize::MAX)?;
+pub fn bench_episode(
+    name: &str,
+    a: &BenchArgs,
+    model: Option<&'static [u8]>,
+    config: &PlannerConfig,
+) -> Result<EpisodeBench> {
+    let (mut planner, goal, recorded) = setup(name, a, model, config, usize::MAX)?;
     let steps = recorded.len() - 1;
     let mut times = vec![Vec::with_capacity(a.iters); steps];
     // The horizon each step planned over (the same in every replay).
@@ -241,13 +252,14 @@ pub fn run(a: BenchArgs) -> Result<()> {
     } else {
         None
     };
-    // Checked once up front so a bad file fails before any timing; the label ends every line.
-    let label = a.config.load()?.label().clone();
+    // Loaded once, so a bad file fails before any timing; its label ends every line.
+    let config = a.config.load()?;
+    let label = config.label();
     if a.episode {
-        return run_episode(&a, model, &label);
+        return run_episode(&a, model, &config);
     }
     for name in &a.planner {
-        let r = bench_planner(name, &a, model)?;
+        let r = bench_planner(name, &a, model, &config)?;
         println!(
             "bench planner={} dynamics={} iters={} step_ms_median={:.3} step_ms_p10={:.3} step_ms_p90={:.3} simd={} {label}",
             r.planner,
@@ -263,7 +275,8 @@ pub fn run(a: BenchArgs) -> Result<()> {
 }
 
 /// `flowmppi bench --episode`: one summary line per planner, and the per-step CSV.
-fn run_episode(a: &BenchArgs, model: Option<&'static [u8]>, label: &ConfigLabel) -> Result<()> {
+fn run_episode(a: &BenchArgs, model: Option<&'static [u8]>, config: &PlannerConfig) -> Result<()> {
+    let label = config.label();
     let mut csv = match &a.out {
         Some(p) => {
             let mut w = csv::Writer::from_path(p).with_context(|| format!("cannot create {}", p.display()))?;
@@ -274,7 +287,7 @@ fn run_episode(a: &BenchArgs, model: Option<&'static [u8]>, label: &ConfigLabel)
     };
     let mut series = Vec::new();
     for name in &a.planner {
-        let r = bench_episode(name, a, model)?;
+        let r = bench_episode(name, a, model, config)?;
         series.push(Series { label: name.clone(), ms: r.steps.iter().map(|s| s.1).collect() });
         let first = r.steps.first().map_or(f64::NAN, |s| s.1);
         println!(
@@ -344,7 +357,7 @@ mod tests {
     /// `--episode` times each of the episode's steps, with the horizon the planner sees there.
     #[test]
     fn episode_times_every_step_with_its_horizon() {
-        let r = bench_episode("mppi", &args(true), None).unwrap();
+        let r = bench_episode("mppi", &args(true), None, &PlannerConfig::builtin()).unwrap();
         assert_eq!(r.rounds, 2);
         assert_eq!(r.steps.len(), SfmParams::default().steps);
         for (k, &(h, med, p10)) in r.steps.iter().enumerate() {
@@ -352,14 +365,14 @@ mod tests {
             assert!(med.is_finite() && p10.is_finite() && 0.0 <= p10 && p10 <= med, "step {k}: {p10} {med}");
         }
         assert!(r.quantile_ms(0.5) <= r.quantile_ms(0.9) && r.quantile_ms(0.9) <= r.quantile_ms(1.0));
-        let one = bench_planner("mppi", &args(false), None).unwrap();
+        let one = bench_planner("mppi", &args(false), None, &PlannerConfig::builtin()).unwrap();
         assert!(one.p10_ms <= one.median_ms && one.median_ms <= one.p90_ms);
         let mut zero = args(true);
         zero.iters = 0;
-        assert!(bench_episode("mppi", &zero, None).is_err());
+        assert!(bench_episode("mppi", &zero, None, &PlannerConfig::builtin()).is_err());
         let mut late = args(false);
         late.at_step = 81;
-        let e = bench_planner("mppi", &late, None).unwrap_err().to_string();
+        let e = bench_planner("mppi", &late, None, &PlannerConfig::builtin()).unwrap_err().to_string();
         assert!(e.contains("past the end of the 80-step episode"), "{e}");
     }
 }
