@@ -12,6 +12,8 @@ columns = robots, cells "reference → default" as collision % / mean reach m.
 import csv
 import sys
 
+from table import print_tables
+
 
 def parse_summaries(path, suffix):
     out = {}
@@ -29,25 +31,15 @@ def main():
     for arg in sys.argv[2:]:
         path, _, suffix = arg.partition(":")
         old.update(parse_summaries(path, suffix))
-    planners = list(dict.fromkeys(r["planner"] for r in rows))
-    envs = list(dict.fromkeys(r["env"] for r in rows))
-    dyns = list(dict.fromkeys(r["dynamics"] for r in rows))
     print("Cells: collision % / mean reach m, reference configuration → default.\n")
-    for p in planners:
-        print(f"### {p}\n")
-        print("| env | " + " | ".join(dyns) + " |")
-        print("|---|" + "---|" * len(dyns))
-        for e in envs:
-            cells = []
-            for d in dyns:
-                new = [r for r in rows if (r["planner"], r["env"], r["dynamics"]) == (p, e, d)]
-                ref = old.get((p, e, d))
-                n = f"{float(new[0]['collision_pct']):.2f} / {float(new[0]['reach_mean_m']):.3f}" if new else "–"
-                o = f"{ref[0]:.2f} / {ref[1]:.3f}" if ref else "–"
-                cells.append(f"{o} → {n}")
-            print(f"| {e} | " + " | ".join(cells) + " |")
-        print()
 
+    def cell(p, e, d, new):
+        ref = old.get((p, e, d))
+        n = f"{float(new['collision_pct']):.2f} / {float(new['reach_mean_m']):.3f}" if new else "–"
+        o = f"{ref[0]:.2f} / {ref[1]:.3f}" if ref else "–"
+        return f"{o} → {n}"
+
+    print_tables(rows, cell)
 
 if __name__ == "__main__":
     main()

@@ -35,33 +35,41 @@ def main():
     rows = list(csv.DictReader(open(args[0])))
     if point is not None:
         rows = [r for r in rows if r["point"] == point]
+    print("Cells: collision % [Wilson 95 %] / mean reach m ±95 % (median); the paper's in brackets.\n")
+    print_tables(rows, paper_cell)
+
+
+def paper_cell(p, e, d, r):
+    """One cell: the point's rate, interval and reach, then the paper's figure where §9 has one."""
+    if r is None:
+        return "–"
+    c = (f"{float(r['collision_pct']):.2f} [{float(r['collision_lo_pct']):.2f}, "
+         f"{float(r['collision_hi_pct']):.2f}] / {float(r['reach_mean_m']):.3f}"
+         f" ±{(float(r['reach_hi_m']) - float(r['reach_lo_m'])) / 2:.3f}"
+         f" ({float(r['reach_median_m']):.3f})")
+    ref = PAPER.get((p, e, d))
+    if ref:
+        c += f" [paper {ref[0]:g} / {ref[1]:g}]"
+    return c
+
+
+def print_tables(rows, cell):
+    """One markdown table per planner of points.csv `rows`: environments down, robots across,
+    each cell `cell(planner, env, dynamics, row or None)`."""
     planners = list(dict.fromkeys(r["planner"] for r in rows))
     envs = list(dict.fromkeys(r["env"] for r in rows))
     dyns = list(dict.fromkeys(r["dynamics"] for r in rows))
-    print("Cells: collision % [Wilson 95 %] / mean reach m ±95 % (median); the paper's in brackets.\n")
+    by_cell = {}
+    for r in rows:
+        by_cell.setdefault((r["planner"], r["env"], r["dynamics"]), r)
     for p in planners:
         print(f"### {p}\n")
         print("| env | " + " | ".join(dyns) + " |")
         print("|---|" + "---|" * len(dyns))
         for e in envs:
-            cells = []
-            for d in dyns:
-                r = [x for x in rows if x["planner"] == p and x["env"] == e and x["dynamics"] == d]
-                if not r:
-                    cells.append("–")
-                    continue
-                r = r[0]
-                c = (f"{float(r['collision_pct']):.2f} [{float(r['collision_lo_pct']):.2f}, "
-                     f"{float(r['collision_hi_pct']):.2f}] / {float(r['reach_mean_m']):.3f}"
-                     f" ±{(float(r['reach_hi_m']) - float(r['reach_lo_m'])) / 2:.3f}"
-                     f" ({float(r['reach_median_m']):.3f})")
-                ref = PAPER.get((p, e, d))
-                if ref:
-                    c += f" [paper {ref[0]:g} / {ref[1]:g}]"
-                cells.append(c)
+            cells = [cell(p, e, d, by_cell.get((p, e, d))) for d in dyns]
             print(f"| {e} | " + " | ".join(cells) + " |")
         print()
-
 
 if __name__ == "__main__":
     main()
