@@ -18,7 +18,8 @@ pub enum Error {
     InvalidConfig,
     /// An input holds a NaN or an infinity where only finite values make sense.
     NonFiniteInput,
-    /// A model blob is truncated, corrupt, of another version, or does not fit the buffers.
+    /// A model blob is truncated, corrupt, of another version, or does not fit the buffers
+    /// ([`BlobError`] says which, where the blob is parsed).
     InvalidModel,
 }
 
@@ -178,5 +179,84 @@ impl core::error::Error for ConfigError {}
 impl From<ConfigError> for Error {
     fn from(_: ConfigError) -> Self {
         Error::InvalidConfig
+    }
+}
+
+/// Why a model blob was rejected (the format is in [`crate::field::blob`]).
+///
+/// Returned by [`crate::field::Field::from_blob`] and the per-architecture parsers; it
+/// converts into [`Error::InvalidModel`] with `?`. The checks run in the order of the
+/// variants below, up to [`BlobError::Format`] on the header, then record by record.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BlobError {
+    /// The first 4 bytes are not the magic `FMVF`: not a model blob.
+    Magic,
+    /// The format version is not the one this core reads.
+    Version,
+    /// The blob is shorter than its header, or its length field differs from its length
+    /// (truncated, or bytes appended).
+    Length,
+    /// The FNV-1a checksum over the blob does not match the stored one (corrupt).
+    Checksum,
+    /// The weight format is neither f32 nor int8.
+    Format,
+    /// The architecture is unknown, or not the one asked for.
+    Architecture,
+    /// The hyper-parameters have the wrong count, or a value out of range (a dimension of 0
+    /// or above `MAX_DIM`, too many frequencies, heads that do not divide the width).
+    Hyperparameters,
+    /// The model is larger than the core's capacity (more layers than `MAX_LAYERS`).
+    Capacity,
+    /// The tensor count in the header differs from the architecture's, or fewer records
+    /// were found.
+    TensorCount,
+    /// A tensor record's shape differs from the one its architecture and hyper-parameters ask.
+    Shape,
+    /// A tensor record's kind (vector, f32 or int8 matrix) is not the expected one.
+    Kind,
+    /// A record runs past the end of the blob.
+    Truncated,
+    /// A reserved or padding byte is not zero.
+    Padding,
+    /// An int8 matrix has a scale that is not finite.
+    Scale,
+    /// Bytes follow the last tensor record.
+    Trailing,
+}
+
+impl BlobError {
+    /// What failed, in a few words.
+    pub const fn reason(self) -> &'static str {
+        match self {
+            BlobError::Magic => "bad magic (not a model blob)",
+            BlobError::Version => "unsupported format version",
+            BlobError::Length => "length field does not match the blob's size (truncated or extended)",
+            BlobError::Checksum => "checksum mismatch (corrupt)",
+            BlobError::Format => "unknown weight format",
+            BlobError::Architecture => "unknown or unexpected architecture",
+            BlobError::Hyperparameters => "hyper-parameters out of range",
+            BlobError::Capacity => "model larger than the core's capacity",
+            BlobError::TensorCount => "wrong number of tensors",
+            BlobError::Shape => "a tensor has the wrong shape",
+            BlobError::Kind => "a tensor has the wrong kind",
+            BlobError::Truncated => "a tensor runs past the end",
+            BlobError::Padding => "non-zero padding byte",
+            BlobError::Scale => "non-finite int8 scale",
+            BlobError::Trailing => "bytes after the last tensor",
+        }
+    }
+}
+
+impl fmt::Display for BlobError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.reason())
+    }
+}
+
+impl core::error::Error for BlobError {}
+
+impl From<BlobError> for Error {
+    fn from(_: BlobError) -> Self {
+        Error::InvalidModel
     }
 }

@@ -71,7 +71,7 @@ pub mod sampler;
 pub mod scene;
 pub mod select;
 
-pub use error::{ConfigError, Error};
+pub use error::{BlobError, ConfigError, Error};
 pub use planner::{Plan, Planner};
 pub use robot::{
     ControlLimits, DoubleIntegrator, LaneStates, Robot, RobotKind, RobotModel, RobotState, SingleIntegrator, Unicycle,

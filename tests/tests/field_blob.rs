@@ -1,9 +1,9 @@
-//! The model blob: round trip, and corrupt, truncated or mismatched blobs give
-//! `Error::InvalidModel` without panicking; bad call arguments give their errors.
+//! The model blob: round trip, and corrupt, truncated or mismatched blobs give the
+//! [`BlobError`] that says what failed, without panicking; bad call arguments give their errors.
 
 use flowmppi_core::field::{Field, Mlp, Transformer, VelocityField, blob};
 use flowmppi_core::rng::Xoshiro128pp;
-use flowmppi_core::{Error, Vec2};
+use flowmppi_core::{BlobError, Error, Vec2};
 use flowmppi_host::train::testing::{blob_of, random_net, small_mlp, small_transformer};
 
 fn blobs() -> Vec<(&'static str, Vec<u8>)> {
@@ -24,6 +24,7 @@ fn reseal(b: &mut [u8]) {
 
 /// Loading must not panic; when it succeeds, evaluation must not panic either.
 fn load_and_poke(b: &[u8]) -> Result<(), Error> {
+    // `?` turns a `BlobError` into `Error::InvalidModel`.
     let f = Field::from_blob(b)?;
     let len = f.max_len().min(12);
     let z = vec![Vec2::new(0.1, -0.2); 2 * len];
@@ -51,11 +52,11 @@ fn valid_blobs_load_with_the_right_architecture() {
 fn every_truncation_is_rejected() {
     for (_, b) in blobs() {
         for n in 0..b.len() {
-            assert_eq!(Field::from_blob(&b[..n]).err(), Some(Error::InvalidModel), "truncated to {n}");
+            assert_eq!(Field::from_blob(&b[..n]).err(), Some(BlobError::Length), "truncated to {n}");
         }
         let mut longer = b.clone();
         longer.push(0);
-        assert_eq!(Field::from_blob(&longer).err(), Some(Error::InvalidModel));
+        assert_eq!(Field::from_blob(&longer).err(), Some(BlobError::Length));
     }
 }
 
@@ -67,9 +68,91 @@ fn flipped_bytes_are_caught_by_the_checksum() {
             let mut c = b.clone();
             let i = (u.next_word() as usize) % c.len();
             c[i] ^= 1 << (u.next_word() % 8);
-            assert_eq!(Field::from_blob(&c).err(), Some(Error::InvalidModel), "byte {i}");
+            assert_eq!(Field::from_blob(&c).err(), Some(flip_reason(i)), "byte {i}");
         }
     }
+}
+
+/// The reason a single flipped byte at offset `i` is rejected with: the header fields checked
+/// before the checksum name themselves, everything else fails the checksum.
+fn flip_reason(i: usize) -> BlobError {
+    match i {
+        0..4 => BlobError::Magic,
+        4..6 => BlobError::Version,
+        8..12 => BlobError::Length,
+        _ => BlobError::Checksum,
+    }
+}
+
+/// Every single-byte change of a shipped blob is rejected. FNV-1a detects every one: each step
+/// `h ← (h ⊕ b)·p` is a bijection of `h` for a fixed byte (p is odd), so two blobs that differ
+/// in one byte reach different states there and stay different to the end. The test checks
+/// every byte of the header and first records, and 4,000 random offsets of each blob, with a
+/// random non-zero XOR; the zero padding of int8 records is covered by the same checksum (a
+/// flip there is rejected, never loaded as the same weights).
+#[test]
+fn every_single_byte_flip_of_a_shipped_blob_is_rejected() {
+    let mut u = Xoshiro128pp::from_u64(11);
+    for (name, int8, f32) in flowmppi_models::ALL {
+        for b in [*int8, *f32] {
+            assert!(Field::from_blob(b).is_ok(), "{name} loads");
+            let mut c = b.to_vec();
+            let picks: Vec<usize> =
+                (0..256.min(b.len())).chain((0..4000).map(|_| (u.next_word() as usize) % b.len())).collect();
+            for i in picks {
+                let x = (u.next_word() % 255 + 1) as u8;
+                c[i] ^= x;
+                assert_eq!(Field::from_blob(&c).err(), Some(flip_reason(i)), "{name}: byte {i} ^ {x:#x}");
+                c[i] ^= x;
+            }
+        }
+    }
+}
+
+#[test]
+fn every_truncation_of_a_shipped_blob_is_rejected() {
+    for (name, int8, _) in flowmppi_models::ALL {
+        for n in (0..int8.len()).step_by(7).chain(int8.len() - 8..int8.len()) {
+            assert_eq!(Field::from_blob(&int8[..n]).err(), Some(BlobError::Length), "{name} truncated to {n}");
+        }
+    }
+}
+
+#[test]
+fn resealed_faults_name_their_reason() {
+    let (_, b) = blobs().remove(1); // the int8 MLP
+    let edit = |f: &dyn Fn(&mut Vec<u8>)| {
+        let mut c = b.clone();
+        f(&mut c);
+        reseal(&mut c);
+        Field::from_blob(&c).err()
+    };
+    assert_eq!(edit(&|c| c[7] = 5), Some(BlobError::Format));
+    assert_eq!(edit(&|c| c[16] = 0), Some(BlobError::Hyperparameters), "max_len 0");
+    assert_eq!(edit(&|c| c[24..28].copy_from_slice(&40u32.to_le_bytes())), Some(BlobError::Capacity), "40 layers");
+    let tensors = 16 + 4 * 4;
+    assert_eq!(edit(&|c| c[tensors] ^= 1), Some(BlobError::TensorCount));
+    let first = tensors + 4;
+    assert_eq!(edit(&|c| c[first] = blob::KIND_F32_MATRIX), Some(BlobError::Kind));
+    assert_eq!(edit(&|c| c[first + 1] = 1), Some(BlobError::Padding));
+    assert_eq!(edit(&|c| c[first + 4] ^= 1), Some(BlobError::Shape));
+    assert_eq!(edit(&|c| c[first + 12..first + 16].copy_from_slice(&f32::NAN.to_le_bytes())), Some(BlobError::Scale));
+    let trailing = |c: &mut Vec<u8>| {
+        let n = c.len();
+        c.splice(n - 4..n - 4, [0u8; 4]);
+        let total = c.len() as u32;
+        c[8..12].copy_from_slice(&total.to_le_bytes());
+    };
+    assert_eq!(edit(&trailing), Some(BlobError::Trailing));
+    let short = |c: &mut Vec<u8>| {
+        let n = c.len();
+        c.drain(n - 12..n - 4);
+        let total = c.len() as u32;
+        c[8..12].copy_from_slice(&total.to_le_bytes());
+    };
+    assert_eq!(edit(&short), Some(BlobError::Truncated));
+    // The core's planners see the same fault as `Error::InvalidModel`.
+    assert_eq!(Error::from(BlobError::Checksum), Error::InvalidModel);
 }
 
 #[test]
@@ -98,14 +181,14 @@ fn resealed_corruption_of_the_header_and_records_never_panics() {
     let (_, mut b) = blobs().remove(0);
     b[6] = 9;
     reseal(&mut b);
-    assert_eq!(Field::from_blob(&b).err(), Some(Error::InvalidModel));
-    b[6] = blob::ARCH_TRANSFORMER; // MLP body under a transformer tag
+    assert_eq!(Field::from_blob(&b).err(), Some(BlobError::Architecture));
+    b[6] = blob::ARCH_TRANSFORMER; // MLP body under a transformer tag: 4 hyper-parameters, not 7
     reseal(&mut b);
-    assert_eq!(Field::from_blob(&b).err(), Some(Error::InvalidModel));
+    assert_eq!(Field::from_blob(&b).err(), Some(BlobError::Hyperparameters));
     b[6] = blob::ARCH_MLP;
     b[4] = 2;
     reseal(&mut b);
-    assert_eq!(Field::from_blob(&b).err(), Some(Error::InvalidModel));
+    assert_eq!(Field::from_blob(&b).err(), Some(BlobError::Version));
 }
 
 #[test]

@@ -47,7 +47,7 @@
 //! writer and the reader cannot drift apart silently; a round-trip test checks both.
 
 use super::quant::{F32s, Linear, Matrix, Weights};
-use crate::Error;
+use crate::BlobError;
 
 /// Blob magic.
 pub const MAGIC: [u8; 4] = *b"FMVF";
@@ -111,9 +111,10 @@ impl TensorSpec {
 /// Calls `f` for every tensor of architecture `arch` with hyper-parameters `hp`, in blob order.
 ///
 /// The prefix of a per-layer tensor is `layers` for the MLP and `enc` for the transformer
-/// (full name `prefix.layer.name`). Returns [`Error::InvalidModel`] for an unknown
-/// architecture or hyper-parameters out of range.
-pub fn tensor_specs(arch: u8, hp: &[u32], mut f: impl FnMut(TensorSpec)) -> Result<(), Error> {
+/// (full name `prefix.layer.name`). Returns [`BlobError::Architecture`] for an unknown
+/// architecture, [`BlobError::Hyperparameters`] or [`BlobError::Capacity`] for
+/// hyper-parameters out of range.
+pub fn tensor_specs(arch: u8, hp: &[u32], mut f: impl FnMut(TensorSpec)) -> Result<(), BlobError> {
     match arch {
         ARCH_MLP => {
             let h = check_mlp(hp)?;
@@ -168,7 +169,7 @@ pub fn tensor_specs(arch: u8, hp: &[u32], mut f: impl FnMut(TensorSpec)) -> Resu
             f(TensorSpec::m(None, "out.weight", 2, d));
             f(TensorSpec::v(None, "out.bias", 2));
         }
-        _ => return Err(Error::InvalidModel),
+        _ => return Err(BlobError::Architecture),
     }
     Ok(())
 }
@@ -205,24 +206,27 @@ pub struct TransformerHparams {
     pub d_time: usize,
 }
 
-fn dim(x: u32) -> Result<usize, Error> {
-    if x == 0 || x > MAX_DIM { Err(Error::InvalidModel) } else { Ok(x as usize) }
+fn dim(x: u32) -> Result<usize, BlobError> {
+    if x == 0 || x > MAX_DIM { Err(BlobError::Hyperparameters) } else { Ok(x as usize) }
 }
 
-pub(crate) fn check_mlp(hp: &[u32]) -> Result<MlpHparams, Error> {
+pub(crate) fn check_mlp(hp: &[u32]) -> Result<MlpHparams, BlobError> {
     if hp.len() != MLP_HPARAMS {
-        return Err(Error::InvalidModel);
+        return Err(BlobError::Hyperparameters);
     }
     let h = MlpHparams { max_len: dim(hp[0])?, hidden: dim(hp[1])?, layers: dim(hp[2])?, n_freq: dim(hp[3])? };
-    if h.layers > super::MAX_LAYERS || h.n_freq > 16 {
-        return Err(Error::InvalidModel);
+    if h.layers > super::MAX_LAYERS {
+        return Err(BlobError::Capacity);
+    }
+    if h.n_freq > 16 {
+        return Err(BlobError::Hyperparameters);
     }
     Ok(h)
 }
 
-pub(crate) fn check_transformer(hp: &[u32]) -> Result<TransformerHparams, Error> {
+pub(crate) fn check_transformer(hp: &[u32]) -> Result<TransformerHparams, BlobError> {
     if hp.len() != TRANSFORMER_HPARAMS {
-        return Err(Error::InvalidModel);
+        return Err(BlobError::Hyperparameters);
     }
     let h = TransformerHparams {
         max_len: dim(hp[0])?,
@@ -233,8 +237,11 @@ pub(crate) fn check_transformer(hp: &[u32]) -> Result<TransformerHparams, Error>
         n_freq: dim(hp[5])?,
         d_time: dim(hp[6])?,
     };
-    if h.layers > super::MAX_LAYERS || h.n_freq > 16 || !h.d.is_multiple_of(h.heads) || !h.d.is_multiple_of(2) {
-        return Err(Error::InvalidModel);
+    if h.layers > super::MAX_LAYERS {
+        return Err(BlobError::Capacity);
+    }
+    if h.n_freq > 16 || !h.d.is_multiple_of(h.heads) || !h.d.is_multiple_of(2) {
+        return Err(BlobError::Hyperparameters);
     }
     Ok(h)
 }
@@ -267,34 +274,37 @@ fn u32_at(b: &[u8], at: usize) -> Option<u32> {
 }
 
 /// Checks magic, version, length and checksum, and splits the blob.
-pub(crate) fn parse_header(blob: &[u8]) -> Result<Header<'_>, Error> {
-    if blob.len() < 24 || blob[0..4] != MAGIC {
-        return Err(Error::InvalidModel);
+pub(crate) fn parse_header(blob: &[u8]) -> Result<Header<'_>, BlobError> {
+    if blob.get(0..4).is_some_and(|m| m != MAGIC) {
+        return Err(BlobError::Magic);
+    }
+    if blob.len() < 24 {
+        return Err(BlobError::Length);
     }
     if u16::from_le_bytes([blob[4], blob[5]]) != VERSION {
-        return Err(Error::InvalidModel);
+        return Err(BlobError::Version);
     }
-    let total = u32_at(blob, 8).ok_or(Error::InvalidModel)? as usize;
+    let total = u32_at(blob, 8).ok_or(BlobError::Length)? as usize;
     if total != blob.len() {
-        return Err(Error::InvalidModel);
+        return Err(BlobError::Length);
     }
     let end = total - 4;
-    let stored = u32_at(blob, end).ok_or(Error::InvalidModel)?;
+    let stored = u32_at(blob, end).ok_or(BlobError::Length)?;
     if fnv1a32(&blob[..end]) != stored {
-        return Err(Error::InvalidModel);
+        return Err(BlobError::Checksum);
     }
     let (arch, format) = (blob[6], blob[7]);
     if format != FORMAT_F32 && format != FORMAT_INT8 {
-        return Err(Error::InvalidModel);
+        return Err(BlobError::Format);
     }
-    let nh = u32_at(blob, 12).ok_or(Error::InvalidModel)? as usize;
+    let nh = u32_at(blob, 12).ok_or(BlobError::Length)? as usize;
     if nh > 64 {
-        return Err(Error::InvalidModel);
+        return Err(BlobError::Hyperparameters);
     }
     let hp_end = 16 + 4 * nh;
-    let hp = blob.get(16..hp_end).ok_or(Error::InvalidModel)?;
-    let n_tensors = u32_at(blob, hp_end).ok_or(Error::InvalidModel)? as usize;
-    let body = blob.get(hp_end + 4..end).ok_or(Error::InvalidModel)?;
+    let hp = blob.get(16..hp_end).ok_or(BlobError::Truncated)?;
+    let n_tensors = u32_at(blob, hp_end).ok_or(BlobError::Truncated)? as usize;
+    let body = blob.get(hp_end + 4..end).ok_or(BlobError::Truncated)?;
     Ok(Header { arch, format, hp, body, n_tensors })
 }
 
@@ -311,77 +321,83 @@ impl<'a> Cursor<'a> {
         Self { body: h.body, at: 0, format: h.format, read: 0 }
     }
 
-    fn take(&mut self, n: usize) -> Result<&'a [u8], Error> {
-        let end = self.at.checked_add(n).ok_or(Error::InvalidModel)?;
-        let s = self.body.get(self.at..end).ok_or(Error::InvalidModel)?;
+    fn take(&mut self, n: usize) -> Result<&'a [u8], BlobError> {
+        let end = self.at.checked_add(n).ok_or(BlobError::Truncated)?;
+        let s = self.body.get(self.at..end).ok_or(BlobError::Truncated)?;
         self.at = end;
         Ok(s)
     }
 
-    fn record(&mut self, rows: usize, cols: usize) -> Result<u8, Error> {
+    fn record(&mut self, rows: usize, cols: usize) -> Result<u8, BlobError> {
         let head = self.take(12)?;
         if head[1..4] != [0, 0, 0] {
-            return Err(Error::InvalidModel);
+            return Err(BlobError::Padding);
         }
         let r = u32::from_le_bytes([head[4], head[5], head[6], head[7]]) as usize;
         let c = u32::from_le_bytes([head[8], head[9], head[10], head[11]]) as usize;
         if r != rows || c != cols {
-            return Err(Error::InvalidModel);
+            return Err(BlobError::Shape);
         }
         self.read += 1;
         Ok(head[0])
     }
 
     /// An f32 vector of length `n`.
-    pub(crate) fn vector(&mut self, n: usize) -> Result<F32s<'a>, Error> {
+    pub(crate) fn vector(&mut self, n: usize) -> Result<F32s<'a>, BlobError> {
         if self.record(n, 1)? != KIND_VECTOR {
-            return Err(Error::InvalidModel);
+            return Err(BlobError::Kind);
         }
         Ok(F32s(self.take(4 * n)?))
     }
 
     /// A weight matrix `rows × cols` in the blob's weight format.
-    pub(crate) fn matrix(&mut self, rows: usize, cols: usize) -> Result<Matrix<'a>, Error> {
+    pub(crate) fn matrix(&mut self, rows: usize, cols: usize) -> Result<Matrix<'a>, BlobError> {
         let kind = self.record(rows, cols)?;
-        let n = rows.checked_mul(cols).ok_or(Error::InvalidModel)?;
+        let n = rows.checked_mul(cols).ok_or(BlobError::Shape)?;
         let w = match (kind, self.format) {
-            (KIND_F32_MATRIX, FORMAT_F32) => Weights::F32(self.take(n.checked_mul(4).ok_or(Error::InvalidModel)?)?),
+            (KIND_F32_MATRIX, FORMAT_F32) => Weights::F32(self.take(n.checked_mul(4).ok_or(BlobError::Shape)?)?),
             (KIND_I8_MATRIX, FORMAT_INT8) => {
                 let scales = self.take(4 * rows)?;
                 let codes = self.take(n)?;
                 let pad = (4 - n % 4) % 4;
                 if self.take(pad)?.iter().any(|&b| b != 0) {
-                    return Err(Error::InvalidModel);
+                    return Err(BlobError::Padding);
                 }
                 if (0..rows).any(|r| {
                     let s =
                         f32::from_le_bytes([scales[4 * r], scales[4 * r + 1], scales[4 * r + 2], scales[4 * r + 3]]);
                     !s.is_finite()
                 }) {
-                    return Err(Error::InvalidModel);
+                    return Err(BlobError::Scale);
                 }
                 Weights::I8 { scales, codes }
             }
-            _ => return Err(Error::InvalidModel),
+            _ => return Err(BlobError::Kind),
         };
         Ok(Matrix { rows, cols, w })
     }
 
     /// A linear layer: matrix `rows × cols` then bias `rows`.
-    pub(crate) fn linear(&mut self, rows: usize, cols: usize) -> Result<Linear<'a>, Error> {
+    pub(crate) fn linear(&mut self, rows: usize, cols: usize) -> Result<Linear<'a>, BlobError> {
         let w = self.matrix(rows, cols)?;
         let b = self.vector(rows)?;
         Ok(Linear { w, b })
     }
 
     /// Checks that every record was read and nothing trails.
-    pub(crate) fn finish(self, expected: usize) -> Result<(), Error> {
-        if self.read != expected || self.at != self.body.len() { Err(Error::InvalidModel) } else { Ok(()) }
+    pub(crate) fn finish(self, expected: usize) -> Result<(), BlobError> {
+        if self.read != expected {
+            Err(BlobError::TensorCount)
+        } else if self.at != self.body.len() {
+            Err(BlobError::Trailing)
+        } else {
+            Ok(())
+        }
     }
 }
 
 /// Number of tensors of an architecture (for the header's tensor count).
-pub fn tensor_count(arch: u8, hp: &[u32]) -> Result<usize, Error> {
+pub fn tensor_count(arch: u8, hp: &[u32]) -> Result<usize, BlobError> {
     let mut n = 0;
     tensor_specs(arch, hp, |_| n += 1)?;
     Ok(n)

@@ -3,7 +3,7 @@
 use super::blob::{self, Cursor, Header, MlpHparams};
 use super::quant::{Linear, Matrix, Weights, f32_at};
 use super::{MAX_LAYERS, VelocityField, check_args, time_features};
-use crate::{Error, Vec2};
+use crate::{BlobError, Error, Vec2};
 
 #[derive(Debug, Clone, Copy)]
 struct Layer<'a> {
@@ -23,26 +23,26 @@ pub struct Mlp<'a> {
 }
 
 impl<'a> Mlp<'a> {
-    /// Parses an MLP blob (see [`blob`](super::blob)); any other blob gives `InvalidModel`.
-    pub fn from_blob(bytes: &'a [u8]) -> Result<Self, Error> {
+    /// Parses an MLP blob (see [`blob`](super::blob)); any other blob gives the [`BlobError`] that says why.
+    pub fn from_blob(bytes: &'a [u8]) -> Result<Self, BlobError> {
         let h = blob::parse_header(bytes)?;
         if h.arch != blob::ARCH_MLP {
-            return Err(Error::InvalidModel);
+            return Err(BlobError::Architecture);
         }
         Self::from_header(&h)
     }
 
-    pub(crate) fn from_header(h: &Header<'a>) -> Result<Self, Error> {
+    pub(crate) fn from_header(h: &Header<'a>) -> Result<Self, BlobError> {
         let mut hp = [0u32; blob::MLP_HPARAMS];
         if h.n_hparams() != hp.len() {
-            return Err(Error::InvalidModel);
+            return Err(BlobError::Hyperparameters);
         }
         for (i, v) in hp.iter_mut().enumerate() {
             *v = h.hp(i);
         }
         let p = blob::check_mlp(&hp)?;
         if h.n_tensors != blob::tensor_count(blob::ARCH_MLP, &hp)? {
-            return Err(Error::InvalidModel);
+            return Err(BlobError::TensorCount);
         }
         let mut c = Cursor::new(h);
         let e = 2 * p.n_freq + 1;
@@ -52,7 +52,7 @@ impl<'a> Mlp<'a> {
             let lin = c.linear(p.hidden, cin)?;
             let cond = c.matrix(p.hidden, e)?;
             let gain = c.matrix(p.hidden, e)?;
-            layers.push(Layer { lin, cond, gain }).map_err(|_| Error::InvalidModel)?;
+            layers.push(Layer { lin, cond, gain }).map_err(|_| BlobError::Capacity)?;
         }
         let out = c.linear(2 * p.max_len, p.hidden)?;
         let skip = c.linear(2 * p.max_len, e)?;

@@ -46,7 +46,7 @@ pub use blob::{MlpHparams, TensorSpec, TransformerHparams};
 pub use mlp::Mlp;
 pub use transformer::Transformer;
 
-use crate::{Error, Vec2};
+use crate::{BlobError, Error, Vec2};
 
 /// Divisor from metres and m/s to model units (reference: 10).
 pub const SCALE: f32 = 10.0;
@@ -189,13 +189,14 @@ pub enum Field<'a> {
 
 impl<'a> Field<'a> {
     /// Parses and checks a blob (magic, version, length, checksum, every shape). A corrupt,
-    /// truncated or mismatched blob gives [`Error::InvalidModel`].
-    pub fn from_blob(bytes: &'a [u8]) -> Result<Self, Error> {
+    /// truncated or mismatched blob gives the [`BlobError`] that says what failed (it converts
+    /// into [`Error::InvalidModel`] with `?`).
+    pub fn from_blob(bytes: &'a [u8]) -> Result<Self, BlobError> {
         let h = blob::parse_header(bytes)?;
         match h.arch {
             blob::ARCH_MLP => Ok(Field::Mlp(Mlp::from_header(&h)?)),
             blob::ARCH_TRANSFORMER => Ok(Field::Transformer(Transformer::from_header(&h)?)),
-            _ => Err(Error::InvalidModel),
+            _ => Err(BlobError::Architecture),
         }
     }
 

@@ -3,7 +3,7 @@
 use super::blob::{self, Cursor, Header, TransformerHparams};
 use super::quant::{F32s, Linear};
 use super::{MAX_LAYERS, VelocityField, check_args, positional_encoding, time_features};
-use crate::{Error, Vec2};
+use crate::{BlobError, Error, Vec2};
 
 /// LayerNorm epsilon (PyTorch and candle default).
 pub(crate) const LN_EPS: f32 = 1e-5;
@@ -72,26 +72,26 @@ fn silu(x: f32) -> f32 {
 }
 
 impl<'a> Transformer<'a> {
-    /// Parses a transformer blob (see [`blob`](super::blob)); any other blob gives `InvalidModel`.
-    pub fn from_blob(bytes: &'a [u8]) -> Result<Self, Error> {
+    /// Parses a transformer blob (see [`blob`](super::blob)); any other blob gives the [`BlobError`] that says why.
+    pub fn from_blob(bytes: &'a [u8]) -> Result<Self, BlobError> {
         let h = blob::parse_header(bytes)?;
         if h.arch != blob::ARCH_TRANSFORMER {
-            return Err(Error::InvalidModel);
+            return Err(BlobError::Architecture);
         }
         Self::from_header(&h)
     }
 
-    pub(crate) fn from_header(h: &Header<'a>) -> Result<Self, Error> {
+    pub(crate) fn from_header(h: &Header<'a>) -> Result<Self, BlobError> {
         let mut hp = [0u32; blob::TRANSFORMER_HPARAMS];
         if h.n_hparams() != hp.len() {
-            return Err(Error::InvalidModel);
+            return Err(BlobError::Hyperparameters);
         }
         for (i, v) in hp.iter_mut().enumerate() {
             *v = h.hp(i);
         }
         let p = blob::check_transformer(&hp)?;
         if h.n_tensors != blob::tensor_count(blob::ARCH_TRANSFORMER, &hp)? {
-            return Err(Error::InvalidModel);
+            return Err(BlobError::TensorCount);
         }
         let mut c = Cursor::new(h);
         let d = p.d;
@@ -109,7 +109,7 @@ impl<'a> Transformer<'a> {
             let ln2 = Norm { g: c.vector(d)?, b: c.vector(d)? };
             let ff1 = c.linear(p.d_ff, d)?;
             let ff2 = c.linear(d, p.d_ff)?;
-            layers.push(Layer { time, ln1, qkv, proj, ln2, ff1, ff2 }).map_err(|_| Error::InvalidModel)?;
+            layers.push(Layer { time, ln1, qkv, proj, ln2, ff1, ff2 }).map_err(|_| BlobError::Capacity)?;
         }
         let ln_f = Norm { g: c.vector(d)?, b: c.vector(d)? };
         let out = c.linear(2, d)?;
