@@ -255,6 +255,9 @@ pub fn run(a: BenchArgs) -> Result<()> {
     // Loaded once, so a bad file fails before any timing; its label ends every line.
     let config = a.config.load()?;
     let label = config.label();
+    for p in a.out.iter().chain(a.svg.iter()) {
+        crate::output::check_writable(p)?;
+    }
     if a.episode {
         return run_episode(&a, model, &config);
     }
@@ -328,8 +331,7 @@ fn run_episode(a: &BenchArgs, model: Option<&'static [u8]>, config: &PlannerConf
             simd_level(),
             a.iters
         );
-        std::fs::write(p, render_step_times(&title, &series, Some(10.0)))
-            .with_context(|| format!("cannot write {}", p.display()))?;
+        crate::output::write_atomic(p, render_step_times(&title, &series, Some(10.0)).as_bytes())?;
         eprintln!("wrote {}", p.display());
     }
     Ok(())

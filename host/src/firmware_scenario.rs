@@ -12,7 +12,7 @@
 
 use crate::env::{Environment, SfmParams, SocialForceEnv};
 use crate::planners;
-use anyhow::{Context, Result, ensure};
+use anyhow::{Result, ensure};
 use flowmppi_core::{Human, Planner, RobotKind, RobotModel, RobotState, Vec2};
 use std::path::PathBuf;
 
@@ -101,6 +101,7 @@ pub struct FirmwareScenarioArgs {
 /// An unknown planner, those of [`record`], zero steps, or an unwritable output file.
 pub fn run(a: FirmwareScenarioArgs) -> Result<()> {
     ensure!(a.steps > 0, "--steps must be at least 1");
+    crate::output::check_writable(&a.out)?;
     // The reference configuration, so that the recorded crowd (and the firmware goldens made
     // from it) does not move when the host's default configuration does.
     let reference = crate::planner_config::PlannerConfig::reference();
@@ -108,7 +109,7 @@ pub fn run(a: FirmwareScenarioArgs) -> Result<()> {
         planners::build_with(&a.planner, RobotKind::Unicycle.model(), u64::from(a.scenario), None, &reference)?;
     let steps = record(u64::from(a.scenario), a.steps, planner.as_mut())?;
     let bytes = encode(a.scenario, &steps);
-    std::fs::write(&a.out, &bytes).with_context(|| format!("writing {}", a.out.display()))?;
+    crate::output::write_atomic(&a.out, &bytes)?;
     println!(
         "wrote {} steps ({} bytes) of sfm scenario {} to {}",
         steps.len(),

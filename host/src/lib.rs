@@ -11,6 +11,7 @@ pub mod data;
 pub mod env;
 pub mod eval;
 pub mod firmware_scenario;
+pub mod output;
 pub mod planner_config;
 pub mod planners;
 pub mod plot;

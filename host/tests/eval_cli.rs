@@ -63,3 +63,83 @@ fn an_unwritable_output_fails_at_once() {
     assert!(!ok && err.contains("cannot create /nonexistent/x.csv"), "{err}");
     assert!(!err.contains("scenarios"), "no scenario ran: {err}");
 }
+
+/// Arguments of a small, fast MPPI run of `n` scenarios into `out` (no timing columns, so
+/// the file is the same from run to run).
+fn small_run(out: &str, n: &str) -> Vec<String> {
+    ["--env", "sfm", "--dynamics", "unicycle", "--planner", "mppi", "--scenarios", n, "--threads", "1"]
+        .iter()
+        .map(|s| s.to_string())
+        .chain(["--set", "mppi.samples=64", "--no-timing", "--out", out].iter().map(|s| s.to_string()))
+        .collect()
+}
+
+fn journal_rows(path: &std::path::Path) -> usize {
+    std::fs::read_to_string(path).map(|t| t.lines().count().saturating_sub(1)).unwrap_or(0)
+}
+
+/// Waits until the journal holds at least `rows` rows, then sends `signal` to the run.
+fn stop_after(child: &mut std::process::Child, journal: &std::path::Path, rows: usize, signal: &str) {
+    let t0 = std::time::Instant::now();
+    while journal_rows(journal) < rows {
+        assert!(t0.elapsed().as_secs() < 120, "the run wrote no rows");
+        assert!(child.try_wait().unwrap().is_none(), "the run ended before it was stopped");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let ok = Command::new("kill").args([signal, &child.id().to_string()]).status().unwrap().success();
+    assert!(ok, "kill {signal}");
+}
+
+/// A run killed mid-way (SIGKILL, with half a row written) and resumed gives the file an
+/// uninterrupted run gives, byte for byte; Ctrl-C (SIGINT) stops it with a valid journal.
+#[test]
+fn a_killed_run_resumes_to_the_same_file() {
+    let dir = std::env::temp_dir().join(format!("flowmppi-eval-resume-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let bin = env!("CARGO_BIN_EXE_flowmppi");
+    let whole = dir.join("whole.csv");
+    let st = Command::new(bin).arg("eval").args(small_run(whole.to_str().unwrap(), "10")).output().unwrap();
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    assert!(!dir.join("whole.csv.partial").exists(), "the journal is removed at the end");
+
+    let out = dir.join("resumed.csv");
+    let journal = dir.join("resumed.csv.partial");
+    let args = small_run(out.to_str().unwrap(), "10");
+    let mut child = Command::new(bin).arg("eval").args(&args).stderr(std::process::Stdio::null()).spawn().unwrap();
+    stop_after(&mut child, &journal, 3, "-KILL");
+    let _ = child.wait();
+    assert!(!out.exists(), "no output file before the run ends");
+    // A kill in the middle of writing a row: half a line at the end.
+    let mut text = std::fs::read_to_string(&journal).unwrap();
+    text.push_str("7,sfm,unicy");
+    std::fs::write(&journal, &text).unwrap();
+
+    // Starting afresh over an interrupted run is refused; --resume continues it.
+    let fresh = Command::new(bin).arg("eval").args(&args).output().unwrap();
+    let err = String::from_utf8_lossy(&fresh.stderr);
+    assert!(!fresh.status.success() && err.contains("--resume"), "{err}");
+    let mut child =
+        Command::new(bin).arg("eval").args(&args).arg("--resume").stderr(std::process::Stdio::piped()).spawn().unwrap();
+    stop_after(&mut child, &journal, 6, "-INT");
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("interrupted") && err.contains("--resume"), "{err}");
+    let kept = journal_rows(&journal);
+    assert!((6..10).contains(&kept), "{kept} rows kept");
+    let mut rd = csv::Reader::from_path(&journal).unwrap();
+    assert_eq!(rd.records().map(|r| r.unwrap().len()).filter(|&n| n == 15).count(), kept, "a valid CSV");
+
+    let done = Command::new(bin).arg("eval").args(&args).arg("--resume").output().unwrap();
+    let err = String::from_utf8_lossy(&done.stderr);
+    assert!(done.status.success() && err.contains("resuming"), "{err}");
+    assert!(!journal.exists());
+    assert_eq!(std::fs::read(&whole).unwrap(), std::fs::read(&out).unwrap(), "resumed = uninterrupted");
+
+    // A journal of another run is refused, naming what differs.
+    std::fs::write(&journal, text.replace(",mppi,", ",cfm,")).unwrap();
+    let other = Command::new(bin).arg("eval").args(&args).arg("--resume").output().unwrap();
+    let err = String::from_utf8_lossy(&other.stderr);
+    assert!(!other.status.success() && err.contains("another run") && err.contains("planner"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -356,7 +356,7 @@ pub fn tables(env: &str, runs: &[Anatomy]) -> String {
 pub fn run(a: AnatomyArgs) -> Result<()> {
     ensure!(a.scenarios >= 1, "--scenarios must be at least 1");
     ensure!(!a.lookback.is_empty() && a.lookback.iter().all(|b| *b >= 1), "--lookback steps must be ≥ 1");
-    std::fs::create_dir_all(&a.out).with_context(|| format!("cannot create {}", a.out.display()))?;
+    crate::output::check_dir_writable(&a.out)?;
     let threads = a.threads.unwrap_or_else(default_threads);
     let env = EnvSource::from_args(&a.env)?;
     let config = a.config.load()?;
@@ -375,10 +375,7 @@ pub fn run(a: AnatomyArgs) -> Result<()> {
     }
     let all_c: Vec<CollisionRow> = runs.iter().flat_map(|r| r.collisions.clone()).collect();
     let all_s: Vec<ShortRow> = runs.iter().flat_map(|r| r.short.clone()).collect();
-    let write = |name: &str, text: String| {
-        let p = a.out.join(name);
-        std::fs::write(&p, text).with_context(|| format!("cannot write {}", p.display()))
-    };
+    let write = |name: &str, text: String| crate::output::write_atomic(&a.out.join(name), text.as_bytes());
     write("collisions.csv", collisions_csv(env.name(), &all_c))?;
     write("short.csv", short_csv(env.name(), &all_s))?;
     let md = tables(env.name(), &runs);

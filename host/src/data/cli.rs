@@ -103,6 +103,7 @@ pub fn run(c: DataCommand) -> Result<()> {
     match c {
         DataCommand::Stats(a) => stats(&resolve_data_dir(a.data)?),
         DataCommand::BuildTrain(a) => {
+            crate::output::check_writable(&a.out)?;
             let dir = resolve_data_dir(a.data)?;
             let rule = windows::WindowRule { stride: a.stride, min_len: a.min_len, ..Default::default() };
             let (ws, report) = windows::eth_training_windows(&dir, &rule)?;
@@ -122,6 +123,7 @@ pub fn run(c: DataCommand) -> Result<()> {
             Ok(())
         }
         DataCommand::BuildSuite(a) => {
+            crate::output::check_writable(&a.out)?;
             ensure!(
                 a.min_path_clearance.is_finite() && a.min_path_clearance >= 0.0,
                 "--min-path-clearance must be a finite distance >= 0 (metres), not {}",

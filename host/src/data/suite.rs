@@ -337,9 +337,7 @@ impl Suite {
 
     /// Writes the suite file to `path` (via a temporary file renamed into place).
     pub fn write(&self, path: &Path) -> Result<()> {
-        let tmp = path.with_extension("tmp");
-        std::fs::write(&tmp, self.to_text()).with_context(|| format!("writing {}", tmp.display()))?;
-        std::fs::rename(&tmp, path).with_context(|| format!("renaming into {}", path.display()))
+        crate::output::write_atomic(path, self.to_text().as_bytes())
     }
 }
 

@@ -22,7 +22,7 @@
 
 use super::{ewap, resample};
 use anyhow::{Context, Result, bail, ensure};
-use std::io::{Read, Write};
+use std::io::Read;
 use std::path::Path;
 
 /// File magic of the training-window format, version 1.
@@ -49,11 +49,7 @@ impl TrainingWindow {
 
 /// Writes windows to `path` atomically (a temporary file renamed into place).
 pub fn write_windows(path: &Path, windows: &[TrainingWindow]) -> Result<()> {
-    let tmp = path.with_extension("tmp");
-    {
-        let mut f = std::io::BufWriter::new(
-            std::fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?,
-        );
+    crate::output::write_atomic_with(path, |f| {
         f.write_all(&MAGIC)?;
         f.write_all(&u32::try_from(windows.len())?.to_le_bytes())?;
         for w in windows {
@@ -64,10 +60,8 @@ pub fn write_windows(path: &Path, windows: &[TrainingWindow]) -> Result<()> {
                 f.write_all(&v[1].to_le_bytes())?;
             }
         }
-        f.flush()?;
-    }
-    std::fs::rename(&tmp, path).with_context(|| format!("renaming into {}", path.display()))?;
-    Ok(())
+        Ok(())
+    })
 }
 
 /// Reads a training-window file written by [`write_windows`].

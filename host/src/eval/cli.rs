@@ -1,10 +1,12 @@
 //! `flowmppi eval`: closed-loop evaluation of one planner on one robot model over many
 //! scenarios; one CSV row per scenario, then the summary line, printed last on stdout.
 
-use super::csv::{RowLabels, write_file};
+use super::csv::RowLabels;
+use super::journal::Journal;
 use super::metrics::{DEFAULT_DEADLINE_MS, Summary};
-use super::runner::{EpisodeConfig, EvalSpec, run_scenarios};
+use super::runner::{EpisodeConfig, EvalSpec, RunControl, run_scenarios_with};
 use super::scenario::{EnvArgs, EnvSource};
+use crate::output::interrupt;
 use crate::planner_config::PlannerConfigArgs;
 use crate::planners;
 use anyhow::{Result, ensure};
@@ -47,9 +49,14 @@ pub struct EvalArgs {
     /// Number of scenarios.
     #[arg(long, default_value_t = 300)]
     pub scenarios: usize,
-    /// Output CSV, one row per scenario.
+    /// Output CSV, one row per scenario, sorted. Rows are journalled to `OUT.partial` as
+    /// scenarios finish; the file itself appears, whole, when the run ends.
     #[arg(long)]
     pub out: PathBuf,
+    /// Continue an interrupted run from `OUT.partial` (same arguments): finished scenarios
+    /// are kept, the rest run, and the file equals an uninterrupted run's.
+    #[arg(long)]
+    pub resume: bool,
     /// Runs scenarios K..K+N−1 (each scenario is seeded by its own index).
     #[arg(long, default_value_t = 0)]
     pub seed_offset: usize,
@@ -84,7 +91,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
     let threads = a.threads.unwrap_or_else(default_threads);
     ensure!(threads >= 1, "--threads must be at least 1");
     let kind = a.dynamics.kind();
-    super::csv::check_writable(&a.out)?;
+    crate::output::check_writable(&a.out)?;
     let env = EnvSource::from_args(&a.env)?;
     let model = if planners::needs_model(&a.planner) { Some(planners::load_model(a.model.as_deref())?) } else { None };
     let config = a.config.load()?;
@@ -101,11 +108,33 @@ pub fn run(a: EvalArgs) -> Result<()> {
     };
     let planner = a.planner.clone();
     let label = config.label().clone();
-    let factory = move |seed: u64| planners::build_with(&planner, kind.model(), seed, model, &config);
-    let episodes = run_scenarios(&spec, &factory)?;
-    let metrics: Vec<_> = episodes.into_iter().map(|e| e.metrics).collect();
     let labels = RowLabels { env: spec.env.name(), dynamics: kind.name(), planner: name, config: &label };
-    write_file(&a.out, labels, &metrics, !a.no_timing)?;
+    let range = spec.first..spec.first + spec.count;
+    let journal = Journal::open(&a.out, labels, !a.no_timing, a.resume, range)?;
+    if !journal.resumed().is_empty() {
+        eprintln!(
+            "resuming: {} of {} scenarios are in {}; the summary's step times cover the scenarios run now",
+            journal.resumed().len(),
+            spec.count,
+            journal.path().display()
+        );
+    }
+    let factory = move |seed: u64| planners::build_with(&planner, kind.model(), seed, model, &config);
+    interrupt::install();
+    let append = |e: &super::runner::Episode| journal.append(&e.metrics);
+    let ctl = RunControl { skip: Some(journal.resumed()), on_finish: Some(&append), stop: Some(interrupt::flag()) };
+    let episodes = run_scenarios_with(&spec, &factory, &ctl)?;
+    if interrupt::requested() {
+        let done = journal.resumed().len() + episodes.len();
+        anyhow::bail!(
+            "interrupted: {done} of {} scenarios are kept in {}; run the same command with --resume to finish",
+            spec.count,
+            journal.path().display()
+        );
+    }
+    // Resumed rows come back with their per-episode quantiles only, so the summary pools the
+    // step times of the episodes run now.
+    let metrics = journal.finish(episodes.into_iter().map(|e| e.metrics).collect())?;
     eprintln!("wrote {} rows to {}", metrics.len(), a.out.display());
     let errors: usize = metrics.iter().map(|m| m.planner_errors).sum();
     if errors > 0 {

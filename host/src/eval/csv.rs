@@ -53,6 +53,37 @@ pub struct RowLabels<'a> {
     pub config: &'a ConfigLabel,
 }
 
+/// Which of [`COLUMNS`] a file has: all, or all but [`TIMING_COLUMNS`].
+pub fn columns(timing: bool) -> Vec<&'static str> {
+    COLUMNS.iter().copied().filter(|c| timing || !TIMING_COLUMNS.contains(c)).collect()
+}
+
+/// The fields of one row, in [`columns`]`(timing)` order.
+pub fn row_fields(labels: RowLabels<'_>, e: &EpisodeMetrics, timing: bool) -> Vec<String> {
+    let all = [
+        e.scenario.to_string(),
+        labels.env.to_owned(),
+        labels.dynamics.to_owned(),
+        labels.planner.to_owned(),
+        e.steps.to_string(),
+        u8::from(e.collision).to_string(),
+        e.first_collision_step.map(|s| s.to_string()).unwrap_or_default(),
+        e.collision_steps.to_string(),
+        e.reach_m.to_string(),
+        e.min_dist_m.to_string(),
+        e.path_len_m.to_string(),
+        e.step_ms_median.to_string(),
+        e.step_ms_p99.to_string(),
+        e.step_ms_max.to_string(),
+        e.deadline_misses.to_string(),
+        e.planner_errors.to_string(),
+        labels.config.name.clone(),
+        labels.config.sha256.clone(),
+        labels.config.sets.clone(),
+    ];
+    all.into_iter().zip(COLUMNS).filter(|(_, c)| timing || !TIMING_COLUMNS.contains(c)).map(|(v, _)| v).collect()
+}
+
 /// Writes the header and one row per episode; with `timing == false` the timing columns are
 /// left out (a file that must be identical from run to run).
 ///
@@ -60,67 +91,84 @@ pub struct RowLabels<'a> {
 /// I/O errors.
 pub fn write_rows<W: Write>(w: W, labels: RowLabels<'_>, episodes: &[EpisodeMetrics], timing: bool) -> Result<()> {
     let mut wr = ::csv::Writer::from_writer(w);
-    let keep: Vec<bool> = COLUMNS.iter().map(|c| timing || !TIMING_COLUMNS.contains(c)).collect();
-    let pick = |row: Vec<String>| row.into_iter().zip(&keep).filter(|(_, k)| **k).map(|(v, _)| v).collect::<Vec<_>>();
-    wr.write_record(pick(COLUMNS.iter().map(|s| s.to_string()).collect()))?;
+    wr.write_record(columns(timing))?;
     for e in episodes {
-        let row = vec![
-            e.scenario.to_string(),
-            labels.env.to_owned(),
-            labels.dynamics.to_owned(),
-            labels.planner.to_owned(),
-            e.steps.to_string(),
-            u8::from(e.collision).to_string(),
-            e.first_collision_step.map(|s| s.to_string()).unwrap_or_default(),
-            e.collision_steps.to_string(),
-            e.reach_m.to_string(),
-            e.min_dist_m.to_string(),
-            e.path_len_m.to_string(),
-            e.step_ms_median.to_string(),
-            e.step_ms_p99.to_string(),
-            e.step_ms_max.to_string(),
-            e.deadline_misses.to_string(),
-            e.planner_errors.to_string(),
-            labels.config.name.clone(),
-            labels.config.sha256.clone(),
-            labels.config.sets.clone(),
-        ];
-        wr.write_record(pick(row))?;
+        wr.write_record(row_fields(labels, e, timing))?;
     }
     wr.flush()?;
     Ok(())
 }
 
-/// The temporary file next to `path` that [`write_file`] writes before renaming it.
-pub fn partial_path(path: &Path) -> std::path::PathBuf {
-    let mut name = path.file_name().map(|n| n.to_os_string()).unwrap_or_default();
-    name.push(".partial");
-    path.with_file_name(name)
-}
-
-/// Fails at once when `path` could not be written later: creates and removes its
-/// [`partial_path`]. Call it before long work.
-///
-/// # Errors
-/// The directory does not exist or is not writable.
-pub fn check_writable(path: &Path) -> Result<()> {
-    let p = partial_path(path);
-    std::fs::File::create(&p).with_context(|| format!("cannot create {}", path.display()))?;
-    let _ = std::fs::remove_file(&p);
-    Ok(())
-}
-
-/// [`write_rows`] into the file at `path`, atomically: written to [`partial_path`] first and
-/// renamed, so `path` is either the old file or the whole new one.
+/// [`write_rows`] into the file at `path`, atomically (see [`crate::output`]): `path` is
+/// either the old file or the whole new one.
 ///
 /// # Errors
 /// The file cannot be created, written or renamed.
 pub fn write_file(path: &Path, labels: RowLabels<'_>, episodes: &[EpisodeMetrics], timing: bool) -> Result<()> {
-    let tmp = partial_path(path);
-    let f = std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", path.display()))?;
-    write_rows(std::io::BufWriter::new(f), labels, episodes, timing)
-        .with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
+    crate::output::write_atomic_with(path, |w| write_rows(w, labels, episodes, timing))
+}
+
+/// One row read back whole (see [`parse_row`]): the metrics, with `step_ms` empty (a file
+/// keeps the per-episode quantiles, not every step; without timing columns they are NaN and
+/// the misses 0), and the label fields as written.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParsedRow {
+    /// The episode's metrics.
+    pub metrics: EpisodeMetrics,
+    /// `env, dynamics, planner, config, config_sha256, config_set`.
+    pub labels: [String; 6],
+}
+
+/// Parses one record of a file with header `header` ([`columns`] of either kind); `at` names
+/// the file and line in errors.
+///
+/// # Errors
+/// A missing column or a field that does not parse, quoted.
+pub fn parse_row(header: &::csv::StringRecord, rec: &::csv::StringRecord, at: &str) -> Result<ParsedRow> {
+    let get = |name: &str| -> Result<&str> {
+        let c = header.iter().position(|h| h == name).with_context(|| format!("{at}: no column {name:?}"))?;
+        rec.get(c).with_context(|| format!("{at}: no {name} field"))
+    };
+    let int = |name: &str| -> Result<usize> {
+        let v = get(name)?;
+        v.parse().with_context(|| format!("{at}: {name} {v:?} is not a count"))
+    };
+    let num = |name: &str| -> Result<f64> {
+        let v = get(name)?;
+        v.parse().with_context(|| format!("{at}: {name} {v:?} is not a number"))
+    };
+    let timing = header.iter().any(|h| h == "step_ms_median");
+    let opt_num = |name: &str| if timing { num(name) } else { Ok(f64::NAN) };
+    let first = get("first_collision_step")?;
+    let metrics = EpisodeMetrics {
+        scenario: int("scenario")?,
+        steps: int("steps")?,
+        collision: match get("collision")? {
+            "1" => true,
+            "0" => false,
+            v => anyhow::bail!("{at}: collision {v:?} is not 0 or 1"),
+        },
+        first_collision_step: if first.is_empty() {
+            None
+        } else {
+            Some(first.parse().with_context(|| format!("{at}: first_collision_step {first:?} is not a step"))?)
+        },
+        collision_steps: int("collision_steps")?,
+        reach_m: num("reach_m")?,
+        min_dist_m: num("min_dist_m")?,
+        path_len_m: num("path_len_m")?,
+        step_ms: Vec::new(),
+        step_ms_median: opt_num("step_ms_median")?,
+        step_ms_p99: opt_num("step_ms_p99")?,
+        step_ms_max: opt_num("step_ms_max")?,
+        deadline_misses: if timing { int("deadline_misses")? } else { 0 },
+        planner_errors: int("planner_errors")?,
+    };
+    let labels = ["env", "dynamics", "planner", "config", "config_sha256", "config_set"]
+        .map(|c| get(c).map(str::to_owned))
+        .into_iter()
+        .collect::<Result<Vec<_>>>()?;
+    Ok(ParsedRow { metrics, labels: labels.try_into().expect("six labels") })
 }
 
 /// The outcome columns of one row, read back (everything a front or a table needs).

@@ -218,6 +218,31 @@ pub struct EvalSpec {
 /// # Errors
 /// Bad thread count, a scenario index past the end of a suite, or a failing factory.
 pub fn run_scenarios(spec: &EvalSpec, factory: PlannerFactory<'_>) -> Result<Vec<Episode>> {
+    run_scenarios_with(spec, factory, &RunControl::default())
+}
+
+/// Called with each finished episode, from the worker that ran it (e.g. to journal its row).
+pub type FinishHook<'h> = &'h (dyn Fn(&Episode) -> Result<()> + Sync);
+
+/// How [`run_scenarios_with`] is steered from outside.
+#[derive(Default, Clone, Copy)]
+pub struct RunControl<'c> {
+    /// Scenarios not to run (already done, e.g. resumed from a journal).
+    pub skip: Option<&'c std::collections::BTreeMap<usize, super::metrics::EpisodeMetrics>>,
+    /// Called with each finished episode; an error stops the run and is returned.
+    pub on_finish: Option<FinishHook<'c>>,
+    /// When set (by Ctrl-C, see [`crate::output::interrupt`]), scenarios not yet started are
+    /// not started; the ones running finish (and reach `on_finish`).
+    pub stop: Option<&'c std::sync::atomic::AtomicBool>,
+}
+
+/// [`run_scenarios`], skipping `ctl.skip`, reporting each episode to `ctl.on_finish` as it
+/// ends, and stopping early when `ctl.stop` is set. Returns the episodes it ran, sorted by
+/// index (fewer than asked when stopped: the caller checks the flag).
+///
+/// # Errors
+/// As [`run_scenarios`], or the hook's error.
+pub fn run_scenarios_with(spec: &EvalSpec, factory: PlannerFactory<'_>, ctl: &RunControl<'_>) -> Result<Vec<Episode>> {
     ensure!(spec.threads >= 1, "need at least one thread");
     let end = spec.first.checked_add(spec.count).context("scenario range overflows")?;
     if let Some(n) = spec.env.scenario_count() {
@@ -228,8 +253,9 @@ pub fn run_scenarios(spec: &EvalSpec, factory: PlannerFactory<'_>) -> Result<Vec
         .stack_size(WORKER_STACK_BYTES)
         .build()
         .context("thread pool")?;
-    let bar =
-        if spec.progress { indicatif::ProgressBar::new(spec.count as u64) } else { indicatif::ProgressBar::hidden() };
+    let todo: Vec<usize> = (spec.first..end).filter(|i| ctl.skip.is_none_or(|s| !s.contains_key(i))).collect();
+    let count = todo.len();
+    let bar = if spec.progress { indicatif::ProgressBar::new(count as u64) } else { indicatif::ProgressBar::hidden() };
     if let Ok(style) =
         indicatif::ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len} {elapsed_precise} eta {eta}")
     {
@@ -239,26 +265,32 @@ pub fn run_scenarios(spec: &EvalSpec, factory: PlannerFactory<'_>) -> Result<Vec
     let robot = spec.robot.model();
     // Without a terminal the bar is hidden: log every tenth of the run instead.
     let log_plain = spec.progress && !std::io::stderr().is_terminal();
-    let tenth = (spec.count / 10).max(1);
+    let tenth = (count / 10).max(1);
     let finished = AtomicUsize::new(0);
-    let out: Result<Vec<Episode>> = pool.install(|| {
-        (spec.first..end)
-            .into_par_iter()
+    let stopped = || ctl.stop.is_some_and(|s| s.load(Ordering::SeqCst));
+    let out: Result<Vec<Option<Episode>>> = pool.install(|| {
+        todo.into_par_iter()
             .map(|i| {
+                if stopped() {
+                    return Ok(None);
+                }
                 let mut env = spec.env.build(i).with_context(|| format!("scenario {i}: environment"))?;
                 let mut planner = factory(i as u64).with_context(|| format!("scenario {i}: planner"))?;
                 let ep = run_episode(i, env.as_mut(), robot, planner.as_mut(), &spec.episode, None);
+                if let Some(hook) = ctl.on_finish {
+                    hook(&ep)?;
+                }
                 bar.inc(1);
                 let done = finished.fetch_add(1, Ordering::Relaxed) + 1;
-                if log_plain && (done.is_multiple_of(tenth) || done == spec.count) {
-                    eprintln!("{}: {done}/{} scenarios", bar.prefix(), spec.count);
+                if log_plain && (done.is_multiple_of(tenth) || done == count) {
+                    eprintln!("{}: {done}/{count} scenarios", bar.prefix());
                 }
-                Ok(ep)
+                Ok(Some(ep))
             })
             .collect()
     });
     bar.finish_and_clear();
-    let mut out = out?;
+    let mut out: Vec<Episode> = out?.into_iter().flatten().collect();
     out.sort_by_key(|e| e.metrics.scenario);
     Ok(out)
 }

@@ -42,6 +42,7 @@ pub struct PlotArgs {
 /// Bad arguments, an unknown planner, an environment that cannot be built, or I/O.
 pub fn run(a: PlotArgs) -> Result<()> {
     let kind = a.dynamics.kind();
+    crate::output::check_writable(&a.out)?;
     let source = EnvSource::from_args(&a.env)?;
     let mut env = source.build(a.scenario)?;
     let model = if planners::needs_model(&a.planner) { Some(planners::load_model(a.model.as_deref())?) } else { None };
@@ -61,7 +62,7 @@ pub fn run(a: PlotArgs) -> Result<()> {
     );
     let traj = ep.trajectory.context("the runner recorded no trajectory")?;
     let svg = render_svg(&traj, &PlotOptions { title, ..Default::default() });
-    std::fs::write(&a.out, svg).with_context(|| format!("cannot write {}", a.out.display()))?;
+    crate::output::write_atomic(&a.out, svg.as_bytes())?;
     eprintln!("wrote {}", a.out.display());
     Ok(())
 }

@@ -9,7 +9,9 @@
 //! `K..K+N−1`, written atomically to `runs/` under the SHA-256 of what decides its result (the
 //! resolved configuration of that planner and robot, the environment, the scenarios and the
 //! model), so a rerun skips what is done, and points that resolve to the same settings (say,
-//! a sampler weight for plain MPPI) run once.
+//! a sampler weight for plain MPPI) run once. Within a point, rows are journalled as
+//! scenarios finish (`runs/….csv.partial`, see `eval::journal`): an interrupted sweep (Ctrl-C
+//! stops it after the running scenarios) resumes mid-point.
 //!
 //! Outputs in `--out`: `points.csv` (one row per point and cell, with the Wilson 95 %
 //! interval of the collision rate and the reach tail), `summaries.txt` (one line each) and
@@ -17,11 +19,13 @@
 //! colour per planner, the paper's points beside them).
 
 use crate::eval::cli::{Dynamics, default_threads};
-use crate::eval::csv::{RowLabels, RowOutcome, read_outcomes, write_file};
+use crate::eval::csv::{RowLabels, RowOutcome, read_outcomes};
+use crate::eval::journal::Journal;
 use crate::eval::metrics::{quantile, wilson95};
 use crate::eval::paper;
-use crate::eval::runner::{EpisodeConfig, EvalSpec, run_scenarios};
+use crate::eval::runner::{Episode, EpisodeConfig, EvalSpec, RunControl, run_scenarios_with};
 use crate::eval::scenario::EnvSource;
+use crate::output::interrupt;
 use crate::planner_config::PlannerConfig;
 use crate::plot::front::{FrontPanel, FrontPoint, FrontSeries, render_front};
 use crate::{data::suite, env::SfmParams, planners};
@@ -348,7 +352,7 @@ pub fn panels(results: &[PointResult]) -> Vec<FrontPanel> {
 /// evaluation, or output that cannot be written.
 pub fn run(a: SweepArgs) -> Result<()> {
     ensure!(a.scenarios >= 1, "--scenarios must be at least 1");
-    std::fs::create_dir_all(a.out.join("runs")).with_context(|| format!("cannot create {}/runs", a.out.display()))?;
+    crate::output::check_dir_writable(&a.out.join("runs"))?;
     let threads = a.threads.unwrap_or_else(default_threads);
     let base = match &a.planner_config {
         Some(p) => PlannerConfig::from_file(p)?,
@@ -405,6 +409,7 @@ pub fn run(a: SweepArgs) -> Result<()> {
         }
     }
     let total = jobs.len();
+    interrupt::install();
     let mut results: Vec<PointResult> = Vec::new();
     for (n, (point, sets, env, d, planner, cfg, run)) in jobs.into_iter().enumerate() {
         let kind = d.kind();
@@ -421,13 +426,17 @@ pub fn run(a: SweepArgs) -> Result<()> {
                 progress: true,
             };
             let factory = |seed: u64| planners::build_with(&planner, kind.model(), seed, model, &cfg);
-            let eps = run_scenarios(&spec, &factory)?;
-            let metrics: Vec<_> = eps.into_iter().map(|e| e.metrics).collect();
-            let tmp = path.with_extension("csv.tmp");
             let labels = RowLabels { env: &env.name, dynamics: kind.name(), planner: &planner, config: cfg.label() };
-            write_file(&tmp, labels, &metrics, false)?;
-            std::fs::rename(&tmp, &path)
-                .with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))?;
+            // The point's rows are journalled as scenarios finish; a rerun resumes from them.
+            let journal = Journal::open(&path, labels, false, true, a.seed_offset..a.seed_offset + a.scenarios)?;
+            let append = |e: &Episode| journal.append(&e.metrics);
+            let ctl =
+                RunControl { skip: Some(journal.resumed()), on_finish: Some(&append), stop: Some(interrupt::flag()) };
+            let eps = run_scenarios_with(&spec, &factory, &ctl)?;
+            if interrupt::requested() {
+                bail!("interrupted: rerun the same command to resume (finished points and scenarios are kept)");
+            }
+            journal.finish(eps.into_iter().map(|e| e.metrics).collect())?;
         }
         let rows = read_outcomes(&path)?;
         let r = PointResult { point, sets, env: env.name.clone(), dynamics: kind.name(), planner, run, rows };
@@ -442,12 +451,8 @@ pub fn run(a: SweepArgs) -> Result<()> {
         csv.push('\n');
         let _ = writeln!(lines, "{}", summary_line(r));
     }
-    let write = |name: &str, text: &str| -> Result<()> {
-        let p = a.out.join(name);
-        let tmp = a.out.join(format!("{name}.tmp"));
-        std::fs::write(&tmp, text).with_context(|| format!("cannot write {}", tmp.display()))?;
-        std::fs::rename(&tmp, &p).with_context(|| format!("cannot write {}", p.display()))
-    };
+    let write =
+        |name: &str, text: &str| -> Result<()> { crate::output::write_atomic(&a.out.join(name), text.as_bytes()) };
     write("points.csv", &csv)?;
     write("summaries.txt", &lines)?;
     let title = format!("{} — {} scenarios from {}, base {}", a.title, a.scenarios, a.seed_offset, base.label());

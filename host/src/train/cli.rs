@@ -88,6 +88,7 @@ pub fn train(a: TrainArgs) -> Result<()> {
     let cfg = Config::load(&a.config)?;
     let windows = load_windows(a.windows.as_deref())?;
     let dir = a.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&cfg.name));
+    crate::output::check_dir_writable(&dir)?;
     eprintln!(
         "training {} ({}) on {} windows, {} candle threads{}, run dir {}",
         cfg.name,

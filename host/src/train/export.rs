@@ -85,14 +85,6 @@ pub fn checkpoint_tensors(cfg: &Config, weights: &Path) -> Result<HashMap<String
     varmap_tensors(&vm)
 }
 
-/// Writes `bytes` to `path` atomically.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = path.with_extension("fmb.tmp");
-    std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path)?;
-    Ok(())
-}
-
 /// The f32 sibling of an int8 blob path: `x/name.fmb` → `x/name.f32.fmb`.
 pub fn f32_path(p: &Path) -> PathBuf {
     let stem = p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
@@ -111,10 +103,13 @@ pub fn run(a: &ExportArgs) -> Result<()> {
         "both" => vec![(a.out.clone(), true), (f32_path(&a.out), false)],
         p => bail!("--precision {p:?}: use int8, f32 or both"),
     };
+    for (path, _) in &targets {
+        crate::output::check_writable(path)?;
+    }
     for (path, int8) in targets {
         let bytes = build_blob(arch, &hp, &tensors, int8)?;
         let field = flowmppi_core::field::Field::from_blob(&bytes).map_err(|e| anyhow::anyhow!("self-check: {e}"))?;
-        write_atomic(&path, &bytes)?;
+        crate::output::write_atomic(&path, &bytes)?;
         println!(
             "{}: {} {}, {} parameters, {} MACs at L=80, {:.1} KiB",
             path.display(),

@@ -20,6 +20,7 @@
 use super::config::{Arch, Config, MAX_LEN, MIN_LEN};
 use super::model::{Cond, Net};
 use crate::data::windows::TrainingWindow;
+use crate::output::write_atomic_via;
 use anyhow::{Context, Result, bail};
 use candle_core::{DType, Device, Tensor, Var};
 use candle_nn::{VarBuilder, VarMap};
@@ -338,21 +339,14 @@ pub struct RunState {
     pub best: Option<(u64, f32)>,
 }
 
-fn atomic<F: FnOnce(&Path) -> Result<()>>(path: &Path, f: F) -> Result<()> {
-    let tmp = path.with_extension("tmp");
-    f(&tmp)?;
-    std::fs::rename(&tmp, path).with_context(|| format!("renaming into {}", path.display()))?;
-    Ok(())
-}
-
 /// Writes a checkpoint atomically, file by file (weights and moments first, the state last,
 /// so a state file never points at newer weights than exist).
 pub fn save_checkpoint(dir: &Path, vm: &VarMap, opt: &AdamW, st: &RunState) -> Result<()> {
     std::fs::create_dir_all(dir)?;
     let p = CkptPaths::new(dir);
-    atomic(&p.weights, |t| Ok(vm.save(t)?))?;
-    atomic(&p.optim, |t| Ok(candle_core::safetensors::save(&opt.tensors(), t)?))?;
-    atomic(&p.state, |t| Ok(std::fs::write(t, toml::to_string(st)?)?))?;
+    write_atomic_via(&p.weights, |t| Ok(vm.save(t)?))?;
+    write_atomic_via(&p.optim, |t| Ok(candle_core::safetensors::save(&opt.tensors(), t)?))?;
+    write_atomic_via(&p.state, |t| Ok(std::fs::write(t, toml::to_string(st)?)?))?;
     Ok(())
 }
 
@@ -440,7 +434,7 @@ pub fn run(cfg: &Config, windows: &[TrainingWindow], o: &RunOptions) -> Result<R
             (acc, nacc) = (0.0, 0);
             if st.best.is_none_or(|b| last_val < b.1) {
                 st.best = Some((st.step, last_val));
-                atomic(&o.dir.join("best.safetensors"), |t| Ok(vm.save(t)?))?;
+                write_atomic_via(&o.dir.join("best.safetensors"), |t| Ok(vm.save(t)?))?;
             }
             if !o.progress {
                 let h = st.history.last().expect("pushed");
