@@ -58,11 +58,7 @@ fn build_suite_replay_and_info() {
 
 #[test]
 fn build_train_on_real_data() {
-    let d = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/data");
-    if !d.is_dir() {
-        println!("SKIPPED: pedestrian data not found at {}", d.display());
-        return;
-    }
+    let Some(d) = flowmppi_host::test_data_dir() else { return };
     let out = tmp("train.bin");
     let (ok, text) = flowmppi(&["data", "build-train", "--data", d.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert!(ok, "{text}");

@@ -1,18 +1,12 @@
-//! Checks on the real pedestrian data in `/work/shared/data` (found as
-//! `$CARGO_MANIFEST_DIR/../../shared/data`). Each test prints a message and passes when the
-//! data is absent, so the suite still runs on a machine without it.
+//! Checks on the real pedestrian data (found by [`flowmppi_host::test_data_dir`]). Each test
+//! prints a message and passes when the data is absent, so the suite still runs on a machine
+//! without it, except in CI, where missing data fails.
 
 use flowmppi_host::data::{AgentLabel, LoadCounts, ewap, resample, sdd, sgan, suite, vsp, windows};
 use std::path::PathBuf;
 
 fn data_dir() -> Option<PathBuf> {
-    let d = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/data");
-    if d.is_dir() {
-        Some(d)
-    } else {
-        println!("SKIPPED: pedestrian data not found at {} (needs the shared data checkout)", d.display());
-        None
-    }
+    flowmppi_host::test_data_dir()
 }
 
 fn median_speed(tracks: &[flowmppi_host::data::Track]) -> f64 {

@@ -10,16 +10,14 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 fn zara01() -> Option<PathBuf> {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/data/ucy/sgan/all_data/crowds_zara01.txt");
-    p.is_file().then_some(p)
+    let p = flowmppi_host::test_data_dir()?.join("ucy/sgan/all_data/crowds_zara01.txt");
+    assert!(p.is_file(), "the data directory has no {}", p.display());
+    Some(p)
 }
 
 #[test]
 fn replay_runs_and_is_batch_independent() {
-    let Some(f) = zara01() else {
-        eprintln!("shared data not found; skipped");
-        return;
-    };
+    let Some(f) = zara01() else { return };
     let s = suite::build_suite_from_sgan_file(&f, suite::SUITE_SIZE, &suite::SuiteRule::default()).unwrap();
     assert!(s.len() >= 6);
     let env = EnvSource::Replay { name: "replay", suite: Arc::new(s) };

@@ -52,11 +52,83 @@ fn every_cfm_planner_is_deterministic_for_a_seed() {
 
 #[test]
 fn warm_start_options_and_cold_sampling_all_run() {
+    let mut runs = Vec::new();
     for warm in [None, Some(WarmSource::CfmSample), Some(WarmSource::Refined)] {
         let (bits, min_d) = run(Refinement::ModeSelective, warm, RobotKind::Unicycle, 1);
         assert_eq!(bits.len(), 80);
         assert!(min_d.is_finite());
+        runs.push(bits);
     }
+    assert_ne!(runs[0], runs[1], "a warm start changes the plans");
+    assert_ne!(runs[1], runs[2], "the warm source changes the plans");
+}
+
+/// One step of a planner with warm source `warm` after `steps` earlier steps; returns the
+/// plan's sequence, the state it was planned from, and the warm start it left.
+fn warm_after(
+    warm: Option<WarmSource>,
+    r: Refinement,
+    kind: RobotKind,
+    steps: usize,
+) -> (Vec<Vec2>, RobotState, Vec<Vec2>) {
+    let mut cfg = CfmPlannerConfig::reference(kind, r);
+    cfg.mppi.samples = 30;
+    cfg.warm = warm;
+    let robot = kind.model();
+    let mut p = Box::new(Small::new(field(), robot, cfg, 3).unwrap());
+    assert!(p.warm_start().is_empty(), "nothing before the first plan");
+    let hs = [Human::new(Vec2::new(2.0, 2.5), Vec2::new(-0.2, -0.3))];
+    let mut s = RobotState::AT_REST_ORIGIN;
+    let mut seq = Vec::new();
+    let mut from = s;
+    for t in 0..=steps {
+        let now: Vec<Human> = hs.iter().map(|h| Human::new(h.predict(t), h.vel)).collect();
+        let plan = p.plan(&Observation { robot: s, goal: Vec2::new(6.0, 6.0), humans: &now }).unwrap();
+        seq = plan.sequence.to_vec();
+        from = s;
+        s = robot.step(&s, plan.control);
+    }
+    (seq, from, p.warm_start().to_vec())
+}
+
+/// The tracked point's velocities along `seq` rolled out from `s` (what `Refined` keeps).
+fn rolled_out_velocities(kind: RobotKind, s: RobotState, seq: &[Vec2]) -> Vec<Vec2> {
+    let robot = kind.model();
+    let (mut s, mut out) = (s, Vec::new());
+    let mut p = robot.tracked_point(&s);
+    for u in seq {
+        s = robot.step(&s, *u);
+        let q = robot.tracked_point(&s);
+        out.push((q - p) / flowmppi_core::DT);
+        p = q;
+    }
+    out
+}
+
+#[test]
+fn each_warm_source_keeps_what_it_says() {
+    for kind in [RobotKind::Unicycle, RobotKind::DoubleIntegrator] {
+        // Refined: the refined plan itself, rolled out and differenced, bit for bit.
+        let (seq, from, warm) = warm_after(Some(WarmSource::Refined), Refinement::ModeSelective, kind, 2);
+        assert_eq!(warm.len(), seq.len());
+        assert_eq!(warm, rolled_out_velocities(kind, from, &seq), "{kind:?}: Refined keeps the refined plan");
+        // CfmSample: the sample before refinement, which the refinement moved.
+        let (seq, from, warm) = warm_after(Some(WarmSource::CfmSample), Refinement::ModeSelective, kind, 2);
+        assert_eq!(warm.len(), seq.len());
+        let refined = rolled_out_velocities(kind, from, &seq);
+        let gap = warm.iter().zip(&refined).map(|(a, b)| (a - b).norm()).fold(0.0f32, f32::max);
+        assert!(gap > 1e-3, "{kind:?}: CfmSample keeps the unrefined sample (gap {gap})");
+        // None: nothing is kept.
+        let (_, _, warm) = warm_after(None, Refinement::ModeSelective, kind, 2);
+        assert!(warm.is_empty());
+    }
+    // Without refinement the single integrator executes the sample's velocities (inside its
+    // limits), so both sources keep nearly the same sequence.
+    let kind = RobotKind::SingleIntegrator;
+    let (_, _, a) = warm_after(Some(WarmSource::CfmSample), Refinement::None, kind, 2);
+    let (_, _, b) = warm_after(Some(WarmSource::Refined), Refinement::None, kind, 2);
+    let gap = a.iter().zip(&b).map(|(a, b)| (a - b).norm()).fold(0.0f32, f32::max);
+    assert!(!a.is_empty() && gap < 1e-4, "sample and executed plan agree without refinement: {gap}");
 }
 
 #[test]

@@ -8,7 +8,11 @@
 use flowmppi_core::{
     Human, Observation, RobotState, Scene, Vec2,
     cost::proximity,
-    reward::{GuidanceParams, GuidanceScene, cbf_reward, cbf_reward_grad, goal_reward, goal_reward_grad},
+    lanes::LANES,
+    reward::{
+        GuidanceParams, GuidanceScene, cbf_reward, cbf_reward_grad, cbf_reward_grad_lanes, goal_reward,
+        goal_reward_grad,
+    },
 };
 use nalgebra::Vector2;
 use proptest::prelude::*;
@@ -120,6 +124,38 @@ proptest! {
         let r64 = cbf_reward(&gs, &u64s).unwrap();
         if (r32 - r64).abs() <= 1e-4 * r64.abs().max(1e-6) {
             prop_assert!(err / scale < 1e-3, "f32 vs f64 relative error {}", err / scale);
+        }
+    }
+
+    #[test]
+    fn batched_cbf_gradient_matches_finite_differences((scene, lag, origin) in scene_strategy(), u in seq_strategy()) {
+        // `cbf_reward_grad_lanes` is what the planner runs. Each lane gets its own scaling of
+        // the sequence; its f32 gradient is checked against central differences of the f64
+        // reward at the same (f32) point, with the same switch rule and a tolerance that
+        // leaves room for f32 rounding (as `f32_gradient_agrees_with_f64`).
+        let gs = GuidanceScene::new(&scene, &GuidanceParams::default(), origin, lag).unwrap();
+        let len = u.len();
+        let lanes: Vec<Vec<Vec2>> = (0..LANES)
+            .map(|l| u.iter().map(|v| Vec2::new(v.x as f32, v.y as f32) * (1.0 - 0.07 * l as f32)).collect())
+            .collect();
+        let mut grads: Vec<Vec<Vec2>> = vec![vec![Vec2::zeros(); len]; LANES];
+        let useqs: [&[Vec2]; LANES] = core::array::from_fn(|l| lanes[l].as_slice());
+        let r = {
+            let mut it = grads.iter_mut();
+            let mut gs_mut: [&mut [Vec2]; LANES] = core::array::from_fn(|_| it.next().unwrap().as_mut_slice());
+            cbf_reward_grad_lanes(&gs, &useqs, len, &mut gs_mut).unwrap()
+        };
+        for l in 0..LANES {
+            let u64s: Vec<Vector2<f64>> = lanes[l].iter().map(|v| Vector2::new(v.x as f64, v.y as f64)).collect();
+            let r64 = cbf_reward(&gs, &u64s).unwrap();
+            // Skip a lane where f32 rounding flips a switch (the values disagree).
+            if (r[l] as f64 - r64).abs() > 1e-4 * r64.abs().max(1e-6) {
+                continue;
+            }
+            let g64: Vec<Vector2<f64>> = grads[l].iter().map(|v| Vector2::new(v.x as f64, v.y as f64)).collect();
+            let (err, skipped) = check_gradient(&|w| cbf_reward(&gs, w).unwrap(), &u64s, &g64);
+            prop_assert!(err < 2e-3, "lane {}: relative gradient error {}", l, err);
+            prop_assert!(skipped <= 1 + 2 * len / 50, "lane {}: skipped {} of {}", l, skipped, 2 * len);
         }
     }
 

@@ -283,6 +283,15 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         self.controls.get(b).map(|c| &c[..self.horizon])
     }
 
+    /// The sequence that warm-starts the next step's generation: world-frame velocities of the
+    /// robot's tracked point, m/s, one per step of the last plan's horizon. With
+    /// [`WarmSource::CfmSample`] the winning guided sample before refinement, with
+    /// [`WarmSource::Refined`] the refined plan rolled out through the robot model and
+    /// differenced; empty before the first plan and when warm starts are off.
+    pub fn warm_start(&self) -> &[Vec2] {
+        if self.cfg.warm.is_none() { &[] } else { &self.prev_world[..self.prev_len] }
+    }
+
     /// The guided sampler of the last step (model-frame sequences).
     pub fn sampler(&self) -> &GuidedSampler<S, H> {
         &self.sampler
