@@ -20,12 +20,13 @@ use crate::{
     },
     eval::cli::Dynamics,
     eval::metrics::quantile,
+    eval::runner::{EpisodeConfig, Record, run_episode},
     planner_config::{PlannerConfig, PlannerConfigArgs},
     planners,
     plot::step_times::{Series, render_step_times},
 };
 use anyhow::{Context, Result, ensure};
-use flowmppi_core::{Observation, Robot, RobotModel, RobotState, Vec2};
+use flowmppi_core::{Observation, Robot, RobotState, Vec2};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -81,28 +82,23 @@ pub struct BenchResult {
 /// The steps of one closed-loop episode: what the planner observed at each step.
 type Recording = Vec<(RobotState, Vec<flowmppi_core::Human>)>;
 
-/// Records `steps` steps of scenario `scenario` (the planner drives, the crowd reacts), and the
-/// observation after them: `steps + 1` entries.
+/// Records the first `steps` steps of scenario `scenario` (the planner drives, the crowd
+/// reacts): what the planner observed at each, at most the episode's length.
 fn record(
     planner: &mut dyn flowmppi_core::Planner,
     robot: &Robot,
     env: &mut SocialForceEnv,
     steps: usize,
 ) -> Result<Recording> {
-    let goal = env.goal();
-    let mut state = env.robot_start();
-    let mut humans = Vec::new();
-    let mut recorded = Vec::with_capacity(steps + 1);
-    for _ in 0..steps {
-        env.observe(&mut humans);
-        recorded.push((state, humans.clone()));
-        let plan = planner.plan(&Observation { robot: state, goal, humans: &humans })?;
-        state = robot.step(&state, plan.control);
-        env.step(&state);
-    }
-    env.observe(&mut humans);
-    recorded.push((state, humans));
-    Ok(recorded)
+    let cfg = EpisodeConfig {
+        record: Record { trajectory: true, plan_steps: Vec::new() },
+        max_steps: Some(steps),
+        ..EpisodeConfig::default()
+    };
+    let ep = run_episode(0, env, *robot, planner, &cfg, None);
+    ensure!(ep.metrics.planner_errors == 0, "the planner failed {} times while recording", ep.metrics.planner_errors);
+    let t = ep.trajectory.context("the episode driver recorded no trajectory")?;
+    Ok(t.robot.into_iter().zip(t.observed).collect())
 }
 
 /// The planner `name` on scenario `a.scenario`, with the goal and the first `steps` steps of
@@ -118,7 +114,6 @@ fn setup(
     let robot = a.dynamics.kind().model();
     let mut env = SocialForceEnv::new(SfmParams::default(), a.scenario)?;
     let goal = env.goal();
-    let steps = steps.min(env.steps());
     let mut planner = planners::build_with(name, robot, a.scenario, model, config)?;
     let recorded = record(planner.as_mut(), &robot, &mut env, steps)?;
     Ok((planner, goal, recorded))
@@ -140,12 +135,12 @@ pub fn bench_planner(
     config: &PlannerConfig,
 ) -> Result<BenchResult> {
     // Record the warm-up episode once.
-    let (mut planner, goal, recorded) = setup(name, a, model, config, a.at_step)?;
+    let (mut planner, goal, recorded) = setup(name, a, model, config, a.at_step.saturating_add(1))?;
     ensure!(
         recorded.len() == a.at_step + 1,
-        "--at-step {} is past the end of the {}-step episode",
+        "--at-step {} is past the last step ({}) of the episode",
         a.at_step,
-        recorded.len() - 1
+        recorded.len().saturating_sub(1)
     );
     // Each timed call: a fresh episode replayed to `at_step` (warm start and horizon as in a
     // real run), then the one planning step that is timed.
@@ -200,7 +195,7 @@ pub fn bench_episode(
     config: &PlannerConfig,
 ) -> Result<EpisodeBench> {
     let (mut planner, goal, recorded) = setup(name, a, model, config, usize::MAX)?;
-    let steps = recorded.len() - 1;
+    let steps = recorded.len();
     let mut times = vec![Vec::with_capacity(a.iters); steps];
     // The horizon each step planned over (the same in every replay).
     let mut horizons = vec![0; steps];
@@ -259,7 +254,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
         crate::output::check_writable(p)?;
     }
     if a.episode {
-        return run_episode(&a, model, &config);
+        return run_episode_bench(&a, model, &config);
     }
     for name in &a.planner {
         let r = bench_planner(name, &a, model, &config)?;
@@ -278,7 +273,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
 }
 
 /// `flowmppi bench --episode`: one summary line per planner, and the per-step CSV.
-fn run_episode(a: &BenchArgs, model: Option<&'static [u8]>, config: &PlannerConfig) -> Result<()> {
+fn run_episode_bench(a: &BenchArgs, model: Option<&'static [u8]>, config: &PlannerConfig) -> Result<()> {
     let label = config.label();
     let mut csv = match &a.out {
         Some(p) => {
@@ -373,8 +368,10 @@ mod tests {
         zero.iters = 0;
         assert!(bench_episode("mppi", &zero, None, &PlannerConfig::builtin()).is_err());
         let mut late = args(false);
-        late.at_step = 81;
+        late.at_step = 80;
         let e = bench_planner("mppi", &late, None, &PlannerConfig::builtin()).unwrap_err().to_string();
-        assert!(e.contains("past the end of the 80-step episode"), "{e}");
+        assert!(e.contains("past the last step (79)"), "{e}");
+        late.at_step = 79;
+        assert!(bench_planner("mppi", &late, None, &PlannerConfig::builtin()).is_ok(), "the last step is timed");
     }
 }

@@ -10,10 +10,11 @@
 //! File format "FMSC" version 1 (little-endian): see `firmware/src/scenario.rs`, the decoder
 //! that both the firmware and `tests/tests/firmware_replay.rs` use.
 
-use crate::env::{Environment, SfmParams, SocialForceEnv};
+use crate::env::{SfmParams, SocialForceEnv};
+use crate::eval::runner::{EpisodeConfig, Record, run_episode};
 use crate::planners;
-use anyhow::{Result, ensure};
-use flowmppi_core::{Human, Planner, RobotKind, RobotModel, RobotState, Vec2};
+use anyhow::{Context, Result, ensure};
+use flowmppi_core::{Human, Planner, RobotKind, RobotState, Vec2};
 use std::path::PathBuf;
 
 /// The format's magic and version (must match `firmware/src/scenario.rs`).
@@ -40,20 +41,14 @@ pub struct RecordedStep {
 pub fn record(scenario: u64, steps: usize, planner: &mut dyn Planner) -> Result<Vec<RecordedStep>> {
     let robot = RobotKind::Unicycle.model();
     let mut env = SocialForceEnv::new(SfmParams::default(), scenario)?;
-    let p = planner;
-    let goal = env.goal();
-    let mut state = env.robot_start();
-    let mut observed = Vec::new();
-    let mut out = Vec::with_capacity(steps);
-    for _ in 0..steps.min(env.steps()) {
-        env.observe(&mut observed);
-        let obs = flowmppi_core::Observation { robot: state, goal, humans: &observed };
-        let control = p.plan(&obs).map(|plan| plan.control).unwrap_or_else(|_| Vec2::zeros());
-        out.push(RecordedStep { robot: state, goal, humans: observed.clone() });
-        state = robot.step(&state, control);
-        env.step(&state);
-    }
-    Ok(out)
+    let cfg = EpisodeConfig {
+        record: Record { trajectory: true, plan_steps: Vec::new() },
+        max_steps: Some(steps),
+        ..EpisodeConfig::default()
+    };
+    let ep = run_episode(scenario as usize, &mut env, robot, planner, &cfg, None);
+    let t = ep.trajectory.context("the episode driver recorded no trajectory")?;
+    Ok(t.robot.iter().zip(t.observed).map(|(s, humans)| RecordedStep { robot: *s, goal: t.goal, humans }).collect())
 }
 
 /// Encodes recorded steps in the "FMSC" v1 format.

@@ -153,3 +153,31 @@ proptest! {
         }
     }
 }
+
+/// `brake` is the fallback control on a planner error: every model ends the step as close to
+/// rest as its limits allow, and a non-finite state gives zero.
+#[test]
+fn brake_brings_each_model_closest_to_rest() {
+    let s = RobotState { pos: Vec2::new(1.0, 2.0), heading: 0.3, vel: Vec2::new(1.5, -0.8) };
+    for m in [flowmppi_core::RobotKind::Unicycle, flowmppi_core::RobotKind::SingleIntegrator] {
+        let robot = m.model();
+        assert_eq!(robot.brake(&s), Vec2::zeros(), "{m:?}");
+        assert_eq!(robot.step(&s, robot.brake(&s)).vel, Vec2::zeros(), "{m:?} stops at once");
+    }
+    let di = flowmppi_core::RobotKind::DoubleIntegrator.model();
+    let slow = RobotState { vel: Vec2::new(0.05, -0.02), ..s };
+    assert_eq!(di.step(&slow, di.brake(&slow)).vel, Vec2::zeros(), "a slow robot stops in one step");
+    // A fast one decelerates at the limit, never past rest.
+    let mut x = s;
+    for _ in 0..200 {
+        let a = di.brake(&x);
+        assert!(di.limits().contains(a));
+        let next = di.step(&x, a);
+        assert!(next.vel.norm() <= x.vel.norm() + 1e-6);
+        assert!(next.vel.x * s.vel.x >= 0.0 && next.vel.y * s.vel.y >= 0.0, "never reverses");
+        x = next;
+    }
+    assert!(x.vel.norm() < 1e-6, "at rest after braking: {:?}", x.vel);
+    let bad = RobotState { vel: Vec2::new(f32::NAN, f32::INFINITY), ..s };
+    assert!(di.brake(&bad).iter().all(|c| c.is_finite()));
+}

@@ -44,6 +44,11 @@ impl RobotModel for DoubleIntegrator {
         self.limits
     }
 
+    fn brake(&self, s: &RobotState) -> Vec2 {
+        // `clamp` turns a NaN component into 0.
+        self.limits.clamp(-s.vel / DT)
+    }
+
     fn track(&self, start: &RobotState, velocities: &[Vec2], controls: &mut [Vec2]) -> Result<RobotState, Error> {
         check_track_args(start, velocities, controls)?;
         let mut s = *start;

@@ -178,6 +178,15 @@ pub trait RobotModel {
     /// The box limits of the controls.
     fn limits(&self) -> ControlLimits;
 
+    /// The control that brings the robot closest to rest in one step, within the limits: the
+    /// safe fallback when a planner fails. Zero for the velocity-controlled models (they
+    /// stop at once); for the double integrator the deceleration `−v/dt`, clamped. A
+    /// non-finite state gives zero.
+    fn brake(&self, s: &RobotState) -> Vec2 {
+        let _ = s;
+        Vec2::zeros()
+    }
+
     /// The point that tracks the single-integrator velocities: the robot centre, or for the
     /// unicycle its control point ahead of the axle.
     fn tracked_point(&self, s: &RobotState) -> Vec2 {
@@ -287,6 +296,13 @@ impl RobotModel for Robot {
             Robot::SingleIntegrator(m) => m.limits(),
             Robot::Unicycle(m) => m.limits(),
             Robot::DoubleIntegrator(m) => m.limits(),
+        }
+    }
+    fn brake(&self, s: &RobotState) -> Vec2 {
+        match self {
+            Robot::SingleIntegrator(m) => m.brake(s),
+            Robot::Unicycle(m) => m.brake(s),
+            Robot::DoubleIntegrator(m) => m.brake(s),
         }
     }
     fn tracked_point(&self, s: &RobotState) -> Vec2 {

@@ -1,12 +1,16 @@
 //! The closed loop: environment → observation → planner → robot model → environment, and
-//! the parallel run over many scenarios.
+//! the parallel run over many scenarios. [`run_episode`] is the one episode driver of the
+//! host: `eval`, `sweep`, `anatomy`, `plot`, `bench` (its recordings) and `firmware-scenario`
+//! all step episodes through it, so they share one fault policy.
 //!
 //! One step `k` (time `k·dt` → `(k+1)·dt`):
 //! 1. `env.observe` gives the observed humans at time `k·dt` (possibly noisy);
 //! 2. `planner.plan(Observation { robot, goal, humans })` is timed with [`Instant`]
 //!    (the call only);
-//! 3. its control is executed with the robot model's `step`; an error executes a zero
-//!    control (stop) and counts as a planner error;
+//! 3. its control is executed with the robot model's `step`. **Fault policy:** when `plan`
+//!    returns an error, the robot brakes ([`RobotModel::brake`]: it stops at once when
+//!    velocity-controlled, decelerates at its limit as a double integrator) and the step
+//!    counts as a planner error; the planner is asked again at the next step;
 //! 4. `env.step(&robot)` moves the humans to time `(k+1)·dt`, seeing the robot already there;
 //! 5. robot and true humans, both at `(k+1)·dt`, go into the metrics.
 
@@ -39,11 +43,18 @@ pub struct EpisodeConfig {
     pub collision_radius: f32,
     /// What to record.
     pub record: Record,
+    /// Stop after this many steps (fewer than the environment's); `None` runs them all.
+    pub max_steps: Option<usize>,
 }
 
 impl Default for EpisodeConfig {
     fn default() -> Self {
-        Self { deadline_ms: DEFAULT_DEADLINE_MS, collision_radius: COLLISION_RADIUS, record: Record::default() }
+        Self {
+            deadline_ms: DEFAULT_DEADLINE_MS,
+            collision_radius: COLLISION_RADIUS,
+            record: Record::default(),
+            max_steps: None,
+        }
     }
 }
 
@@ -132,7 +143,7 @@ pub fn run_episode(
 ) -> Episode {
     let goal = env.goal();
     let mut state = env.robot_start();
-    let steps = env.steps();
+    let steps = cfg.max_steps.map_or(env.steps(), |m| m.min(env.steps()));
     let mut m = MetricsAccumulator::new(scenario, state.pos, cfg.collision_radius, cfg.deadline_ms);
     let mut traj = cfg.record.trajectory.then(|| Trajectory {
         goal,
@@ -150,7 +161,7 @@ pub fn run_episode(
         let ms = t0.elapsed().as_secs_f64() * 1e3;
         let (control, chosen) = match &result {
             Ok(p) => (p.control, snapshot_here.then(|| p.sequence.to_vec())),
-            Err(_) => (Vec2::zeros(), snapshot_here.then(Vec::new)),
+            Err(_) => (robot.brake(&state), snapshot_here.then(Vec::new)),
         };
         m.record_plan(ms, result.is_err());
         let _ = result; // ends the borrow of the planner before the candidate hook
