@@ -146,6 +146,11 @@ fn bad_observations_are_errors_and_the_planner_recovers() {
         p.plan(&Observation { robot: s, goal: Vec2::new(f32::INFINITY, 0.0), humans: &[] }).unwrap_err(),
         Error::InvalidGoal
     );
+    // A finite but absurd velocity overflows the guidance: an error, after which the planner
+    // starts cold and plans again (the fuzzer found it stuck on the bad history once).
+    let wild = RobotState { vel: Vec2::new(1e30, -1e30), ..s };
+    assert_eq!(p.plan(&Observation { robot: wild, goal, humans: &[] }).unwrap_err(), Error::NonFiniteInput);
+    assert!(p.plan(&Observation { robot: s, goal, humans: &[] }).is_ok(), "recovers after the error");
     // A human exactly on the robot, NaN humans, and more humans than capacity: still a plan.
     let mut crowd = vec![Human::new(Vec2::zeros(), Vec2::zeros()), Human::new(Vec2::new(f32::NAN, 1.0), Vec2::zeros())];
     crowd.extend((0..40).map(|i| Human::new(Vec2::new(i as f32 * 0.3, 2.0), Vec2::new(0.0, -0.5))));

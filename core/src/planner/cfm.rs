@@ -522,8 +522,19 @@ fn sample_world(seq: &[Vec2], nh: usize, out: &mut [Vec2], w2m: &WorldToModel) {
 impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS: usize, const W: usize> Planner
     for CfmPlanner<V, N, S, H, KS, W>
 {
+    /// Plans one step. On an error the planner forgets its velocity history and its warm
+    /// start (they may hold what caused it, e.g. a finite but absurd velocity that overflowed
+    /// the guidance), so the next call starts cold; its seed stream and step count go on.
     fn plan(&mut self, obs: &Observation<'_>) -> Result<Plan<'_>, Error> {
-        let cost = self.plan_inner(obs)?;
+        let cost = match self.plan_inner(obs) {
+            Ok(c) => c,
+            Err(e) => {
+                self.history.clear();
+                self.prev_len = 0;
+                self.prev_opt_len = 0;
+                return Err(e);
+            }
+        };
         let seq = &self.solution[..self.horizon];
         Ok(Plan { control: seq[0], sequence: seq, cost })
     }

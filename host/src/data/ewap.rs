@@ -26,9 +26,13 @@ pub const UCY_SECONDS_PER_FRAME: f64 = 0.04;
 /// Loads an `obsmat.txt`; `t = frame · seconds_per_frame` (s), positions `(pos_x, pos_y)` (m).
 /// All agents are [`AgentLabel::Pedestrian`].
 pub fn load_obsmat(path: &Path, seconds_per_frame: f64) -> Result<Vec<Track>> {
-    let s = text::read(path)?;
+    parse_obsmat(path, &text::read(path)?, seconds_per_frame)
+}
+
+/// [`load_obsmat`] on text already read; `path` names the file in errors.
+pub fn parse_obsmat(path: &Path, s: &str, seconds_per_frame: f64) -> Result<Vec<Track>> {
     let mut rows = Vec::new();
-    for (ln, line) in text::lines(&s) {
+    for (ln, line) in text::lines(s) {
         let t = text::tokens(path, ln, line, 8, false)?;
         let frame = text::int(path, ln, 1, t[0])?;
         let id = text::int(path, ln, 2, t[1])?;

@@ -54,10 +54,17 @@ pub fn load_annotations_counted(path: &Path, metres_per_pixel: f64) -> Result<(V
     if !(metres_per_pixel.is_finite() && metres_per_pixel > 0.0) {
         bail!("{}: metres per pixel must be positive, got {metres_per_pixel}", path.display());
     }
-    let s = text::read(path)?;
+    parse_annotations(path, &text::read(path)?, metres_per_pixel)
+}
+
+/// [`load_annotations_counted`] on text already read; `path` names the file in errors.
+pub fn parse_annotations(path: &Path, s: &str, metres_per_pixel: f64) -> Result<(Vec<Track>, AnnotationStats)> {
+    if !(metres_per_pixel.is_finite() && metres_per_pixel > 0.0) {
+        bail!("{}: metres per pixel must be positive, got {metres_per_pixel}", path.display());
+    }
     let mut rows = Vec::new();
     let mut stats = AnnotationStats::default();
-    for (ln, line) in text::lines(&s) {
+    for (ln, line) in text::lines(s) {
         stats.rows += 1;
         let t = text::tokens(path, ln, line, 10, false)?;
         let id = text::int(path, ln, 1, t[0])?;
@@ -93,7 +100,11 @@ pub fn load_annotations_counted(path: &Path, metres_per_pixel: f64) -> Result<(V
 
 /// Parses `estimated_scales.yaml` into `(scene, video) → Scale` (e.g. `("gates", "video2")`).
 pub fn read_scales(path: &Path) -> Result<BTreeMap<(String, String), Scale>> {
-    let s = text::read(path)?;
+    parse_scales(path, &text::read(path)?)
+}
+
+/// [`read_scales`] on text already read; `path` names the file in errors.
+pub fn parse_scales(path: &Path, s: &str) -> Result<BTreeMap<(String, String), Scale>> {
     let mut out = BTreeMap::new();
     let mut scene: Option<String> = None;
     let mut video: Option<(usize, String, Option<f64>, Option<f64>)> = None;
@@ -109,7 +120,7 @@ pub fn read_scales(path: &Path) -> Result<BTreeMap<(String, String), Scale>> {
         }
         Ok(())
     };
-    for (ln, raw) in text::lines(&s) {
+    for (ln, raw) in text::lines(s) {
         let line = raw.split('#').next().unwrap_or("").trim_end();
         if line.trim().is_empty() {
             continue;

@@ -33,9 +33,13 @@ pub fn seconds_per_frame_for(path: &Path) -> f64 {
 /// Loads a sgan file; `t = frame · seconds_per_frame` (s), `(x, y)` in metres. All agents
 /// are [`AgentLabel::Pedestrian`].
 pub fn load_sgan(path: &Path, seconds_per_frame: f64) -> Result<Vec<Track>> {
-    let s = text::read(path)?;
+    parse_sgan(path, &text::read(path)?, seconds_per_frame)
+}
+
+/// [`load_sgan`] on text already read; `path` names the file in errors.
+pub fn parse_sgan(path: &Path, s: &str, seconds_per_frame: f64) -> Result<Vec<Track>> {
     let mut rows = Vec::new();
-    for (ln, line) in text::lines(&s) {
+    for (ln, line) in text::lines(s) {
         let t = text::tokens(path, ln, line, 4, false)?;
         let frame = text::int(path, ln, 1, t[0])?;
         let id = text::int(path, ln, 2, t[1])?;

@@ -347,7 +347,8 @@ pub fn read_suite(path: &Path) -> Result<Suite> {
     parse_suite(path, &s)
 }
 
-fn parse_suite(path: &Path, s: &str) -> Result<Suite> {
+/// [`read_suite`] on text already read; `path` names the file in errors.
+pub fn parse_suite(path: &Path, s: &str) -> Result<Suite> {
     let d = path.display();
     let mut it = text::lines(s);
     let mut next = |what: &str| -> Result<(usize, &str)> {

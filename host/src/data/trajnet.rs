@@ -16,9 +16,13 @@ pub const SECONDS_PER_FRAME: f64 = 0.4 / 12.0;
 
 /// Loads a TrajNet split file; `t = frame · 0.4/12` s, positions in metres.
 pub fn load_trajnet(path: &Path) -> Result<Vec<Track>> {
-    let s = text::read(path)?;
+    parse_trajnet(path, &text::read(path)?)
+}
+
+/// [`load_trajnet`] on text already read; `path` names the file in errors.
+pub fn parse_trajnet(path: &Path, s: &str) -> Result<Vec<Track>> {
     let mut rows = Vec::new();
-    for (ln, line) in text::lines(&s) {
+    for (ln, line) in text::lines(s) {
         let t = text::tokens(path, ln, line, 4, false)?;
         let frame = text::int(path, ln, 1, t[0])?;
         let id = text::int(path, ln, 2, t[1])?;

@@ -35,10 +35,14 @@ pub const UCY_SGAN_H: [[f64; 3]; 3] = [[0.02104651, 0.0, 7.57676355], [0.0, 0.02
 
 /// Reads a 3×3 homography: three non-blank lines of three numbers.
 pub fn read_homography(path: &Path) -> Result<[[f64; 3]; 3]> {
-    let s = text::read(path)?;
+    parse_homography(path, &text::read(path)?)
+}
+
+/// [`read_homography`] on text already read; `path` names the file in errors.
+pub fn parse_homography(path: &Path, s: &str) -> Result<[[f64; 3]; 3]> {
     let mut h = [[0.0; 3]; 3];
     let mut n = 0;
-    for (ln, line) in text::lines(&s) {
+    for (ln, line) in text::lines(s) {
         if n == 3 {
             bail!("{}:{ln}: a homography has 3 rows; extra line {line:?}", path.display());
         }
@@ -66,8 +70,12 @@ pub fn apply_homography(h: &[[f64; 3]; 3], u: f64, v: f64) -> Option<[f64; 2]> {
 /// Loads the splines of a `.vsp` file as tracks of their control points, mapped through `h`
 /// to metres; `t = frame / 25` s. All agents are [`AgentLabel::Pedestrian`].
 pub fn load_vsp(path: &Path, h: &[[f64; 3]; 3]) -> Result<Vec<Track>> {
-    let s = text::read(path)?;
-    let mut it = text::lines(&s);
+    parse_vsp(path, &text::read(path)?, h)
+}
+
+/// [`load_vsp`] on text already read; `path` names the file in errors.
+pub fn parse_vsp(path: &Path, s: &str, h: &[[f64; 3]; 3]) -> Result<Vec<Track>> {
+    let mut it = text::lines(s);
     let count = |it: &mut dyn Iterator<Item = (usize, &str)>, what: &str| -> Result<(usize, usize)> {
         let Some((ln, line)) = it.next() else { bail!("{}: file ends before the {what}", path.display()) };
         let first = line.split_whitespace().next().unwrap_or("");
