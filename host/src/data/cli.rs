@@ -60,7 +60,9 @@ pub struct BuildSuiteArgs {
     /// Which suite.
     #[arg(long, value_enum)]
     pub env: SuiteEnv,
-    /// Data directory (default ../shared/data); for `--env replay`, the Social-GAN file.
+    /// Data directory (default ../shared/data): laid out like `shared/data`, or for `--env sdd`
+    /// also like `shared/data/sdd` (`annotations/` and `estimated_scales.yaml`); for
+    /// `--env replay`, the Social-GAN file.
     #[arg(long)]
     pub data: Option<PathBuf>,
     /// Output suite file.
@@ -80,6 +82,14 @@ pub struct BuildSuiteArgs {
     /// committed rule.
     #[arg(long, default_value_t = 0.0)]
     pub pick_offset: f64,
+    /// Drop candidates whose goal is farther than this from the start (metres): out of reach
+    /// at the robot's 2 m/s in 8 s. 0 turns it off (the suites committed before 2026-12-16).
+    #[arg(long, default_value_t = 16.0)]
+    pub max_goal_distance: f64,
+    /// Drop candidates whose recorded agent moves faster than this (m/s, over any 1 s of the
+    /// window): mislabelled cyclists. 0 turns it off (the suites committed before 2026-12-16).
+    #[arg(long, default_value_t = 2.5)]
+    pub max_agent_speed: f64,
 }
 
 /// `data suite-info`.
@@ -134,9 +144,14 @@ pub fn run(c: DataCommand) -> Result<()> {
                 "--pick-offset must lie in [0, 1), not {}",
                 a.pick_offset
             );
+            for (name, v) in [("--max-goal-distance", a.max_goal_distance), ("--max-agent-speed", a.max_agent_speed)] {
+                ensure!(v.is_finite() && v >= 0.0, "{name} must be a finite value >= 0 (0 turns it off), not {v}");
+            }
             let rule = suite::SuiteRule {
                 min_path_clearance: a.min_path_clearance,
                 pick_offset: a.pick_offset,
+                max_goal_distance: a.max_goal_distance,
+                max_agent_speed: a.max_agent_speed,
                 ..Default::default()
             };
             let s = match a.env {

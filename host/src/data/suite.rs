@@ -14,7 +14,12 @@
 //! enters or leaves the view is present only while tracked. A candidate is kept when the
 //! robot agent moves ≥ 2 m start-to-goal, ≥ 3 other agents come within 2 m of its recorded
 //! path (the polyline) at some instant, and no agent is within 1 m of the robot's start at
-//! step 0 (an episode should not begin inside or next to a collision). Optionally
+//! step 0 (an episode should not begin inside or next to a collision). A robot must also be
+//! able to finish it: the goal is at most 16 m from the start (2 m/s for 8 s,
+//! [`SuiteRule::max_goal_distance`]) and the recorded agent never moves faster than 2.5 m/s
+//! over a second ([`SuiteRule::max_agent_speed`]; faster "pedestrians" are mislabelled
+//! cyclists); both were added on 2026-12-16, and 0 turns them off to rebuild older suites. The
+//! `selection` line counts the candidates each condition drops. Optionally
 //! ([`SuiteRule::min_path_clearance`], off by default) a candidate is also dropped when another
 //! agent comes closer than that to the recorded agent at the same instant, i.e. when the
 //! pedestrian the robot replaces would itself count as colliding. Candidates are sorted
@@ -92,7 +97,19 @@ pub struct SuiteRule {
     /// takes the candidates halfway between, a suite disjoint from the default one when
     /// `C ≥ 2n` (for tuning on scenes that the reported suite does not hold).
     pub pick_offset: f64,
+    /// Largest start-to-goal distance, metres: a goal farther than the robot can travel in
+    /// the 8 s episode is out of reach for every planner. The default 16 m is the robot's
+    /// 2 m/s speed limit × 8 s; 0 turns the condition off (the suites committed before
+    /// 2026-12-16 were built without it).
+    pub max_goal_distance: f64,
+    /// Largest speed of the recorded agent, m/s, averaged over any [`SPEED_WINDOW_STEPS`]
+    /// steps (1 s) of the window: a faster "pedestrian" is a mislabelled cyclist or skater.
+    /// The default 2.5 m/s is a brisk walk; 0 turns the condition off.
+    pub max_agent_speed: f64,
 }
+
+/// The interval [`SuiteRule::max_agent_speed`] averages over, steps of 0.1 s (1 s).
+pub const SPEED_WINDOW_STEPS: usize = 10;
 
 impl Default for SuiteRule {
     fn default() -> Self {
@@ -106,6 +123,8 @@ impl Default for SuiteRule {
             robot_labels: vec![AgentLabel::Pedestrian],
             min_path_clearance: 0.0,
             pick_offset: 0.0,
+            max_goal_distance: 16.0,
+            max_agent_speed: 2.5,
         }
     }
 }
@@ -123,6 +142,12 @@ impl SuiteRule {
         };
         if self.pick_offset > 0.0 {
             clearance.push_str(&format!(" pick_offset={}", self.pick_offset));
+        }
+        if self.max_goal_distance > 0.0 {
+            clearance.push_str(&format!(" max_goal_distance={}m", self.max_goal_distance));
+        }
+        if self.max_agent_speed > 0.0 {
+            clearance.push_str(&format!(" max_agent_speed={}m/s_over_1s", self.max_agent_speed));
         }
         format!(
             "dt=0.1 steps={STEPS} start_stride={} max_gap={}s min_displacement={}m near={}m min_near_agents={} \
@@ -447,6 +472,14 @@ fn dist_to_polyline(p: [f64; 2], path: &[[f64; 2]]) -> f64 {
     best
 }
 
+/// The largest speed along `path` (positions 0.1 s apart) averaged over `window` steps, m/s.
+fn max_speed(path: &[[f64; 2]], window: usize) -> f64 {
+    let w = window.max(1);
+    path.windows(w + 1)
+        .map(|s| (s[w][0] - s[0][0]).hypot(s[w][1] - s[0][1]) / (w as f64 * resample::DT))
+        .fold(0.0, f64::max)
+}
+
 /// Why a robot window is not a candidate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Reject {
@@ -461,6 +494,10 @@ enum Reject {
     NotInteractive = 3,
     /// Another agent comes within `min_path_clearance` of the recorded agent.
     PathClearance = 4,
+    /// The goal is farther than `max_goal_distance` from the start.
+    GoalDistance = 5,
+    /// The recorded agent moves faster than `max_agent_speed` over some second.
+    AgentSpeed = 6,
 }
 
 /// One recording resampled, with its pieces grouped by agent id.
@@ -488,8 +525,15 @@ impl<'a> Prepared<'a> {
         let robot_path: Vec<[f64; 2]> =
             (k0..=k1).map(|k| rp.at(k).map(|p| [q4(p[0]), q4(p[1])])).collect::<Option<_>>().ok_or(Reject::Gap)?;
         let (start, goal) = (robot_path[0], robot_path[STEPS]);
-        if (goal[0] - start[0]).hypot(goal[1] - start[1]) < rule.min_displacement {
+        let displacement = (goal[0] - start[0]).hypot(goal[1] - start[1]);
+        if displacement < rule.min_displacement {
             return Err(Reject::Displacement);
+        }
+        if rule.max_goal_distance > 0.0 && displacement > rule.max_goal_distance {
+            return Err(Reject::GoalDistance);
+        }
+        if rule.max_agent_speed > 0.0 && max_speed(&robot_path, SPEED_WINDOW_STEPS) > rule.max_agent_speed {
+            return Err(Reject::AgentSpeed);
         }
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
         for p in &robot_path {
@@ -565,7 +609,7 @@ impl<'a> Prepared<'a> {
 pub fn build_suite(name: &str, sources: &[Source], n: usize, rule: &SuiteRule) -> Suite {
     let prepared: Vec<Prepared> = sources.iter().map(|s| Prepared::new(s, rule)).collect();
     let mut candidates: Vec<(usize, usize, i64)> = Vec::new();
-    let mut rejected = [0usize; 5];
+    let mut rejected = [0usize; 7];
     let mut windows = 0;
     for (si, p) in prepared.iter().enumerate() {
         for (pi, k0) in p.candidate_starts(rule) {
@@ -592,11 +636,17 @@ pub fn build_suite(name: &str, sources: &[Source], n: usize, rule: &SuiteRule) -
             prepared[si].scenario(pi, k0, rule).ok()
         })
         .collect();
-    let path_clearance = if rule.min_path_clearance > 0.0 {
+    let mut path_clearance = if rule.min_path_clearance > 0.0 {
         format!(" rejected_path_clearance={}", rejected[Reject::PathClearance as usize])
     } else {
         String::new()
     };
+    if rule.max_goal_distance > 0.0 {
+        let _ = write!(path_clearance, " rejected_goal_distance={}", rejected[Reject::GoalDistance as usize]);
+    }
+    if rule.max_agent_speed > 0.0 {
+        let _ = write!(path_clearance, " rejected_agent_speed={}", rejected[Reject::AgentSpeed as usize]);
+    }
     let selection = format!(
         "robot_windows={windows} rejected_displacement={} rejected_start_clearance={} rejected_not_interactive={}\
          {path_clearance} candidates={c} picked={}",
@@ -620,12 +670,32 @@ pub fn build_ucy_suite(data_dir: &Path, n: usize, rule: &SuiteRule) -> Result<Su
     Ok(build_suite("ucy", &sources, n, rule))
 }
 
-/// The SDD raw videos a suite uses: every `sdd/annotations/<scene>/<video>/annotations.txt`
-/// whose `estimated_scales.yaml` entry has certainty > 0, in (scene, video number) order, with
-/// their scales.
+/// The SDD directory under `data_dir`: `data_dir/sdd` in a layout like `shared/data`, or
+/// `data_dir` itself when it holds `estimated_scales.yaml` (a directory laid out like
+/// `shared/data/sdd`: `annotations/<scene>/<video>/annotations.txt` and the scales).
+///
+/// # Errors
+/// Neither layout is there.
+pub fn sdd_root(data_dir: &Path) -> Result<std::path::PathBuf> {
+    for dir in [data_dir.join("sdd"), data_dir.to_path_buf()] {
+        if dir.join("estimated_scales.yaml").is_file() {
+            return Ok(dir);
+        }
+    }
+    bail!(
+        "{}: no SDD data: expected estimated_scales.yaml and annotations/<scene>/<video>/annotations.txt there \
+         or in its sdd/ subdirectory",
+        data_dir.display()
+    )
+}
+
+/// The SDD raw videos a suite uses: every `annotations/<scene>/<video>/annotations.txt`
+/// of [`sdd_root`] whose `estimated_scales.yaml` entry has certainty > 0, in (scene, video
+/// number) order, with their scales.
 pub fn sdd_videos(data_dir: &Path) -> Result<Vec<(String, std::path::PathBuf, sdd::Scale)>> {
-    let scales = sdd::read_scales(&data_dir.join("sdd/estimated_scales.yaml"))?;
-    let root = data_dir.join("sdd/annotations");
+    let sdd_dir = sdd_root(data_dir)?;
+    let scales = sdd::read_scales(&sdd_dir.join("estimated_scales.yaml"))?;
+    let root = sdd_dir.join("annotations");
     let mut out = Vec::new();
     let mut scenes: Vec<_> = std::fs::read_dir(&root)
         .with_context(|| format!("listing {}", root.display()))?
@@ -666,7 +736,7 @@ pub fn build_sdd_suite(data_dir: &Path, n: usize, rule: &SuiteRule) -> Result<Su
         let tracks = sdd::load_annotations(&file, scale.metres_per_pixel)?;
         sources.push(Source { name, tracks });
     }
-    ensure!(!sources.is_empty(), "no SDD annotation files under {}", data_dir.join("sdd/annotations").display());
+    ensure!(!sources.is_empty(), "no SDD annotation files under {}", sdd_root(data_dir)?.join("annotations").display());
     Ok(build_suite("sdd", &sources, n, rule))
 }
 
@@ -731,6 +801,35 @@ mod tests {
         let p = text::temp_file("suite_rt", "s.suite", b"");
         s.write(&p).unwrap();
         assert_eq!(read_suite(&p).unwrap(), s);
+    }
+
+    #[test]
+    fn unreachable_goals_and_fast_agents_are_dropped_and_counted() {
+        // Agent 1 as before; 8 runs at 2.4 m/s (walking pace, but 19.2 m in 8 s: out of reach
+        // at 2 m/s); 9 rides at 3 m/s for one second in the middle of a slow walk.
+        let mut src = crossing_source();
+        src.tracks.push(walker(8, [0.0, -1.5], [2.4, 0.0], 0.0, 12.0));
+        let mut bike = walker(9, [0.0, 1.5], [0.5, 0.0], 0.0, 12.0);
+        for (t, p) in &mut bike.samples {
+            p[0] = 0.5 * *t + 2.5 * (*t - 4.0).clamp(0.0, 1.2);
+        }
+        src.tracks.push(bike);
+        let s = build_suite("t", std::slice::from_ref(&src), 300, &SuiteRule::default());
+        assert!(s.scenarios.iter().all(|x| x.robot_id != 8 && x.robot_id != 9), "both dropped");
+        assert!(s.scenarios.iter().any(|x| x.robot_id == 1));
+        let count = |key: &str| -> usize {
+            let v = s.selection.split_whitespace().find_map(|w| w.strip_prefix(key)).unwrap_or_else(|| panic!("{key}"));
+            v.parse().unwrap()
+        };
+        assert!(count("rejected_goal_distance=") >= 1, "{}", s.selection);
+        assert!(count("rejected_agent_speed=") >= 1, "{}", s.selection);
+        assert!(s.rule.contains("max_goal_distance=16m") && s.rule.contains("max_agent_speed=2.5m/s"), "{}", s.rule);
+        // Off, both come back, and the rule text is the one of the older suites.
+        let off = SuiteRule { max_goal_distance: 0.0, max_agent_speed: 0.0, ..SuiteRule::default() };
+        let old = build_suite("t", &[src], 300, &off);
+        assert!(old.scenarios.iter().any(|x| x.robot_id == 8) && old.scenarios.iter().any(|x| x.robot_id == 9));
+        assert!(!old.rule.contains("max_goal") && !old.selection.contains("rejected_goal"), "{}", old.rule);
+        assert!((max_speed(&[[0.0, 0.0], [0.1, 0.0], [0.2, 0.0]], 2) - 1.0).abs() < 1e-12);
     }
 
     #[test]
