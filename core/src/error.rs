@@ -99,6 +99,12 @@ pub enum ConfigError {
     Diversity,
     /// The modes' key point must be at least one step ahead.
     DiversitySteps,
+    /// The safety filter's radius must be finite and ≥ 0 (m).
+    SafetyRadius,
+    /// The safety filter's look-ahead must be 1 to 50 steps.
+    SafetyLookahead,
+    /// The safety filter's escape hold must be 1 step up to the look-ahead.
+    SafetyHold,
 }
 
 impl ConfigError {
@@ -134,6 +140,9 @@ impl ConfigError {
             ConfigError::ArrivalSpeed => "sampler.arrival_speed",
             ConfigError::Diversity => "refine.diversity_m",
             ConfigError::DiversitySteps => "refine.diversity_steps",
+            ConfigError::SafetyRadius => "safety.radius_m",
+            ConfigError::SafetyLookahead => "safety.lookahead_steps",
+            ConfigError::SafetyHold => "safety.hold_steps",
         }
     }
 
@@ -164,6 +173,9 @@ impl ConfigError {
             ConfigError::CostWeight => "every weight must be finite and not negative",
             ConfigError::CostDecay => "must lie in [0, 1]",
             ConfigError::CostCap => "must be finite and at least 1",
+            ConfigError::SafetyRadius => "must be finite and not negative",
+            ConfigError::SafetyLookahead => "must be 1 to 50 steps",
+            ConfigError::SafetyHold => "must be 1 step up to the look-ahead",
         }
     }
 }

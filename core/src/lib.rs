@@ -36,6 +36,10 @@
 //!    │
 //!    ▼
 //! Plan: control to execute + planned sequence  planner
+//!    │
+//!    ▼
+//! Safety filter (optional): brake or escape    safety
+//!    when braking after the control is unsafe
 //! ```
 //!
 //! ## Units and frames
@@ -67,6 +71,7 @@ pub mod real;
 pub mod reward;
 pub mod rng;
 pub mod robot;
+pub mod safety;
 pub mod sampler;
 pub mod scene;
 pub mod select;

@@ -6,6 +6,7 @@
 
 use crate::planner_config::PlannerConfig;
 use anyhow::{Context, Result, bail};
+use flowmppi_core::safety::{SafetyFilter, SafetyFiltered};
 use flowmppi_core::{
     Planner, Robot,
     field::Field,
@@ -130,6 +131,21 @@ pub fn build_with(
         bail!("unknown planner {name:?}; known: {NAMES:?}");
     }
     let settings = config.settings(name, robot.kind())?;
+    let planner = build_planner(name, robot, seed, model, &settings)?;
+    if !settings.safety.enabled {
+        return Ok(planner);
+    }
+    let filter = SafetyFilter::new(robot.kind(), settings.safety).map_err(|e| anyhow::anyhow!("safety filter: {e}"))?;
+    Ok(Box::new(SafetyFiltered::<_, { flowmppi_core::HORIZON }>::new(planner, filter)))
+}
+
+fn build_planner(
+    name: &str,
+    robot: Robot,
+    seed: u64,
+    model: Option<&'static [u8]>,
+    settings: &crate::planner_config::schema::Settings,
+) -> Result<Box<dyn Planner + Send>> {
     let refinement = match name {
         "mppi" => {
             let cfg = settings.mppi_planner();

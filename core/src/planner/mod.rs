@@ -41,6 +41,32 @@ pub trait Planner {
     /// (for the CFM planners the guidance block, i.e. the index into `w_safe`). For plots
     /// and diagnostics; planners without candidates visit nothing.
     fn candidates(&self, _visit: &mut dyn FnMut(usize, &[Vec2])) {}
+
+    /// Whether a safety filter after the planner ([`crate::safety::SafetyFiltered`]) replaced
+    /// the control of the last step; `false` for planners without one.
+    fn last_step_intervened(&self) -> bool {
+        false
+    }
+}
+
+/// A boxed planner is a planner (host builds, e.g. to put a filter after any planner).
+#[cfg(feature = "std")]
+impl<P: Planner + ?Sized> Planner for std::boxed::Box<P> {
+    fn plan(&mut self, obs: &Observation<'_>) -> Result<Plan<'_>, Error> {
+        (**self).plan(obs)
+    }
+    fn reset(&mut self, seed: u64) {
+        (**self).reset(seed);
+    }
+    fn name(&self) -> &'static str {
+        (**self).name()
+    }
+    fn candidates(&self, visit: &mut dyn FnMut(usize, &[Vec2])) {
+        (**self).candidates(visit);
+    }
+    fn last_step_intervened(&self) -> bool {
+        (**self).last_step_intervened()
+    }
 }
 
 mod cfm;

@@ -2,7 +2,8 @@
 //!
 //! Columns: `scenario, env, dynamics, planner, steps, collision (0/1), first_collision_step
 //! (empty if none), collision_steps, reach_m, min_dist_m (inf without humans), path_len_m,
-//! step_ms_median, step_ms_p99, step_ms_max, deadline_misses, planner_errors, config,
+//! step_ms_median, step_ms_p99, step_ms_max, deadline_misses, planner_errors,
+//! safety_interventions, config,
 //! config_sha256, config_set` (the planner configuration: file name, first 16 hex digits of
 //! its SHA-256, `--set` overrides joined by `;`). Floats are
 //! written in Rust's shortest round-trip form. The timing columns ([`TIMING_COLUMNS`]) vary
@@ -32,6 +33,7 @@ pub const COLUMNS: &[&str] = &[
     "step_ms_max",
     "deadline_misses",
     "planner_errors",
+    "safety_interventions",
     "config",
     "config_sha256",
     "config_set",
@@ -77,6 +79,7 @@ pub fn row_fields(labels: RowLabels<'_>, e: &EpisodeMetrics, timing: bool) -> Ve
         e.step_ms_max.to_string(),
         e.deadline_misses.to_string(),
         e.planner_errors.to_string(),
+        e.safety_interventions.to_string(),
         labels.config.name.clone(),
         labels.config.sha256.clone(),
         labels.config.sets.clone(),
@@ -163,6 +166,12 @@ pub fn parse_row(header: &::csv::StringRecord, rec: &::csv::StringRecord, at: &s
         step_ms_max: opt_num("step_ms_max")?,
         deadline_misses: if timing { int("deadline_misses")? } else { 0 },
         planner_errors: int("planner_errors")?,
+        // Files written before the safety filter existed have no such column.
+        safety_interventions: if header.iter().any(|h| h == "safety_interventions") {
+            int("safety_interventions")?
+        } else {
+            0
+        },
     };
     let labels = ["env", "dynamics", "planner", "config", "config_sha256", "config_set"]
         .map(|c| get(c).map(str::to_owned))

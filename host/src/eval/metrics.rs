@@ -50,8 +50,10 @@ pub struct EpisodeMetrics {
     pub step_ms_max: f64,
     /// Calls slower than the deadline.
     pub deadline_misses: usize,
-    /// Calls that returned an error (the robot then executed a zero control).
+    /// Calls that returned an error (the robot then braked).
     pub planner_errors: usize,
+    /// Steps at which a safety filter after the planner replaced its control.
+    pub safety_interventions: usize,
 }
 
 /// Accumulates one episode's metrics step by step.
@@ -68,6 +70,7 @@ pub struct MetricsAccumulator {
     step_ms: Vec<f64>,
     deadline_misses: usize,
     planner_errors: usize,
+    safety_interventions: usize,
 }
 
 impl MetricsAccumulator {
@@ -85,7 +88,13 @@ impl MetricsAccumulator {
             step_ms: Vec::new(),
             deadline_misses: 0,
             planner_errors: 0,
+            safety_interventions: 0,
         }
+    }
+
+    /// Records that a safety filter replaced the planner's control at this step.
+    pub fn record_intervention(&mut self) {
+        self.safety_interventions += 1;
     }
 
     /// Records one `plan` call: its wall-clock time (ms) and whether it failed.
@@ -138,6 +147,7 @@ impl MetricsAccumulator {
             step_ms: self.step_ms,
             deadline_misses: self.deadline_misses,
             planner_errors: self.planner_errors,
+            safety_interventions: self.safety_interventions,
         }
     }
 }
@@ -195,6 +205,8 @@ pub struct Summary {
     pub deadline_misses: usize,
     /// Total planner errors.
     pub planner_errors: usize,
+    /// Total steps at which a safety filter replaced the planner's control.
+    pub safety_interventions: usize,
     /// The planner configuration ([`ConfigLabel`]'s text), empty when not recorded.
     pub config: String,
 }
@@ -233,6 +245,7 @@ impl Summary {
             step_ms_p99: quantile(&all, 0.99),
             deadline_misses: episodes.iter().map(|e| e.deadline_misses).sum(),
             planner_errors: episodes.iter().map(|e| e.planner_errors).sum(),
+            safety_interventions: episodes.iter().map(|e| e.safety_interventions).sum(),
             config: String::new(),
         }
     }
@@ -258,6 +271,9 @@ impl std::fmt::Display for Summary {
             self.step_ms_p99,
             self.deadline_misses
         )?;
+        if self.safety_interventions > 0 {
+            write!(f, " safety_interventions={}", self.safety_interventions)?;
+        }
         if !self.config.is_empty() {
             write!(f, " {}", self.config)?;
         }
@@ -352,6 +368,7 @@ mod tests {
             step_ms_max: 3.0,
             deadline_misses: 1,
             planner_errors: 0,
+            safety_interventions: 0,
         };
         let s = Summary::new("sfm", "unicycle", "mppi", &[mk(true, 1.0, 0.4), mk(false, 2.0, f64::INFINITY)]);
         assert_eq!(

@@ -165,6 +165,9 @@ pub fn run_episode(
         };
         m.record_plan(ms, result.is_err());
         let _ = result; // ends the borrow of the planner before the candidate hook
+        if planner.last_step_intervened() {
+            m.record_intervention();
+        }
         if let (Some(t), Some(controls)) = (traj.as_mut(), chosen) {
             let cands = match candidates.as_mut() {
                 Some(h) => h(k, &*planner),

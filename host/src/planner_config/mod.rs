@@ -145,6 +145,7 @@ pub fn reference_settings(kind: RobotKind) -> Settings {
         diversity_steps: c.diversity_steps,
         mppi: m.mppi,
         cost: c.cost,
+        safety: flowmppi_core::safety::SafetyConfig::default(),
         w_safe_scale: 1.0,
         warm_tau: None,
     }
@@ -265,6 +266,7 @@ impl PlannerConfig {
         let s = s.finish().map_err(ctx)?;
         s.cfm(Refinement::ModeSelective).validate().map_err(|e| ctx(KeyError::from_core(e, "refine")))?;
         s.mppi_planner().validate().map_err(|e| ctx(KeyError::from_core(e, "mppi")))?;
+        s.safety.validate().map_err(|e| ctx(KeyError::from_core(e, "safety")))?;
         if s.modes > planners::PAPER_MODES {
             return Err(ctx(KeyError {
                 key: "refine.modes".into(),
@@ -388,6 +390,14 @@ impl Settings {
                 terminal_weight: Some(c.terminal_weight),
                 selection_weight: Some(c.selection_weight),
                 proximity_cap: Some(c.proximity_cap),
+            }),
+            // Only when on, so that the resolved text (and the sweep's run keys) of every
+            // configuration without a filter stays what it was before the filter existed.
+            safety: self.safety.enabled.then_some(SafetyKeys {
+                enabled: Some(true),
+                radius_m: Some(self.safety.radius_m),
+                lookahead_steps: Some(self.safety.lookahead_steps),
+                hold_steps: Some(self.safety.hold_steps),
             }),
             robot: None,
             planner: None,

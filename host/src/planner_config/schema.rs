@@ -36,6 +36,8 @@ pub struct Layer {
     pub mppi: Option<MppiKeys>,
     /// MPPI costs and the mode-selection score (every planner).
     pub cost: Option<CostKeys>,
+    /// The last-resort safety filter after the planner (every planner; off in the reference).
+    pub safety: Option<SafetyKeys>,
     /// Per-robot layers: `unicycle`, `double-integrator`, `single-integrator`.
     pub robot: Option<BTreeMap<String, Layer>>,
     /// Per-planner layers: `mppi`, `cfm`, `cfm-mppi`, `cfm-mppi-star`.
@@ -207,6 +209,20 @@ pub struct CostKeys {
     pub proximity_cap: Option<f32>,
 }
 
+/// `[safety]`: the last-resort safety filter ([`flowmppi_core::safety`]).
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SafetyKeys {
+    /// Run the filter after the planner (false).
+    pub enabled: Option<bool>,
+    /// Distance to keep from every predicted human centre, metres (0.55).
+    pub radius_m: Option<f32>,
+    /// Look-ahead of the check, steps of 0.1 s (10).
+    pub lookahead_steps: Option<usize>,
+    /// Steps an escape control is held before braking (5).
+    pub hold_steps: Option<usize>,
+}
+
 /// Every setting of every planner, resolved for one robot and planner.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Settings {
@@ -232,6 +248,8 @@ pub struct Settings {
     pub mppi: MppiParams,
     /// Costs.
     pub cost: CostParams,
+    /// The safety filter.
+    pub safety: flowmppi_core::safety::SafetyConfig,
     /// `sampler.w_safe_scale` in force (applied by [`Settings::finish`]).
     pub w_safe_scale: f32,
     /// `warm.tau` in force, unless a later layer gave a warm schedule (applied by
@@ -422,6 +440,13 @@ impl Layer {
             set(&mut p.terminal_weight, c.terminal_weight);
             set(&mut p.selection_weight, c.selection_weight);
             set(&mut p.proximity_cap, c.proximity_cap);
+        }
+        if let Some(k) = &self.safety {
+            let p = &mut s.safety;
+            set(&mut p.enabled, k.enabled);
+            set(&mut p.radius_m, k.radius_m);
+            set(&mut p.lookahead_steps, k.lookahead_steps);
+            set(&mut p.hold_steps, k.hold_steps);
         }
         Ok(())
     }
