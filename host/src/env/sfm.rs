@@ -36,6 +36,9 @@ use flowmppi_core::{
 /// Mixed into the scenario seed to seed the observation-noise stream.
 pub const NOISE_STREAM: u64 = 0x6E6F_6973_655F_7331;
 
+/// The stream [`SfmParams::far`] draws the robot's goal from (`seed ^ FAR_GOAL_STREAM`).
+pub const FAR_GOAL_STREAM: u64 = 0x6661_725F_676F_616C;
+
 /// Most rejection-sampling tries per drawn point before giving up with an error.
 const MAX_TRIES: usize = 100_000;
 
@@ -132,6 +135,21 @@ impl SfmParams {
     /// The reference crowd observed with σ = 0.05 m position noise (`sfm-noisy`).
     pub fn noisy() -> Self {
         Self { obs_noise_sigma: 0.05, ..Self::default() }
+    }
+
+    /// A long episode for deployment checks (`sfm-far`): 400 steps (40 s), the robot's goal
+    /// 10–20 m from its start at (0, 0) in a direction drawn per scenario within the first
+    /// quadrant, in a square area from −2 m to 2 m past the goal's larger coordinate, with the
+    /// reference crowd's density (0.2 humans per m², at most 80 humans).
+    pub fn far(scenario: u64) -> Self {
+        let mut rng = Xoshiro128pp::from_u64(scenario ^ FAR_GOAL_STREAM);
+        let d = rng.uniform(10.0, 20.0);
+        let a = rng.uniform(0.0, core::f32::consts::FRAC_PI_2);
+        let goal = Vec2::new(d * a.cos(), d * a.sin());
+        let hi = goal.x.max(goal.y) + 2.0;
+        let side = hi + 2.0;
+        let humans = ((0.2 * side * side).round() as usize).min(80);
+        Self { humans, robot_goal: goal, steps: 400, area_lo: -2.0, area_hi: hi, ..Self::default() }
     }
 
     /// Checks that every value is finite and in range.
@@ -429,6 +447,22 @@ impl Environment for SocialForceEnv {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn far_episodes_have_far_goals_and_the_reference_density() {
+        for i in 0..50 {
+            let p = SfmParams::far(i);
+            let d = p.robot_goal.norm();
+            assert!((10.0..20.0).contains(&d) && p.robot_goal.x >= 0.0 && p.robot_goal.y >= 0.0, "{i}: {d}");
+            assert_eq!(p.steps, 400);
+            let side = p.area_hi - p.area_lo;
+            assert!(p.robot_goal.x <= p.area_hi - 1.99 && p.robot_goal.y <= p.area_hi - 1.99);
+            assert!((p.humans as f32 - 0.2 * side * side).abs() <= 1.0 || p.humans == 80, "{i}: {}", p.humans);
+            assert_eq!(p, SfmParams::far(i), "deterministic");
+            SocialForceEnv::new(p, i).unwrap();
+        }
+        assert_ne!(SfmParams::far(0).robot_goal, SfmParams::far(1).robot_goal);
+    }
 
     #[test]
     fn analytic_gradient_matches_central_difference() {

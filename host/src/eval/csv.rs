@@ -3,7 +3,8 @@
 //! Columns: `scenario, env, dynamics, planner, steps, collision (0/1), first_collision_step
 //! (empty if none), collision_steps, reach_m, min_dist_m (inf without humans), path_len_m,
 //! step_ms_median, step_ms_p99, step_ms_max, deadline_misses, planner_errors,
-//! safety_interventions, config,
+//! safety_interventions, reached_step (first instant within 0.3 m of the goal, empty if
+//! never), drift_after_reach_m (NaN if never reached), config,
 //! config_sha256, config_set` (the planner configuration: file name, first 16 hex digits of
 //! its SHA-256, `--set` overrides joined by `;`). Floats are
 //! written in Rust's shortest round-trip form. The timing columns ([`TIMING_COLUMNS`]) vary
@@ -34,6 +35,8 @@ pub const COLUMNS: &[&str] = &[
     "deadline_misses",
     "planner_errors",
     "safety_interventions",
+    "reached_step",
+    "drift_after_reach_m",
     "config",
     "config_sha256",
     "config_set",
@@ -80,6 +83,8 @@ pub fn row_fields(labels: RowLabels<'_>, e: &EpisodeMetrics, timing: bool) -> Ve
         e.deadline_misses.to_string(),
         e.planner_errors.to_string(),
         e.safety_interventions.to_string(),
+        e.reached_step.map(|s| s.to_string()).unwrap_or_default(),
+        e.drift_after_reach_m.to_string(),
         labels.config.name.clone(),
         labels.config.sha256.clone(),
         labels.config.sets.clone(),
@@ -171,6 +176,15 @@ pub fn parse_row(header: &::csv::StringRecord, rec: &::csv::StringRecord, at: &s
             int("safety_interventions")?
         } else {
             0
+        },
+        reached_step: match header.iter().any(|h| h == "reached_step").then(|| get("reached_step")).transpose()? {
+            None | Some("") => None,
+            Some(v) => Some(v.parse().with_context(|| format!("{at}: reached_step {v:?} is not a step"))?),
+        },
+        drift_after_reach_m: if header.iter().any(|h| h == "drift_after_reach_m") {
+            num("drift_after_reach_m")?
+        } else {
+            f64::NAN
         },
     };
     let labels = ["env", "dynamics", "planner", "config", "config_sha256", "config_set"]

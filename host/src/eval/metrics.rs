@@ -18,6 +18,10 @@ use flowmppi_core::{Human, Vec2};
 /// Collision radius of the protocol, metres (robot–human centre distance).
 pub const COLLISION_RADIUS: f32 = 0.5;
 
+/// The robot has reached its goal once its centre is this close, metres (for
+/// [`EpisodeMetrics::reached_step`]).
+pub const GOAL_TOLERANCE_M: f32 = 0.3;
+
 /// Default planning deadline, milliseconds.
 pub const DEFAULT_DEADLINE_MS: f64 = 100.0;
 
@@ -54,6 +58,12 @@ pub struct EpisodeMetrics {
     pub planner_errors: usize,
     /// Steps at which a safety filter after the planner replaced its control.
     pub safety_interventions: usize,
+    /// The first instant `k` (time `k·dt`) with the robot within [`GOAL_TOLERANCE_M`] of its
+    /// goal, if any: the time to goal is `k·dt`.
+    pub reached_step: Option<usize>,
+    /// After `reached_step`, the largest distance from the goal, metres (how well the goal
+    /// is held; NaN when never reached).
+    pub drift_after_reach_m: f64,
 }
 
 /// Accumulates one episode's metrics step by step.
@@ -71,6 +81,8 @@ pub struct MetricsAccumulator {
     deadline_misses: usize,
     planner_errors: usize,
     safety_interventions: usize,
+    reached_step: Option<usize>,
+    drift_after_reach: f64,
 }
 
 impl MetricsAccumulator {
@@ -89,6 +101,20 @@ impl MetricsAccumulator {
             deadline_misses: 0,
             planner_errors: 0,
             safety_interventions: 0,
+            reached_step: None,
+            drift_after_reach: f64::NAN,
+        }
+    }
+
+    /// Records the robot's distance to its goal at instant `step`, metres.
+    pub fn record_goal_distance(&mut self, step: usize, d: f32) {
+        match self.reached_step {
+            None if d < GOAL_TOLERANCE_M => {
+                self.reached_step = Some(step);
+                self.drift_after_reach = f64::from(d);
+            }
+            Some(_) => self.drift_after_reach = self.drift_after_reach.max(f64::from(d)),
+            None => {}
         }
     }
 
@@ -148,6 +174,8 @@ impl MetricsAccumulator {
             deadline_misses: self.deadline_misses,
             planner_errors: self.planner_errors,
             safety_interventions: self.safety_interventions,
+            reached_step: self.reached_step,
+            drift_after_reach_m: self.drift_after_reach,
         }
     }
 }
@@ -290,6 +318,20 @@ mod tests {
     }
 
     #[test]
+    fn time_to_goal_and_how_well_it_is_held() {
+        let mut m = MetricsAccumulator::new(0, Vec2::zeros(), COLLISION_RADIUS, 100.0);
+        for (k, d) in [(1, 2.0), (2, 0.35), (3, 0.29), (4, 0.1), (5, 0.45), (6, 0.2)] {
+            m.record_goal_distance(k, d);
+        }
+        let e = m.finish(Vec2::zeros());
+        assert_eq!(e.reached_step, Some(3), "first instant strictly within 0.3 m");
+        assert!((e.drift_after_reach_m - 0.45).abs() < 1e-6);
+        let never = MetricsAccumulator::new(0, Vec2::zeros(), COLLISION_RADIUS, 100.0).finish(Vec2::zeros());
+        assert_eq!(never.reached_step, None);
+        assert!(never.drift_after_reach_m.is_nan());
+    }
+
+    #[test]
     fn collision_fires_strictly_below_the_radius() {
         let mut m = MetricsAccumulator::new(0, Vec2::zeros(), COLLISION_RADIUS, 100.0);
         m.record_instant(1, Vec2::new(0.0, 0.0), &[human(0.5, 0.0), human(3.0, 0.0)]);
@@ -369,6 +411,8 @@ mod tests {
             deadline_misses: 1,
             planner_errors: 0,
             safety_interventions: 0,
+            reached_step: None,
+            drift_after_reach_m: f64::NAN,
         };
         let s = Summary::new("sfm", "unicycle", "mppi", &[mk(true, 1.0, 0.4), mk(false, 2.0, f64::INFINITY)]);
         assert_eq!(

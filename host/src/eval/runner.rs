@@ -187,6 +187,7 @@ pub fn run_episode(
         state = robot.step(&state, control);
         env.step(&state);
         m.record_instant(k + 1, state.pos, env.humans());
+        m.record_goal_distance(k + 1, (state.pos - goal).norm());
         if let Some(t) = traj.as_mut() {
             t.robot.push(state);
             t.humans.push(env.humans().to_vec());

@@ -14,6 +14,9 @@ pub enum EnvKind {
     Sfm,
     /// Social-force crowd, σ = 0.05 m noise on observed positions.
     SfmNoisy,
+    /// Long episodes in the crowd: 400 steps, goals 10–20 m away ([`SfmParams::far`]); use
+    /// it with a receding horizon (`--set horizon.mode=receding`).
+    SfmFar,
     /// UCY replay suite (`--suite FILE`).
     Ucy,
     /// SDD replay suite (`--suite FILE`).
@@ -28,6 +31,7 @@ impl EnvKind {
         match self {
             EnvKind::Sfm => "sfm",
             EnvKind::SfmNoisy => "sfm-noisy",
+            EnvKind::SfmFar => "sfm-far",
             EnvKind::Ucy => "ucy",
             EnvKind::Sdd => "sdd",
             EnvKind::Replay => "replay",
@@ -60,6 +64,8 @@ pub enum EnvSource {
         /// Crowd parameters.
         params: SfmParams,
     },
+    /// The long-episode crowd; scenario `i` draws its goal and crowd from `i` ([`SfmParams::far`]).
+    SfmFar,
     /// A dataset replay suite; scenario `i` is the suite's `i`-th scenario.
     Replay {
         /// `ucy`, `sdd` or `replay`.
@@ -88,6 +94,7 @@ impl EnvSource {
         match a.env {
             EnvKind::Sfm => Ok(Self::Sfm { name, params: SfmParams::default() }),
             EnvKind::SfmNoisy => Ok(Self::Sfm { name, params: SfmParams::noisy() }),
+            EnvKind::SfmFar => Ok(Self::SfmFar),
             EnvKind::Ucy | EnvKind::Sdd => match &a.suite {
                 Some(p) => read(p),
                 None => bail!(
@@ -110,13 +117,14 @@ impl EnvSource {
     pub fn name(&self) -> &str {
         match self {
             EnvSource::Sfm { name, .. } | EnvSource::Replay { name, .. } => name,
+            EnvSource::SfmFar => "sfm-far",
         }
     }
 
     /// How many scenarios exist (`None`: unbounded, any index is valid).
     pub fn scenario_count(&self) -> Option<usize> {
         match self {
-            EnvSource::Sfm { .. } => None,
+            EnvSource::Sfm { .. } | EnvSource::SfmFar => None,
             EnvSource::Replay { suite, .. } => Some(suite.len()),
         }
     }
@@ -133,6 +141,7 @@ impl EnvSource {
         }
         match self {
             EnvSource::Sfm { params, .. } => Ok(Box::new(SocialForceEnv::new(*params, i as u64)?)),
+            EnvSource::SfmFar => Ok(Box::new(SocialForceEnv::new(SfmParams::far(i as u64), i as u64)?)),
             // In range: checked above.
             EnvSource::Replay { suite, .. } => Ok(Box::new(suite.env(i))),
         }
