@@ -230,3 +230,23 @@ fn tensor_specs_agree_with_the_parser() {
         assert_eq!(params, f.param_count(), "{name}: param_count");
     }
 }
+
+/// The shipped model's sizes are constants: `blob::MLP_H128` matches the blob, and gives the
+/// scratch the planners need without loading it.
+#[test]
+fn the_shipped_model_sizes_are_known_at_compile_time() {
+    use flowmppi_core::planner::{CfmMcu, CfmPaper};
+    for b in [flowmppi_models::MLP_H128_INT8, flowmppi_models::MLP_H128_F32] {
+        let f = Field::from_blob(b).unwrap();
+        let Field::Mlp(m) = &f else { panic!("mlp-h128 is an MLP") };
+        assert_eq!(m.hparams(), blob::MLP_H128);
+        for len in [1, 17, 40, 80] {
+            assert_eq!(f.scratch_len(len), blob::MLP_H128.scratch_len(len), "len {len}");
+        }
+        assert_eq!(CfmMcu::scratch_needed(&f), blob::MLP_H128.scratch_len(80));
+        assert_eq!(CfmPaper::scratch_needed(&f), blob::MLP_H128.scratch_len(80));
+    }
+    let t = Field::from_blob(flowmppi_models::TF_D32_INT8).unwrap();
+    let Field::Transformer(tf) = &t else { panic!("tf-d32 is a transformer") };
+    assert_eq!(t.scratch_len(80), tf.hparams().scratch_len(80));
+}

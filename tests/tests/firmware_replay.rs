@@ -26,6 +26,16 @@ mod config;
 #[path = "../../firmware/src/scenario.rs"]
 mod scenario;
 
+// The firmware's configuration types are the core's named ones (this fails to compile if not).
+const _: fn(
+    config::MppiMcu,
+    config::MppiPaper,
+) -> (flowmppi_core::planner::MppiMcu, flowmppi_core::planner::MppiPaper) = |a, b| (a, b);
+const _: fn(
+    cfm_config::CfmMcu,
+    cfm_config::CfmPaper,
+) -> (flowmppi_core::planner::CfmMcu<'static>, flowmppi_core::planner::CfmPaper<'static>) = |a, b| (a, b);
+
 /// The model the CFM configurations embed (the firmware binaries include the same file).
 static MLP_BLOB: &[u8] = include_bytes!("../../models/mlp-h128.fmb");
 

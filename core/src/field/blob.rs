@@ -187,6 +187,21 @@ pub struct MlpHparams {
     pub n_freq: usize,
 }
 
+impl MlpHparams {
+    /// Floats of scratch an evaluation at sequence length `len` needs (the planner's `W`
+    /// must be at least this at `len = min(max_len, H)`): per-layer biases and gains,
+    /// conditioning features, skip coefficients, then for a group of samples evaluated
+    /// together (8) the input, two hidden buffers and the output.
+    pub const fn scratch_len(&self, len: usize) -> usize {
+        let group = super::mlp::GROUP;
+        2 * self.layers * self.hidden + (2 * self.n_freq + 1) + 2 * len + group * (4 * len + 2 * self.hidden)
+    }
+}
+
+/// The hyper-parameters of the shipped `mlp-h128` model (`models/mlp-h128.toml`), for sizing
+/// buffers at compile time: `MLP_H128.scratch_len(80)` floats of field scratch.
+pub const MLP_H128: MlpHparams = MlpHparams { max_len: 80, hidden: 128, layers: 3, n_freq: 8 };
+
 /// Checked hyper-parameters of the transformer.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct TransformerHparams {
@@ -306,6 +321,25 @@ pub(crate) fn parse_header(blob: &[u8]) -> Result<Header<'_>, BlobError> {
     let n_tensors = u32_at(blob, hp_end).ok_or(BlobError::Truncated)? as usize;
     let body = blob.get(hp_end + 4..end).ok_or(BlobError::Truncated)?;
     Ok(Header { arch, format, hp, body, n_tensors })
+}
+
+impl TransformerHparams {
+    /// Floats of scratch an evaluation at sequence length `len` needs: the time features,
+    /// per-layer time vectors, start and goal tokens, positional encodings, then per token
+    /// the activations, normed copy, q/k/v, attention output, feed-forward hidden and scores.
+    pub const fn scratch_len(&self, len: usize) -> usize {
+        let (d, n) = (self.d, len + 2);
+        (2 * self.n_freq + self.d_time)
+            + self.layers * d
+            + 2 * d
+            + len * d
+            + n * d
+            + n * d
+            + 3 * n * d
+            + n * d
+            + n * self.d_ff
+            + n
+    }
 }
 
 /// Reads tensor records in order, checking each against the expected shape.

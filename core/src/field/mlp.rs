@@ -93,7 +93,7 @@ impl<'a> Mlp<'a> {
 /// Samples evaluated together: each weight is loaded once per group and multiplies the
 /// group's inputs as one vector (inputs and activations are stored sample-interleaved,
 /// `x[i·G + s]`).
-const GROUP: usize = 8;
+pub(crate) const GROUP: usize = 8;
 
 /// Rows computed together (independent accumulators).
 const ROWS: usize = 4;
@@ -242,9 +242,7 @@ impl VelocityField for Mlp<'_> {
     }
 
     fn scratch_len(&self, len: usize) -> usize {
-        // per-layer biases and gains | conditioning features | skip coefficients | then for a
-        // group of GROUP samples: input | two hidden buffers | output
-        2 * self.hp.layers * self.hp.hidden + self.cond_len() + 2 * len + GROUP * (4 * len + 2 * self.hp.hidden)
+        self.hp.scratch_len(len)
     }
 
     fn eval_batch(

@@ -167,11 +167,7 @@ impl VelocityField for Transformer<'_> {
     }
 
     fn scratch_len(&self, len: usize) -> usize {
-        let p = &self.hp;
-        let (d, n) = (p.d, Self::tokens(len));
-        // time work | per-layer time vectors | start, goal tokens | positional encodings
-        // | x | normed | qkv | attention out | ff hidden | scores
-        (2 * p.n_freq + p.d_time) + p.layers * d + 2 * d + len * d + n * d + n * d + 3 * n * d + n * d + n * p.d_ff + n
+        self.hp.scratch_len(len)
     }
 
     fn eval_batch(

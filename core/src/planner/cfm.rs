@@ -225,9 +225,20 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         Ok(slot.write(Self::assemble(field, robot, cfg, seed)))
     }
 
+    /// Floats of field scratch this planner needs with `field`: `W` must be at least this
+    /// (for a model known at compile time, [`crate::field::blob::MlpHparams::scratch_len`]
+    /// gives it as a constant, e.g. `MLP_H128.scratch_len(80)`).
+    pub fn scratch_needed(field: &V) -> usize {
+        field.scratch_len(field.max_len().min(H))
+    }
+
+    /// Rejected at compile time (when the type is used): no samples, no horizon, no modes.
+    const SIZES_ARE_POSITIVE: () = assert!(S > 0 && H > 0 && KS > 0, "CfmPlanner needs S, H and KS of at least 1");
+
     fn check(field: &V, cfg: &CfmPlannerConfig) -> Result<(), Error> {
+        let () = Self::SIZES_ARE_POSITIVE;
         cfg.validate()?;
-        if field.scratch_len(field.max_len().min(H)) > W {
+        if Self::scratch_needed(field) > W {
             return Err(Error::BufferTooSmall);
         }
         Ok(())

@@ -75,6 +75,57 @@ mod mppi;
 pub use self::cfm::{CfmPlanner, CfmPlannerConfig, FrameAxis, MAX_HISTORY, MIN_SAMPLE_STEPS, Refinement, WarmSource};
 pub use self::mppi::{MppiPlanner, MppiPlannerConfig};
 
+use crate::HORIZON;
+use crate::field::{Field, blob::MLP_H128};
+
+/// Plain MPPI in the microcontroller configuration: 16 humans, the 80-step horizon (run it
+/// with 160 samples, see `firmware/src/config.rs`).
+pub type MppiMcu = MppiPlanner<16, HORIZON>;
+/// Plain MPPI in the paper configuration: 32 humans, the 80-step horizon, 2,000 samples.
+pub type MppiPaper = MppiPlanner<32, HORIZON>;
+/// CFM-MPPI* in the microcontroller configuration: 16 humans, 40 samples, 4 modes, and field
+/// scratch for the shipped `mlp-h128` at the full horizon.
+///
+/// Building one in caller-owned storage (no heap; on a microcontroller the slot is a
+/// `static`) and planning one step:
+///
+/// ```
+/// use core::mem::MaybeUninit;
+/// use flowmppi_core::{Observation, Planner, RobotKind, RobotState, Vec2, field::Field};
+/// use flowmppi_core::planner::{CfmMcu, CfmPlannerConfig, Refinement};
+///
+/// let kind = RobotKind::Unicycle;
+/// let field = Field::from_blob(flowmppi_models::MLP_H128_INT8)?;
+/// let mut cfg = CfmPlannerConfig::reference(kind, Refinement::ModeSelective);
+/// cfg.mppi.samples = 16; // rollouts per mode, as the firmware runs it
+/// let mut slot = Box::new(MaybeUninit::<CfmMcu>::uninit()); // a `static` on a microcontroller
+/// let planner = CfmMcu::new_in(&mut slot, field, kind.model(), cfg, 7)?;
+/// let obs = Observation { robot: RobotState::AT_REST_ORIGIN, goal: Vec2::new(6.0, 6.0), humans: &[] };
+/// let plan = planner.plan(&obs)?;
+/// assert!(plan.control.iter().all(|c| c.is_finite()));
+/// assert_eq!(plan.sequence.len(), 80);
+/// # Ok::<(), flowmppi_core::Error>(())
+/// ```
+///
+/// Sizes are checked when the type is used: a planner without samples does not compile.
+///
+/// ```compile_fail
+/// use core::mem::MaybeUninit;
+/// use flowmppi_core::{RobotKind, field::Field, planner::{CfmPlanner, CfmPlannerConfig, Refinement}};
+/// type NoSamples<'m> = CfmPlanner<Field<'m>, 16, 0, 80, 4, 8192>;
+/// let field = Field::from_blob(flowmppi_models::MLP_H128_INT8)?;
+/// let cfg = CfmPlannerConfig::reference(RobotKind::Unicycle, Refinement::ModeSelective);
+/// let mut slot = Box::new(MaybeUninit::<NoSamples>::uninit());
+/// let planner = NoSamples::new_in(&mut slot, field, RobotKind::Unicycle.model(), cfg, 7)?;
+/// # Ok::<(), flowmppi_core::Error>(())
+/// ```
+pub type CfmMcu<'m> = CfmPlanner<Field<'m>, 16, 40, HORIZON, 4, 8192>;
+/// CFM-MPPI* in the paper configuration: 32 humans, 200 samples, 10 modes.
+pub type CfmPaper<'m> = CfmPlanner<Field<'m>, 32, 200, HORIZON, 10, 32768>;
+
+// The shipped model fits both configurations' scratch.
+const _: () = assert!(MLP_H128.scratch_len(HORIZON) <= 8192);
+
 /// Shifts a plan by one step for the next control period: `seq[t] ← seq[t+1]`, the last
 /// entry repeated. The first `len` entries are used; `len == 0` does nothing.
 pub fn shift_sequence(seq: &mut [Vec2], len: usize) {

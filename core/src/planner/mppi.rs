@@ -64,6 +64,7 @@ pub struct MppiPlanner<const N: usize, const H: usize> {
 impl<const N: usize, const H: usize> MppiPlanner<N, H> {
     /// A planner for `robot` seeded with `seed`.
     pub fn new(robot: Robot, config: MppiPlannerConfig, seed: u64) -> Self {
+        const { assert!(H > 0, "MppiPlanner needs a horizon H of at least 1") };
         Self {
             robot,
             config,
