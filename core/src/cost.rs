@@ -53,7 +53,7 @@ impl Default for CostParams {
             proximity_weight: 100.0,
             proximity_decay: 0.99,
             beta: 20.0,
-            radius_m: 0.5,
+            radius_m: crate::COLLISION_RADIUS_M,
             smooth_weight: 0.1,
             terminal_weight: 0.1,
             selection_weight: 0.1,

@@ -91,3 +91,7 @@ pub const DT: f32 = 0.1;
 
 /// Plan and episode horizon of the reference protocol, in steps (8 s).
 pub const HORIZON: usize = 80;
+
+/// The protocol's collision radius, metres: a robot–human centre distance below it is a
+/// collision. The reference's CBF guidance radius and MPPI proximity radius default to it.
+pub const COLLISION_RADIUS_M: f32 = 0.5;

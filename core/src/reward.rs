@@ -46,7 +46,13 @@ pub struct GuidanceParams {
 
 impl Default for GuidanceParams {
     fn default() -> Self {
-        Self { scale: 10.0, radius_m: 0.5, alpha: 1.0, top_weights: [5.0, 4.0, 3.0, 2.0, 1.0], dt: crate::DT }
+        Self {
+            scale: crate::field::SCALE,
+            radius_m: crate::COLLISION_RADIUS_M,
+            alpha: 1.0,
+            top_weights: [5.0, 4.0, 3.0, 2.0, 1.0],
+            dt: crate::DT,
+        }
     }
 }
 

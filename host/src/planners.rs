@@ -59,10 +59,9 @@ pub fn load_model(path: Option<&Path>) -> Result<&'static [u8]> {
     }
 }
 
-/// The shipped default: the f32 blob of the first shipped MLP, else of the first model.
+/// The shipped default model ([`flowmppi_models::default_model`]).
 pub fn shipped_default() -> Option<&'static [u8]> {
-    let all = flowmppi_models::ALL;
-    all.iter().find(|m| m.0.starts_with("mlp")).or(all.first()).map(|m| m.2)
+    Some(flowmppi_models::default_model())
 }
 
 /// Builds the planner called `name` for `robot` in the built-in default configuration,

@@ -11,7 +11,7 @@
 //!   parameters but 2.2 M multiply-adds per evaluation at L = 80 (attention over 82 tokens).
 #![no_std]
 
-/// `mlp-h128`, int8 weights with per-channel scales (the default model).
+/// `mlp-h128`, int8 weights with per-channel scales (the microcontroller's model).
 pub static MLP_H128_INT8: &[u8] = include_bytes!("../mlp-h128.fmb");
 /// `mlp-h128`, f32 weights.
 pub static MLP_H128_F32: &[u8] = include_bytes!("../mlp-h128.f32.fmb");
@@ -24,8 +24,16 @@ pub static TF_D32_F32: &[u8] = include_bytes!("../tf-d32.f32.fmb");
 pub static ALL: &[(&str, &[u8], &[u8])] =
     &[("mlp-h128", MLP_H128_INT8, MLP_H128_F32), ("tf-d32", TF_D32_INT8, TF_D32_F32)];
 
-/// The default model of the planner: `mlp-h128` with int8 weights.
+/// The planner's default model: `mlp-h128` with f32 weights. The host (`flowmppi`, without
+/// `--model`) plans with it, and every committed result table was made with it.
 pub fn default_model() -> &'static [u8] {
+    MLP_H128_F32
+}
+
+/// The same model quantized to int8 (per output channel), for flash-limited targets: the
+/// firmware embeds it. At 300 crowd scenarios it plans within the intervals of the f32 one
+/// (`results/2026-12-16-300/int8/`).
+pub fn mcu_model() -> &'static [u8] {
     MLP_H128_INT8
 }
 

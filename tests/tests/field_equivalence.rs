@@ -69,10 +69,14 @@ fn transformer_core_matches_candle() {
 }
 
 #[test]
-fn default_model_is_the_int8_mlp_and_fits_the_budget() {
-    let f = Field::from_blob(flowmppi_models::default_model()).unwrap();
+fn default_model_is_the_mlp_and_its_int8_copy_fits_the_budget() {
+    let host = Field::from_blob(flowmppi_models::default_model()).unwrap();
+    assert!(matches!(host, Field::Mlp(_)) && !host.is_int8());
+    assert_eq!(flowmppi_host::planners::load_model(None).unwrap(), flowmppi_models::default_model());
+    let f = Field::from_blob(flowmppi_models::mcu_model()).unwrap();
     assert!(matches!(f, Field::Mlp(_)) && f.is_int8());
-    assert!(flowmppi_models::default_model().len() <= 512 * 1024);
+    assert_eq!(f.param_count(), host.param_count(), "the same network");
+    assert!(flowmppi_models::mcu_model().len() <= 512 * 1024);
     assert!(f.macs(80) <= 100_000, "{} multiply-adds at L = 80", f.macs(80));
     assert_eq!(f.max_len(), 80);
 }

@@ -64,7 +64,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 /// Episode length, steps of 0.1 s (8 s); scenarios hold `STEPS + 1` instants.
-pub const STEPS: usize = 80;
+pub const STEPS: usize = flowmppi_core::HORIZON;
 /// Number of scenarios per suite in the reference protocol.
 pub const SUITE_SIZE: usize = 300;
 /// The UCY scenes of the UCY suite, Social-GAN files under `ucy/sgan/all_data/`.

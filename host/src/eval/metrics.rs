@@ -15,8 +15,9 @@
 use crate::planner_config::ConfigLabel;
 use flowmppi_core::{Human, Vec2};
 
-/// Collision radius of the protocol, metres (robot–human centre distance).
-pub const COLLISION_RADIUS: f32 = 0.5;
+/// Collision radius of the protocol, metres (robot–human centre distance; the core's
+/// [`flowmppi_core::COLLISION_RADIUS_M`]).
+pub const COLLISION_RADIUS: f32 = flowmppi_core::COLLISION_RADIUS_M;
 
 /// The robot has reached its goal once its centre is this close, metres (for
 /// [`EpisodeMetrics::reached_step`]).

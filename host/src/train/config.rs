@@ -31,7 +31,7 @@ use serde::Deserialize;
 use std::path::Path;
 
 /// Longest sequence every model is built for (the reference horizon).
-pub const MAX_LEN: usize = 80;
+pub const MAX_LEN: usize = flowmppi_core::HORIZON;
 /// Shortest training length (the reference draws L from 10..=80).
 pub const MIN_LEN: usize = 10;
 
