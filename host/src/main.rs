@@ -27,9 +27,9 @@ enum Command {
     /// Train a CFM velocity field from a config file.
     Train(train::cli::TrainArgs),
     /// Export a trained checkpoint to the blob format that `models/` ships.
-    Export(train::cli::ExportArgs),
+    Export(train::export::ExportArgs),
     /// Quality of a trained model without guidance, on held-out windows.
-    ModelCheck(train::cli::ModelCheckArgs),
+    ModelCheck(train::check::ModelCheckArgs),
     /// Time one planning step of each planner (the configuration of `--planner-config`: built-in default unless named), on one core.
     Bench(bench::BenchArgs),
     /// Record a few crowd steps as the scenario file the firmware replays (`firmware/scenario.bin`).
@@ -45,8 +45,8 @@ fn main() -> anyhow::Result<()> {
         Command::Plot(a) => plot::cli::run(a),
         Command::Sweep(a) => sweep::run(a),
         Command::Train(a) => train::cli::train(a),
-        Command::Export(a) => train::cli::export(a),
-        Command::ModelCheck(a) => train::cli::model_check(a),
+        Command::Export(a) => train::export::run(&a),
+        Command::ModelCheck(a) => train::check::run(&a),
         Command::Bench(a) => bench::run(a),
         Command::FirmwareScenario(a) => firmware_scenario::run(a),
     }

@@ -48,7 +48,7 @@ fn collision_exactly_when_an_agent_walks_through_the_robot() {
     let s = suite::read_suite(&p).unwrap();
     assert_eq!(s.to_text(), synthetic_suite().to_text(), "read back = written (to 0.1 mm)");
     assert_eq!((s.len(), s.counts().agents, s.counts().bicyclists), (1, 3, 1));
-    let mut env = s.env(0);
+    let mut env = flowmppi_host::env::replay::ReplayEnv::of_suite(&s, 0).unwrap();
     let robot = env.robot_start();
     assert_eq!((robot.pos.x, robot.pos.y, robot.heading), (0.0, 0.0, 0.0));
     assert_eq!(robot.vel.norm(), 0.0);

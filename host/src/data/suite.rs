@@ -56,9 +56,8 @@
 use super::resample::{self, Piece};
 use super::windows::initial_heading;
 use super::{AgentLabel, Track, sdd, sgan, text};
-use crate::env::replay::ReplayEnv;
-use crate::eval::metrics::COLLISION_RADIUS;
 use anyhow::{Context, Result, bail, ensure};
+use flowmppi_core::COLLISION_RADIUS_M as COLLISION_RADIUS;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -290,11 +289,6 @@ impl Suite {
     /// `true` when the suite has no scenario.
     pub fn is_empty(&self) -> bool {
         self.scenarios.is_empty()
-    }
-
-    /// The replay environment of scenario `i`. Panics when `i >= self.len()`.
-    pub fn env(&self, i: usize) -> ReplayEnv {
-        ReplayEnv::new(self.scenarios[i].clone())
     }
 
     /// Counts of scenarios, agents and bicyclists.

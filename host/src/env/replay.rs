@@ -9,7 +9,7 @@
 //! heading along its initial motion; the goal is where that agent was 80 steps later.
 
 use super::Environment;
-use crate::data::suite::{STEPS, Scenario};
+use crate::data::suite::{STEPS, Scenario, Suite};
 use flowmppi_core::{DT, Human, RobotState, Vec2};
 
 /// A replayed scenario, stepped in lock-step with the robot.
@@ -28,6 +28,11 @@ fn v2(p: [f64; 2]) -> Vec2 {
 }
 
 impl ReplayEnv {
+    /// The environment at step 0 of scenario `i` of `suite`, or `None` past its end.
+    pub fn of_suite(suite: &Suite, i: usize) -> Option<Self> {
+        suite.scenarios.get(i).cloned().map(Self::new)
+    }
+
     /// The environment at step 0 of `scenario`.
     pub fn new(scenario: Scenario) -> Self {
         let mut e = Self { scenario, t: 0, humans: Vec::new(), agent_index: Vec::new() };

@@ -142,8 +142,10 @@ impl EnvSource {
         match self {
             EnvSource::Sfm { params, .. } => Ok(Box::new(SocialForceEnv::new(*params, i as u64)?)),
             EnvSource::SfmFar => Ok(Box::new(SocialForceEnv::new(SfmParams::far(i as u64), i as u64)?)),
-            // In range: checked above.
-            EnvSource::Replay { suite, .. } => Ok(Box::new(suite.env(i))),
+            EnvSource::Replay { suite, .. } => match crate::env::replay::ReplayEnv::of_suite(suite, i) {
+                Some(e) => Ok(Box::new(e)),
+                None => bail!("scenario {i} is past the end of {}", self.name()),
+            },
         }
     }
 }

@@ -12,13 +12,37 @@
 //!   real held-out windows; `real` is the same figure for training windows vs held-out
 //!   windows (the floor that finite samples give).
 
-use super::cli::{ModelCheckArgs, load_windows};
+use super::synth::windows_or_synthetic;
 use super::trainer::{mix, split};
 use crate::data::windows::TrainingWindow;
 use anyhow::{Result, bail};
 use flowmppi_core::field::{COLD_SCHEDULE, Field, SCALE, VelocityField, goal_of};
 use flowmppi_core::rng::Gaussian;
 use flowmppi_core::{DT, Vec2};
+use std::path::PathBuf;
+
+/// Arguments of `flowmppi model-check`.
+#[derive(clap::Args, Debug)]
+pub struct ModelCheckArgs {
+    /// Model blob(s) to check (f32 or int8); repeat to compare.
+    #[arg(long, required = true)]
+    pub model: Vec<PathBuf>,
+    /// Training-window file; the held-out (validation) windows are used. Without it, synthetic.
+    #[arg(long)]
+    pub windows: Option<PathBuf>,
+    /// Held-out windows to condition on (at most).
+    #[arg(long, default_value_t = 200)]
+    pub max_windows: usize,
+    /// Samples per window (best-of-N ADE uses all; the other figures average over all).
+    #[arg(long, default_value_t = 8)]
+    pub samples: usize,
+    /// Sequence lengths to check (the first L steps of windows at least L long).
+    #[arg(long, value_delimiter = ',', default_value = "80,40")]
+    pub lens: Vec<usize>,
+    /// Noise seed.
+    #[arg(long, default_value_t = 7)]
+    pub seed: u64,
+}
 
 /// One model's figures at one length and schedule.
 #[derive(Debug, Clone, Copy, Default)]
@@ -223,7 +247,7 @@ pub fn time_eval(field: &Field, b: usize, len: usize) -> Result<f64> {
 
 /// Runs `flowmppi model-check`.
 pub fn run(a: &ModelCheckArgs) -> Result<()> {
-    let windows = load_windows(a.windows.as_deref())?;
+    let windows = windows_or_synthetic(a.windows.as_deref())?;
     let (train, val) = split(&windows);
     println!(
         "| model | weights | L | schedule | goal err m | smooth m/s (real) | minADE@{} m | MMD² (real floor) | windows |",

@@ -2,9 +2,8 @@
 
 use super::config::Config;
 use super::trainer::{self, RunOptions};
-use crate::data::windows::{TrainingWindow, read_windows};
 use anyhow::Result;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Arguments of `flowmppi train`.
 #[derive(clap::Args, Debug)]
@@ -32,61 +31,10 @@ pub struct TrainArgs {
     pub no_progress: bool,
 }
 
-/// Arguments of `flowmppi export`.
-#[derive(clap::Args, Debug)]
-pub struct ExportArgs {
-    /// Checkpoint weights (`runs/<name>/model.safetensors`) or the run directory.
-    #[arg(long)]
-    pub checkpoint: PathBuf,
-    /// The config the checkpoint was trained with.
-    #[arg(long)]
-    pub config: PathBuf,
-    /// Output blob (`models/<name>.fmb`).
-    #[arg(long)]
-    pub out: PathBuf,
-    /// `int8` (per-channel scales), `f32`, or `both` (`<out>` int8 and `<stem>.f32.fmb` f32).
-    #[arg(long, default_value = "both")]
-    pub precision: String,
-}
-
-/// Arguments of `flowmppi model-check`.
-#[derive(clap::Args, Debug)]
-pub struct ModelCheckArgs {
-    /// Model blob(s) to check (f32 or int8); repeat to compare.
-    #[arg(long, required = true)]
-    pub model: Vec<PathBuf>,
-    /// Training-window file; the held-out (validation) windows are used. Without it, synthetic.
-    #[arg(long)]
-    pub windows: Option<PathBuf>,
-    /// Held-out windows to condition on (at most).
-    #[arg(long, default_value_t = 200)]
-    pub max_windows: usize,
-    /// Samples per window (best-of-N ADE uses all; the other figures average over all).
-    #[arg(long, default_value_t = 8)]
-    pub samples: usize,
-    /// Sequence lengths to check (the first L steps of windows at least L long).
-    #[arg(long, value_delimiter = ',', default_value = "80,40")]
-    pub lens: Vec<usize>,
-    /// Noise seed.
-    #[arg(long, default_value_t = 7)]
-    pub seed: u64,
-}
-
-/// Loads `--windows` or falls back to synthetic windows.
-pub fn load_windows(path: Option<&Path>) -> Result<Vec<TrainingWindow>> {
-    match path {
-        Some(p) => read_windows(p),
-        None => {
-            eprintln!("no --windows given: using 20000 synthetic curved walks");
-            Ok(super::synth::synthetic_windows(20_000, 11))
-        }
-    }
-}
-
 /// Runs `flowmppi train`.
 pub fn train(a: TrainArgs) -> Result<()> {
     let cfg = Config::load(&a.config)?;
-    let windows = load_windows(a.windows.as_deref())?;
+    let windows = super::synth::windows_or_synthetic(a.windows.as_deref())?;
     let dir = a.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&cfg.name));
     crate::output::check_dir_writable(&dir)?;
     eprintln!(
@@ -121,14 +69,4 @@ pub fn train(a: TrainArgs) -> Result<()> {
         );
     }
     Ok(())
-}
-
-/// Runs `flowmppi export`.
-pub fn export(a: ExportArgs) -> Result<()> {
-    super::export::run(&a)
-}
-
-/// Runs `flowmppi model-check`.
-pub fn model_check(a: ModelCheckArgs) -> Result<()> {
-    super::check::run(&a)
 }

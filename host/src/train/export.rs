@@ -1,6 +1,5 @@
 //! `flowmppi export`: a trained checkpoint → the blob format of `flowmppi_core::field::blob`.
 
-use super::cli::ExportArgs;
 use super::config::Config;
 use super::trainer::{load_net, sorted_vars};
 use anyhow::{Context, Result, bail, ensure};
@@ -9,6 +8,23 @@ use flowmppi_core::field::blob::{self, TensorSpec};
 use flowmppi_core::field::quant::quantize_row;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
+
+/// Arguments of `flowmppi export`.
+#[derive(clap::Args, Debug)]
+pub struct ExportArgs {
+    /// Checkpoint weights (`runs/<name>/model.safetensors`) or the run directory.
+    #[arg(long)]
+    pub checkpoint: PathBuf,
+    /// The config the checkpoint was trained with.
+    #[arg(long)]
+    pub config: PathBuf,
+    /// Output blob (`models/<name>.fmb`).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// `int8` (per-channel scales), `f32`, or `both` (`<out>` int8 and `<stem>.f32.fmb` f32).
+    #[arg(long, default_value = "both")]
+    pub precision: String,
+}
 
 /// Full VarMap name of a tensor spec.
 pub fn var_name(arch: u8, s: &TensorSpec) -> String {

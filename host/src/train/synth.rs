@@ -1,7 +1,9 @@
 //! Synthetic training windows for development and tests: smooth curved walks at 1–1.5 m/s.
 
-use crate::data::windows::TrainingWindow;
+use crate::data::windows::{TrainingWindow, read_windows};
+use anyhow::Result;
 use flowmppi_core::rng::Xoshiro128pp;
+use std::path::Path;
 
 /// `n` agent-centric windows (initial heading +x): speed U(1, 1.5) m/s with a slow drift, turn
 /// rate `a·sin(b·t + c)` rad/s; one in five is shorter than 80 steps (20..80).
@@ -24,4 +26,15 @@ pub fn synthetic_windows(n: usize, seed: u64) -> Vec<TrainingWindow> {
             TrainingWindow { vel }
         })
         .collect()
+}
+
+/// Loads `--windows` or falls back to synthetic windows.
+pub fn windows_or_synthetic(path: Option<&Path>) -> Result<Vec<TrainingWindow>> {
+    match path {
+        Some(p) => read_windows(p),
+        None => {
+            eprintln!("no --windows given: using 20000 synthetic curved walks");
+            Ok(synthetic_windows(20_000, 11))
+        }
+    }
 }
