@@ -99,7 +99,7 @@ fn suite_from_a_social_gan_file_is_deterministic() {
     assert!(!a.is_empty());
     let sc = a.scenarios.iter().find(|s| s.robot_id == 1).expect("agent 1 becomes a robot");
     assert_eq!((sc.start, sc.goal), ([0.0, 0.0], [8.0, 0.0]));
-    let env = a.env(0);
+    let env = flowmppi_host::env::replay::ReplayEnv::of_suite(&a, 0).unwrap();
     assert_eq!(env.humans().len(), a.scenarios[0].agents.iter().filter(|ag| ag.pos[0].is_some()).count());
     // A file in which nobody interacts has no scenario: an error, not an empty suite.
     let q = tmp("lonely.txt");
