@@ -10,62 +10,22 @@
 //! bits an uninterrupted one would have (the optimiser moments are checkpointed too). With more
 //! threads the matrix products split differently and the last bits may differ.
 //!
-//! ## Validation split
-//! `flowmppi data build-train` cuts overlapping windows (a new one every step) along each
-//! track, so neighbouring windows share most of their steps. The split therefore holds out
-//! whole **tracks**: consecutive windows form one group while each is the previous one shifted
-//! by 1..=16 steps (exactly equal velocities), and a group is held out when
-//! `fnv1a(group index) % 10 == 0` (about 10 % of the tracks). See [`groups`] and [`split`].
+//! The validation split is in [`super::split`], the optimiser in [`super::optim`], the
+//! checkpoints in [`super::checkpoint`].
 
+pub use super::checkpoint::{CkptPaths, RunState, load_net, save_checkpoint};
 use super::config::{Arch, Config, MAX_LEN, MIN_LEN};
 use super::model::{Cond, Net};
+pub use super::optim::{AdamW, lr_at};
+pub use super::split::{MAX_SHIFT, groups, is_validation, split};
 use crate::data::windows::TrainingWindow;
 use crate::output::write_atomic_via;
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use candle_core::{DType, Device, Tensor, Var};
 use candle_nn::{VarBuilder, VarMap};
-use flowmppi_core::field::{SCALE, blob::fnv1a32};
+use flowmppi_core::field::SCALE;
 use flowmppi_core::rng::{Gaussian, Xoshiro128pp};
-use std::collections::HashMap;
-use std::path::{Path, PathBuf};
-
-/// Longest shift (steps) between consecutive windows of one track that [`groups`] recognises.
-pub const MAX_SHIFT: usize = 16;
-
-fn is_shift_of(prev: &TrainingWindow, cur: &TrainingWindow) -> bool {
-    (1..=MAX_SHIFT.min(prev.vel.len().saturating_sub(1))).any(|k| {
-        let m = (prev.vel.len() - k).min(cur.vel.len());
-        m > 0 && prev.vel[k..k + m] == cur.vel[..m]
-    })
-}
-
-/// Track group of every window: consecutive windows that continue one another share a group.
-pub fn groups(windows: &[TrainingWindow]) -> Vec<usize> {
-    let mut g = Vec::with_capacity(windows.len());
-    let mut id = 0usize;
-    for (i, w) in windows.iter().enumerate() {
-        if i > 0 && !is_shift_of(&windows[i - 1], w) {
-            id += 1;
-        }
-        g.push(id);
-    }
-    g
-}
-
-/// `true` when track group `group` belongs to the held-out validation split.
-pub fn is_validation(group: usize) -> bool {
-    fnv1a32(&(group as u64).to_le_bytes()).is_multiple_of(10)
-}
-
-/// Splits windows into (train, validation) by track group (see the module docs).
-pub fn split(windows: &[TrainingWindow]) -> (Vec<&TrainingWindow>, Vec<&TrainingWindow>) {
-    let mut tr = Vec::new();
-    let mut va = Vec::new();
-    for (w, g) in windows.iter().zip(groups(windows)) {
-        if is_validation(g) { va.push(w) } else { tr.push(w) }
-    }
-    (tr, va)
-}
+use std::path::PathBuf;
 
 /// Windows sorted by decreasing length: those of length ≥ L are a prefix.
 pub struct Pool<'a> {
@@ -209,75 +169,6 @@ pub fn init_net(arch: &Arch, seed: u64, dev: &Device) -> Result<(VarMap, Net)> {
     Ok((vm, net))
 }
 
-/// AdamW with decoupled weight decay (β = 0.9, 0.999, ε = 1e-8), moments checkpointable.
-pub struct AdamW {
-    vars: Vec<(String, Var)>,
-    m: Vec<Tensor>,
-    v: Vec<Tensor>,
-    /// Steps taken.
-    pub t: u64,
-    wd: f64,
-}
-
-impl AdamW {
-    /// Zero moments for every variable of `vm`.
-    pub fn new(vm: &VarMap, wd: f64) -> Result<Self> {
-        let vars = sorted_vars(vm);
-        let m = vars.iter().map(|(_, v)| v.zeros_like()).collect::<candle_core::Result<Vec<_>>>()?;
-        let v = m.clone();
-        Ok(Self { vars, m, v, t: 0, wd })
-    }
-
-    /// One step at learning rate `lr` on the gradients of `loss`.
-    pub fn step(&mut self, loss: &Tensor, lr: f64) -> Result<()> {
-        let grads = loss.backward()?;
-        self.t += 1;
-        let (b1, b2, eps) = (0.9f64, 0.999f64, 1e-8f64);
-        let c1 = 1.0 - b1.powi(self.t as i32);
-        let c2 = 1.0 - b2.powi(self.t as i32);
-        for (i, (_, var)) in self.vars.iter().enumerate() {
-            let Some(g) = grads.get(var) else { continue };
-            let m = ((&self.m[i] * b1)? + (g * (1.0 - b1))?)?;
-            let v = ((&self.v[i] * b2)? + (g.sqr()? * (1.0 - b2))?)?;
-            let upd = ((&m / c1)? / ((&v / c2)?.sqrt()? + eps)?)?;
-            let w = var.as_tensor();
-            let nw = ((w * (1.0 - lr * self.wd))? - (upd * lr)?)?;
-            var.set(&nw)?;
-            self.m[i] = m;
-            self.v[i] = v;
-        }
-        Ok(())
-    }
-
-    fn tensors(&self) -> HashMap<String, Tensor> {
-        let mut h = HashMap::new();
-        for (i, (n, _)) in self.vars.iter().enumerate() {
-            h.insert(format!("m.{n}"), self.m[i].clone());
-            h.insert(format!("v.{n}"), self.v[i].clone());
-        }
-        h
-    }
-
-    fn load(&mut self, h: &HashMap<String, Tensor>, t: u64) -> Result<()> {
-        for (i, (n, _)) in self.vars.iter().enumerate() {
-            self.m[i] = h.get(&format!("m.{n}")).with_context(|| format!("optimiser state lacks m.{n}"))?.clone();
-            self.v[i] = h.get(&format!("v.{n}")).with_context(|| format!("optimiser state lacks v.{n}"))?.clone();
-        }
-        self.t = t;
-        Ok(())
-    }
-}
-
-/// Learning rate at `step` (0-based): linear warm-up, then cosine from `lr` to `lr_final`.
-pub fn lr_at(c: &super::config::TrainConfig, step: u64) -> f64 {
-    if step < c.warmup {
-        return c.lr * (step + 1) as f64 / c.warmup as f64;
-    }
-    let span = c.steps.saturating_sub(c.warmup).max(1) as f64;
-    let x = ((step - c.warmup) as f64 / span).min(1.0);
-    c.lr_final + 0.5 * (c.lr - c.lr_final) * (1.0 + (std::f64::consts::PI * x).cos())
-}
-
 /// Lengths of the fixed validation batches.
 pub const VAL_LENS: [usize; 8] = [10, 20, 30, 40, 50, 60, 70, 80];
 
@@ -297,66 +188,6 @@ pub fn validate(net: &Net, pool: &Pool, arch: &Arch, seed: u64, batch: usize, de
         bail!("validation split is empty");
     }
     Ok(s / k as f32)
-}
-
-/// Checkpoint file paths in a run directory.
-pub struct CkptPaths {
-    /// Weights (safetensors, VarMap names).
-    pub weights: PathBuf,
-    /// Optimiser moments.
-    pub optim: PathBuf,
-    /// Step and loss history (TOML).
-    pub state: PathBuf,
-}
-
-impl CkptPaths {
-    /// Paths under `dir`.
-    pub fn new(dir: &Path) -> Self {
-        Self {
-            weights: dir.join("model.safetensors"),
-            optim: dir.join("optim.safetensors"),
-            state: dir.join("state.toml"),
-        }
-    }
-}
-
-/// What a run has done so far (the `state.toml` of a checkpoint).
-#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
-pub struct RunState {
-    /// Optimiser steps done.
-    pub step: u64,
-    /// Seconds of training so far (all sessions).
-    pub seconds: f64,
-    /// (step, mean training loss since the previous record, validation loss).
-    pub history: Vec<(u64, f32, f32)>,
-    /// Windows in the training / validation splits.
-    pub n_train: usize,
-    /// Windows in the validation split.
-    pub n_val: usize,
-    /// Config name.
-    pub name: String,
-    /// Best validation loss so far and its step (its weights are `best.safetensors`).
-    pub best: Option<(u64, f32)>,
-}
-
-/// Writes a checkpoint atomically, file by file (weights and moments first, the state last,
-/// so a state file never points at newer weights than exist).
-pub fn save_checkpoint(dir: &Path, vm: &VarMap, opt: &AdamW, st: &RunState) -> Result<()> {
-    std::fs::create_dir_all(dir)?;
-    let p = CkptPaths::new(dir);
-    write_atomic_via(&p.weights, |t| Ok(vm.save(t)?))?;
-    write_atomic_via(&p.optim, |t| Ok(candle_core::safetensors::save(&opt.tensors(), t)?))?;
-    write_atomic_via(&p.state, |t| Ok(std::fs::write(t, toml::to_string(st)?)?))?;
-    Ok(())
-}
-
-/// Loads the weights of a checkpoint into a network of `arch`.
-pub fn load_net(arch: &Arch, weights: &Path, dev: &Device) -> Result<(VarMap, Net)> {
-    let mut vm = VarMap::new();
-    let vb = VarBuilder::from_varmap(&vm, DType::F32, dev);
-    let net = Net::new(arch, vb)?;
-    vm.load(weights).with_context(|| format!("loading {}", weights.display()))?;
-    Ok((vm, net))
 }
 
 /// Options of one training run.
