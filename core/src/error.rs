@@ -21,6 +21,9 @@ pub enum Error {
     /// A model blob is truncated, corrupt, of another version, or does not fit the buffers
     /// ([`BlobError`] says which, where the blob is parsed).
     InvalidModel,
+    /// An invariant of the planner itself failed (an index its own buffers should always
+    /// hold): a bug, never the caller's input. The caller brakes as for any error.
+    Internal,
 }
 
 impl fmt::Display for Error {
@@ -33,6 +36,7 @@ impl fmt::Display for Error {
             Error::InvalidConfig => "invalid configuration",
             Error::NonFiniteInput => "input is not finite",
             Error::InvalidModel => "invalid model blob",
+            Error::Internal => "internal planner invariant failed (a bug)",
         };
         f.write_str(s)
     }

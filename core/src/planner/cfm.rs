@@ -395,7 +395,7 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         let diverse = self.cfg.refinement == Refinement::ModeSelective && self.cfg.diversity_m > 0.0;
         let key_steps = self.cfg.diversity_steps.min(hs);
         for b in 0..S {
-            let seq = self.sampler.sequence(b).ok_or(Error::BufferTooSmall)?;
+            let seq = self.sampler.sequence(b).ok_or(Error::Internal)?;
             sample_world(seq, nh, &mut self.tmp[..h], &w2m);
             self.robot.track(&state, &self.tmp[..h], &mut self.controls[b][..h])?;
             if diverse {
@@ -491,7 +491,7 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
                         self.cfg.modes,
                     )?
                 };
-                let refined = self.modes.refined(choice.slot).ok_or(Error::BufferTooSmall)?;
+                let refined = self.modes.refined(choice.slot).ok_or(Error::Internal)?;
                 self.solution[..h].copy_from_slice(&refined[..h]);
                 (choice.candidate, choice.cost)
             }
@@ -512,7 +512,7 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
                 }
             }
             _ => {
-                let seq = self.sampler.sequence(winner).ok_or(Error::BufferTooSmall)?;
+                let seq = self.sampler.sequence(winner).ok_or(Error::Internal)?;
                 sample_world(seq, nh, &mut self.prev_world[..h], &w2m);
             }
         }
