@@ -12,7 +12,7 @@ here=$PWD
 # Suites are built from the repository root so the default data path (../shared/data) is found.
 for env in ucy sdd; do
   [ -f "$env-clear.suite" ] ||
-    (cd ../.. && "$BIN" data build-suite --env "$env" --min-path-clearance 0.5 --out "$here/$env-clear.suite")
+    (cd ../.. && "$BIN" data build-suite --max-goal-distance 0 --max-agent-speed 0 --env "$env" --min-path-clearance 0.5 --out "$here/$env-clear.suite")
 done
 jobs=()
 for planner in cfm-mppi-star cfm cfm-mppi mppi; do

@@ -9,7 +9,7 @@ BIN=$(realpath "${1:-../../target/release/flowmppi}")
 here=$PWD
 # Suites are built from the repository root so the default data path (../shared/data) is found.
 for env in ucy sdd; do
-  [ -f "$env.suite" ] || (cd ../.. && "$BIN" data build-suite --env "$env" --out "$here/$env.suite")
+  [ -f "$env.suite" ] || (cd ../.. && "$BIN" data build-suite --max-goal-distance 0 --max-agent-speed 0 --env "$env" --out "$here/$env.suite")
 done
 jobs=()
 for planner in cfm-mppi-star cfm cfm-mppi mppi; do

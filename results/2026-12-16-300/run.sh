@@ -13,9 +13,9 @@ here=$PWD
 mkdir -p suites
 # Suites are built from the repository root so the default data path (../shared/data) is found.
 for env in ucy sdd; do
-  [ -f "suites/$env.suite" ] || (cd ../.. && "$BIN" data build-suite --env "$env" --out "$here/suites/$env.suite")
+  [ -f "suites/$env.suite" ] || (cd ../.. && "$BIN" data build-suite --max-goal-distance 0 --max-agent-speed 0 --env "$env" --out "$here/suites/$env.suite")
   [ -f "suites/$env-clear.suite" ] ||
-    (cd ../.. && "$BIN" data build-suite --env "$env" --min-path-clearance 0.5 --out "$here/suites/$env-clear.suite")
+    (cd ../.. && "$BIN" data build-suite --max-goal-distance 0 --max-agent-speed 0 --env "$env" --min-path-clearance 0.5 --out "$here/suites/$env-clear.suite")
 done
 "$BIN" sweep \
   --env sfm,sfm-noisy,ucy=suites/ucy.suite,ucy-clear=suites/ucy-clear.suite,sdd=suites/sdd.suite,sdd-clear=suites/sdd-clear.suite \
