@@ -77,6 +77,27 @@ pub struct SweepArgs {
     /// Output directory (created; reused to resume).
     #[arg(long)]
     pub out: PathBuf,
+    /// Run only shard `I` of `N` (`I/N`, 0-based): every N-th evaluation of the fixed job
+    /// order, starting at the I-th, for a batch scheduler's job array. Shards share `--out`
+    /// (or copy their `runs/` into one); then `--merge` writes the outputs.
+    #[arg(long, value_name = "I/N", conflicts_with = "merge")]
+    pub shard: Option<String>,
+    /// Run nothing: write points.csv, summaries.txt and front.svg from the runs in `--out`,
+    /// failing when one is missing. The result equals an unsharded run's, byte for byte.
+    #[arg(long)]
+    pub merge: bool,
+}
+
+/// Parses `--shard I/N`.
+///
+/// # Errors
+/// Not two integers with `I < N`.
+pub fn parse_shard(s: &str) -> Result<(usize, usize)> {
+    let parsed = s.split_once('/').and_then(|(i, n)| Some((i.trim().parse().ok()?, n.trim().parse().ok()?)));
+    match parsed {
+        Some((i, n)) if n >= 1 && i < n => Ok((i, n)),
+        _ => bail!("--shard {s:?}: expected I/N with 0 <= I < N, e.g. 0/4"),
+    }
 }
 
 /// One axis of the grid: keys that move together and their values.
@@ -409,11 +430,31 @@ pub fn run(a: SweepArgs) -> Result<()> {
         }
     }
     let total = jobs.len();
+    let shard = a.shard.as_deref().map(parse_shard).transpose()?;
+    // Shards split the distinct runs (points that resolve alike share one), in job order.
+    let mut ordinal: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
+    for j in &jobs {
+        let next = ordinal.len();
+        ordinal.entry(j.6.clone()).or_insert(next);
+    }
     interrupt::install();
     let mut results: Vec<PointResult> = Vec::new();
     for (n, (point, sets, env, d, planner, cfg, run)) in jobs.into_iter().enumerate() {
         let kind = d.kind();
         let path = a.out.join(&run);
+        if let Some((i, k)) = shard
+            && ordinal[&run] % k != i
+        {
+            continue;
+        }
+        if a.merge && !path.exists() {
+            bail!(
+                "--merge: {} is missing (point {point} {} {} {planner}); run its shard first",
+                path.display(),
+                env.name,
+                kind.name()
+            );
+        }
         if !path.exists() {
             eprintln!("[{}/{total}] point {point} {} {} {planner}: {}", n + 1, env.name, kind.name(), sets);
             let spec = EvalSpec {
@@ -442,6 +483,13 @@ pub fn run(a: SweepArgs) -> Result<()> {
         let r = PointResult { point, sets, env: env.name.clone(), dynamics: kind.name(), planner, run, rows };
         println!("{}", summary_line(&r));
         results.push(r);
+    }
+    if let Some((i, k)) = shard {
+        eprintln!(
+            "shard {i}/{k}: {} of {total} evaluations done; run --merge once every shard has finished",
+            results.len()
+        );
+        return Ok(());
     }
     let mut csv = String::from(POINTS_HEADER);
     csv.push('\n');

@@ -62,6 +62,8 @@ fn a_small_sweep_runs_once_resumes_and_shares_identical_points() {
         threads: Some(1),
         title: "t".into(),
         out: dir.clone(),
+        shard: None,
+        merge: false,
     };
     run(args()).unwrap();
     let points = std::fs::read_to_string(dir.join("points.csv")).unwrap();
@@ -87,6 +89,43 @@ fn a_small_sweep_runs_once_resumes_and_shares_identical_points() {
     assert_eq!(points.lines().count(), 1 + 8, "eight points");
     assert!(points.contains("\"cost.smooth_weight=0.2;sampler.goal_weight=0.5;mppi.samples=16;"), "{points}");
     assert_eq!(std::fs::read_dir(dir.join("runs")).unwrap().count(), 4, "the first variant's two runs, and two new");
+    // Two shards into their own directories, their runs copied into a third, merged: the
+    // same outputs as the unsharded run, byte for byte.
+    let sharded = |i: usize| {
+        let mut s = args();
+        let out = dir.join(format!("shard{i}"));
+        s.out = out.clone();
+        s.shard = Some(format!("{i}/2"));
+        run(s).unwrap();
+        out
+    };
+    let (s0, s1) = (sharded(0), sharded(1));
+    let merged = dir.join("merged");
+    std::fs::create_dir_all(merged.join("runs")).unwrap();
+    for s in [&s0, &s1] {
+        assert!(!s.join("points.csv").exists(), "a shard writes no outputs");
+        for e in std::fs::read_dir(s.join("runs")).unwrap() {
+            let e = e.unwrap();
+            std::fs::copy(e.path(), merged.join("runs").join(e.file_name())).unwrap();
+        }
+    }
+    assert_eq!(std::fs::read_dir(s0.join("runs")).unwrap().count(), 1, "each shard ran one of the two runs");
+    let mut m = args();
+    m.out = merged.clone();
+    m.merge = true;
+    run(m).unwrap();
+    let mut whole = args();
+    whole.out = dir.join("whole");
+    run(whole).unwrap();
+    for f in ["points.csv", "summaries.txt", "front.svg"] {
+        let (a, b) = (std::fs::read(merged.join(f)).unwrap(), std::fs::read(dir.join("whole").join(f)).unwrap());
+        assert!(a == b, "{f}: merged shards differ from the unsharded run");
+    }
+    let mut missing = args();
+    missing.out = s0.clone();
+    missing.merge = true;
+    assert!(format!("{:#}", run(missing).unwrap_err()).contains("is missing"));
+    assert!(parse_shard("2/2").is_err() && parse_shard("x").is_err() && parse_shard("1/3").unwrap() == (1, 3));
     // A bad point fails before anything runs.
     let mut bad = args();
     bad.set.push("cost.beta=1,-1".into());
