@@ -212,6 +212,8 @@ impl<P: Planner, const H: usize> SafetyFiltered<P, H> {
 impl<P: Planner, const H: usize> Planner for SafetyFiltered<P, H> {
     /// The inner plan, filtered. An inner error is passed on (the caller brakes).
     fn plan(&mut self, obs: &Observation<'_>) -> Result<Plan<'_>, Error> {
+        // An error replaces nothing: the caller's fallback (braking) runs instead.
+        self.last_intervened = false;
         let plan = self.inner.plan(obs)?;
         let f = self.filter.filter(&obs.robot, obs.humans, plan.control);
         let n = plan.sequence.len().min(H);
