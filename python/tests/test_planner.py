@@ -1,0 +1,137 @@
+"""The planner API: numpy in and out, bad input raises ValueError, never a crash."""
+
+import math
+
+import numpy as np
+import pytest
+
+import flowmppi
+
+STATE = np.array([0.0, 0.0, 0.0, 0.0, 0.0], np.float32)
+GOAL = np.array([6.0, 6.0], np.float32)
+HUMANS = np.array([[2.0, 2.0, -0.5, 0.0], [4.0, 1.0, 0.0, 0.5]], np.float32)
+
+
+@pytest.mark.parametrize("name", flowmppi.PLANNERS)
+@pytest.mark.parametrize("dynamics", ["unicycle", "double-integrator"])
+def test_every_planner_plans_on_both_robots(name, dynamics):
+    p = flowmppi.Planner(name, dynamics=dynamics, seed=3, overrides=["mppi.samples=20", "refine.samples=8"])
+    assert (p.name, p.dynamics) == (name, dynamics)
+    control, seq = p.plan(STATE, GOAL, HUMANS)
+    assert control.shape == (2,) and control.dtype == np.float32
+    assert seq.shape == (flowmppi.HORIZON, 2) and seq.dtype == np.float32
+    assert np.array_equal(seq[0], control)
+    assert np.all(np.abs(control) <= 2.0)
+    assert math.isfinite(p.last_cost)
+    # The horizon shrinks by one step per call (an 80-step episode).
+    _, seq2 = p.plan(STATE, GOAL, HUMANS)
+    assert seq2.shape == (flowmppi.HORIZON - 1, 2)
+
+
+def test_same_seed_same_bits_and_reset_repeats():
+    a = flowmppi.Planner("cfm-mppi-star", seed=5)
+    b = flowmppi.Planner("cfm-mppi-star", seed=5)
+    ua, sa = a.plan(STATE, GOAL, HUMANS)
+    ub, sb = b.plan(STATE, GOAL, HUMANS)
+    assert np.array_equal(sa.view(np.uint32), sb.view(np.uint32))
+    a.reset(5)
+    uc, _ = a.plan(STATE, GOAL, HUMANS)
+    assert np.array_equal(ua.view(np.uint32), uc.view(np.uint32))
+    assert len(a.candidates()) == 200  # the paper's S = 200 guided samples
+    assert flowmppi.Planner("mppi").candidates() == []
+
+
+def test_array_likes_and_no_humans_are_accepted():
+    p = flowmppi.Planner("mppi", overrides={"mppi.samples": 16})
+    for humans in (None, [], np.zeros((0, 4)), np.zeros((0,))):
+        control, _ = p.plan([0, 0, 0, 0, 0], (6, 6), humans)
+        assert control.shape == (2,)
+    p.plan(STATE.astype(np.float64), GOAL.astype(np.float64), HUMANS.astype(np.float64).tolist())
+    p.plan(STATE, GOAL, np.asfortranarray(np.vstack([HUMANS, HUMANS]))[::2])  # strided views
+
+
+@pytest.mark.parametrize(
+    "state, goal, humans, message",
+    [
+        (np.zeros(4), GOAL, HUMANS, r"robot_state must have shape \(5,\)"),
+        (np.zeros((1, 5)), GOAL, HUMANS, r"robot_state must have shape \(5,\)"),
+        (STATE, np.zeros(3), HUMANS, r"goal must have shape \(2,\)"),
+        (STATE, GOAL, np.zeros((2, 3)), r"humans must have shape \(n, 4\)"),
+        (STATE, GOAL, np.zeros(4), r"humans must have shape \(n, 4\)"),
+        (STATE, GOAL, np.zeros((1, 2, 4)), r"humans must have shape \(n, 4\)"),
+        ("abc", GOAL, HUMANS, r"robot_state: not an array of numbers"),
+        (STATE, GOAL, [[1, 2, 3, 4], [1, 2]], r"humans: not an array of numbers"),
+        # What the core rejects, in the core's words.
+        (np.array([np.nan, 0, 0, 0, 0]), GOAL, HUMANS, r"^robot state is not finite$"),
+        (np.array([0, 0, np.inf, 0, 0]), GOAL, HUMANS, r"^robot state is not finite$"),
+        (STATE, np.array([np.nan, 1.0]), HUMANS, r"^goal is not finite$"),
+    ],
+)
+@pytest.mark.parametrize("name", ["mppi", "cfm-mppi-star"])
+def test_bad_arrays_raise_value_error(name, state, goal, humans, message):
+    p = flowmppi.Planner(name, overrides=["mppi.samples=8", "refine.samples=8"])
+    with pytest.raises(ValueError, match=message):
+        p.plan(state, goal, humans)
+    # ... and the planner stays usable.
+    control, _ = p.plan(STATE, GOAL, HUMANS)
+    assert np.all(np.isfinite(control))
+
+
+def test_nan_humans_follow_the_core_rule():
+    # A human with a non-finite position is ignored, a non-finite velocity counts as standing
+    # still: the same plan as without / with a standing human.
+    p = flowmppi.Planner("mppi", overrides=["mppi.samples=16"])
+    ref, _ = p.plan(STATE, GOAL, HUMANS[:1])
+    p.reset(0)
+    ignored = np.vstack([HUMANS[:1], [[np.nan, 1.0, 0.0, 0.0]]])
+    got, _ = p.plan(STATE, GOAL, ignored)
+    p2 = flowmppi.Planner("mppi", overrides=["mppi.samples=16"])
+    want, _ = p2.plan(STATE, GOAL, HUMANS[:1])
+    assert np.array_equal(got.view(np.uint32), want.view(np.uint32))
+    assert ref is not None
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"name": "nope"}, "unknown planner"),
+        ({"dynamics": "boat"}, "unknown dynamics"),
+        ({"overrides": ["mppi.samples=0"]}, "mppi.samples"),
+        ({"overrides": ["sampler.nonsense=1"]}, "nonsense"),
+        ({"overrides": ["noequals"]}, "KEY=VALUE"),
+        ({"config": "/nonexistent/planner.toml"}, "reading /nonexistent/planner.toml"),
+        ({"model": b"FMVF not a blob"}, "not a valid model blob"),
+        ({"model": "/nonexistent/model.fmb"}, "reading model"),
+        ({"model": 42}, "model must be"),
+    ],
+)
+def test_bad_construction_raises_value_error(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        flowmppi.Planner(**kwargs)
+
+
+def test_models_and_configs(tmp_path):
+    for model in ("mlp-h128", "mlp-h128-int8"):
+        flowmppi.Planner("cfm", model=model).plan(STATE, GOAL, HUMANS)
+    cfg = tmp_path / "p.toml"
+    cfg.write_text("[refine]\nsamples = 8\n")
+    for config in ("reference", "default", str(cfg), cfg):
+        flowmppi.Planner("cfm-mppi-star", config=config).plan(STATE, GOAL, HUMANS)
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[refine]\nsamples = -1\n")
+    with pytest.raises(ValueError):
+        flowmppi.Planner(config=bad)
+
+
+def test_robot_model():
+    r = flowmppi.Robot("unicycle")
+    s = r.step(STATE, [1.0, 0.0])
+    assert s.dtype == np.float32 and s.shape == (5,)
+    assert s[0] == pytest.approx(0.1)
+    states = r.rollout(STATE, np.ones((3, 2)))
+    assert states.shape == (3, 5)
+    assert np.array_equal(r.brake(s), [0.0, 0.0])
+    di = flowmppi.Robot("double_integrator")
+    assert di.dynamics == "double-integrator"
+    with pytest.raises(ValueError):
+        r.step(STATE, [1.0])
