@@ -389,6 +389,8 @@ FmError fm_planner_init(void *storage,
 /**
  * Ends a planner built by [`fm_planner_init`]: its storage no longer holds a planner (later
  * calls with the handle return [`FmError::InvalidHandle`]) and may be reused or released.
+ * A planner of `fm_planner_new` is refused with [`FmError::InvalidHandle`] (free it with
+ * `fm_planner_free`).
  *
  * # Safety
  * `planner` is NULL or a pointer into storage that is still valid.
@@ -457,9 +459,9 @@ FmError fm_planner_new(const struct FmConfig *config,
 
 #if !defined(FLOWMPPI_BARE_METAL)
 /**
- * Releases a planner of [`fm_planner_new`]. NULL does nothing; a pointer that is not an
- * initialised planner returns [`FmError::InvalidHandle`] and is not released. Hosted builds
- * only; never pass storage of [`fm_planner_init`].
+ * Releases a planner of [`fm_planner_new`]. NULL does nothing; a pointer that is not a planner
+ * of `fm_planner_new` (one of [`fm_planner_init`], or one already freed, as far as its memory
+ * still shows it) returns [`FmError::InvalidHandle`] and is not released. Hosted builds only.
  *
  * # Safety
  * `planner` is NULL or a handle of [`fm_planner_new`] not freed yet.

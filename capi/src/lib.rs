@@ -331,12 +331,23 @@ const _: () = {
     }
 };
 
+/// Where a planner's storage came from: the caller's ([`fm_planner_init`]) or the heap
+/// (`fm_planner_new`), so that each is ended only by its own function.
+const ORIGIN_CALLER: u32 = 0;
+#[cfg(not(target_os = "none"))]
+const ORIGIN_HEAP: u32 = 1;
+
 /// The start of every planner's storage (a prefix of each [`Slot`], `repr(C)`).
 #[repr(C)]
 #[derive(Clone, Copy)]
 struct Header {
     magic: u32,
     variant: u32,
+    origin: u32,
+}
+
+impl Header {
+    const NONE: Self = Self { magic: 0, variant: 0, origin: ORIGIN_CALLER };
 }
 
 /// What the storage of a planner holds.
@@ -483,13 +494,8 @@ fn result(r: Result<(), FmError>) -> FmError {
 /// When not NULL, aligned and marked initialised, `p` points at storage written by
 /// [`init_in`] and not de-initialised since, and nothing else accesses it during `'a`.
 unsafe fn planner_mut<'a>(p: *mut FmPlanner) -> Result<&'a mut dyn Planner, FmError> {
-    let h = p.cast::<Header>();
-    // SAFETY: storage of a planner starts with a `Header` (caller's contract); NULL and
-    // alignment are checked by `read_checked`.
-    let header = unsafe { read_checked(h.cast_const()) }?;
-    if header.magic != MAGIC {
-        return Err(FmError::InvalidHandle);
-    }
+    // SAFETY: forwarded contract.
+    let header = unsafe { header_of(p) }?;
     let variant = Variant::from_u32(header.variant).ok_or(FmError::InvalidHandle)?;
     // SAFETY (each arm): the header says this storage holds a `Slot` of that type, fully
     // initialised by `init_in` (the magic is written last), exclusively ours for `'a`.
@@ -501,6 +507,20 @@ unsafe fn planner_mut<'a>(p: *mut FmPlanner) -> Result<&'a mut dyn Planner, FmEr
             Variant::CfmPaper => &mut (*p.cast::<Slot<CfmPaper>>()).planner,
         }
     })
+}
+
+/// The header of an initialised planner.
+///
+/// # Safety
+/// As [`planner_mut`].
+unsafe fn header_of(p: *mut FmPlanner) -> Result<Header, FmError> {
+    // SAFETY: storage of a planner starts with a `Header` (caller's contract); NULL and
+    // alignment are checked by `read_checked`.
+    let header = unsafe { read_checked(p.cast::<Header>().cast_const()) }?;
+    if header.magic != MAGIC {
+        return Err(FmError::InvalidHandle);
+    }
+    Ok(header)
 }
 
 /// The model blob: the caller's, or the shipped int8 `mlp-h128` for NULL and length 0.
@@ -529,6 +549,7 @@ unsafe fn init_in(
     cfg: &Parsed,
     model: *const u8,
     model_len: usize,
+    origin: u32,
 ) -> Result<*mut FmPlanner, FmError> {
     let variant = cfg.variant();
     if storage.is_null() {
@@ -543,7 +564,7 @@ unsafe fn init_in(
     let header = storage.cast::<Header>();
     // SAFETY: `storage` is aligned for the slot (so for its header) and at least the slot's
     // size. Marking it not-a-planner first means a failed init leaves no valid handle.
-    unsafe { header.write(Header { magic: 0, variant: 0 }) };
+    unsafe { header.write(Header::NONE) };
     let robot = cfg.kind.model();
     match variant {
         Variant::MppiMcu | Variant::MppiPaper => {
@@ -578,7 +599,7 @@ unsafe fn init_in(
         }
     }
     // SAFETY: as for the first header write; the planner behind it is now initialised.
-    unsafe { header.write(Header { magic: MAGIC, variant: variant as u32 }) };
+    unsafe { header.write(Header { magic: MAGIC, variant: variant as u32, origin }) };
     Ok(storage.cast::<FmPlanner>())
 }
 
@@ -647,7 +668,7 @@ pub unsafe extern "C" fn fm_planner_init(
                 return Err(FmError::Misaligned);
             }
             // SAFETY: caller's contract for `storage` and `model`.
-            let handle = unsafe { init_in(storage, storage_size, &cfg, model, model_len) }?;
+            let handle = unsafe { init_in(storage, storage_size, &cfg, model, model_len, ORIGIN_CALLER) }?;
             // SAFETY: `out` is not NULL, aligned, and valid by the caller's contract.
             unsafe { out.write(handle) };
             Ok(())
@@ -657,6 +678,8 @@ pub unsafe extern "C" fn fm_planner_init(
 
 /// Ends a planner built by [`fm_planner_init`]: its storage no longer holds a planner (later
 /// calls with the handle return [`FmError::InvalidHandle`]) and may be reused or released.
+/// A planner of `fm_planner_new` is refused with [`FmError::InvalidHandle`] (free it with
+/// `fm_planner_free`).
 ///
 /// # Safety
 /// `planner` is NULL or a pointer into storage that is still valid.
@@ -665,10 +688,12 @@ pub unsafe extern "C" fn fm_planner_deinit(planner: *mut FmPlanner) -> FmError {
     guard(|| {
         result((|| {
             // SAFETY: caller's contract; checks the handle.
-            unsafe { planner_mut(planner) }?;
+            if unsafe { header_of(planner) }?.origin != ORIGIN_CALLER {
+                return Err(FmError::InvalidHandle);
+            }
             // SAFETY: a valid handle starts with an aligned, writable `Header`. The planners
             // own no resources (no `Drop`), so forgetting them is all that is needed.
-            unsafe { planner.cast::<Header>().write(Header { magic: 0, variant: 0 }) };
+            unsafe { planner.cast::<Header>().write(Header::NONE) };
             Ok(())
         })())
     })
@@ -831,7 +856,7 @@ pub unsafe extern "C" fn fm_planner_new(
                 return Err(FmError::OutOfMemory);
             }
             // SAFETY: freshly allocated, `v.size()` bytes aligned to `v.align()`, ours alone.
-            match unsafe { init_in(storage.cast(), v.size(), &cfg, model, model_len) } {
+            match unsafe { init_in(storage.cast(), v.size(), &cfg, model, model_len, ORIGIN_HEAP) } {
                 // SAFETY: `out` is not NULL, aligned, and valid by the caller's contract.
                 Ok(handle) => unsafe { out.write(handle) },
                 Err(e) => {
@@ -850,9 +875,9 @@ fn heap_layout(v: Variant) -> Option<core::alloc::Layout> {
     core::alloc::Layout::from_size_align(v.size(), v.align()).ok()
 }
 
-/// Releases a planner of [`fm_planner_new`]. NULL does nothing; a pointer that is not an
-/// initialised planner returns [`FmError::InvalidHandle`] and is not released. Hosted builds
-/// only; never pass storage of [`fm_planner_init`].
+/// Releases a planner of [`fm_planner_new`]. NULL does nothing; a pointer that is not a planner
+/// of `fm_planner_new` (one of [`fm_planner_init`], or one already freed, as far as its memory
+/// still shows it) returns [`FmError::InvalidHandle`] and is not released. Hosted builds only.
 ///
 /// # Safety
 /// `planner` is NULL or a handle of [`fm_planner_new`] not freed yet.
@@ -865,16 +890,17 @@ pub unsafe extern "C" fn fm_planner_free(planner: *mut FmPlanner) -> FmError {
     guard(|| {
         result((|| {
             // SAFETY: caller's contract; checks the handle.
-            unsafe { planner_mut(planner) }?;
-            // SAFETY: a valid handle starts with a readable `Header`.
-            let header = unsafe { planner.cast::<Header>().read() };
+            let header = unsafe { header_of(planner) }?;
+            if header.origin != ORIGIN_HEAP {
+                return Err(FmError::InvalidHandle);
+            }
             let v = Variant::from_u32(header.variant).ok_or(FmError::InvalidHandle)?;
             let layout = heap_layout(v).ok_or(FmError::InvalidHandle)?;
             // SAFETY: the handle came from `fm_planner_new`, which allocated exactly this
             // layout for this variant; clearing the magic first catches a double free that
             // reaches memory not yet reused.
             unsafe {
-                planner.cast::<Header>().write(Header { magic: 0, variant: 0 });
+                planner.cast::<Header>().write(Header::NONE);
                 std::alloc::dealloc(planner.cast(), layout);
             }
             Ok(())

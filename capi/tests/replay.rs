@@ -297,7 +297,13 @@ fn heap_planners_are_created_and_freed() {
     unsafe {
         assert_eq!(fm_planner_new(&cfg, ptr::null(), 0, &mut p), FmError::Ok);
         assert_eq!(CStr::from_ptr(fm_planner_name(p)).to_str().unwrap(), "cfm-mppi-star");
+        assert_eq!(fm_planner_deinit(p), FmError::InvalidHandle, "heap planners are freed, not de-initialised");
         assert_eq!(fm_planner_free(p), FmError::Ok);
+        // Caller storage is never freed.
+        let mut storage = Storage::new(fm_planner_size(&cfg));
+        let q = init(&cfg, &mut storage);
+        assert_eq!(fm_planner_free(q), FmError::InvalidHandle);
+        assert_eq!(fm_planner_deinit(q), FmError::Ok);
         assert_eq!(fm_planner_free(ptr::null_mut()), FmError::Ok);
         let mut bad = cfg;
         bad.dynamics = 77;

@@ -5,7 +5,9 @@ ROOT    := ../..
 CARGO   ?= cargo
 CC      ?= cc
 CFLAGS  ?= -O2 -std=c11 -Wall -Wextra -Wpedantic -Werror
-LIB     := $(ROOT)/target/release/libflowmppi.a
+# cargo's target directory: $CARGO_TARGET_DIR (absolute) when set, else the workspace's.
+TARGET_DIR ?= $(if $(CARGO_TARGET_DIR),$(CARGO_TARGET_DIR),$(ROOT)/target)
+LIB     := $(TARGET_DIR)/release/libflowmppi.a
 # What a Rust static library needs from the system (`cargo rustc -- --print native-static-libs`).
 LDLIBS  := -lgcc_s -lutil -lrt -lpthread -lm -ldl -lc
 

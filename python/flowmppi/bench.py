@@ -16,22 +16,27 @@ from ._native import Environment, Planner, time_plan
 
 
 def overhead(name: str = "mppi", overrides=None, repeats: int = 200, scenario: int = 0) -> dict:
-    """Median seconds of ``plan`` called from Python and timed inside Rust, and their
-    difference (the binding's overhead per call: argument conversion, output arrays, the
-    GIL release)."""
+    """Median seconds of ``plan`` called from Python and timed inside Rust, and the median
+    of their paired differences: the binding's overhead per call (argument conversion, the
+    output arrays, releasing and taking back the GIL)."""
     env = Environment("sfm", scenario=scenario)
     planner = Planner(name, overrides=overrides, seed=0)
     state, goal, humans = env.robot_start(), env.goal, env.observe()
     for _ in range(5):  # warm up caches and allocations
         planner.reset(0)
         planner.plan(state, goal, humans)
-    py = []
+    # Paired rounds (one call timed from Python, then one timed inside Rust), so that a busy
+    # machine slows both sides of a pair alike; the overhead is the median paired difference.
+    py, rust, diff = [], [], []
     for _ in range(repeats):
         planner.reset(0)
         t0 = time.perf_counter()
         planner.plan(state, goal, humans)
-        py.append(time.perf_counter() - t0)
-    rust = time_plan(planner, state, goal, humans, repeats=repeats, seed=0)
+        p = time.perf_counter() - t0
+        r = time_plan(planner, state, goal, humans, repeats=1, seed=0)[0]
+        py.append(p)
+        rust.append(r)
+        diff.append(p - r)
     py_med, rust_med = statistics.median(py), statistics.median(rust)
     return {
         "planner": name,
@@ -39,7 +44,7 @@ def overhead(name: str = "mppi", overrides=None, repeats: int = 200, scenario: i
         "humans": int(np.asarray(humans).shape[0]),
         "python_median_s": py_med,
         "rust_median_s": rust_med,
-        "overhead_s": py_med - rust_med,
+        "overhead_s": statistics.median(diff),
     }
 
 

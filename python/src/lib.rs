@@ -214,7 +214,6 @@ type Crowd<'py> = (Bound<'py, PyArray2<f32>>, Bound<'py, PyArray2<f32>>, Bound<'
 
 struct PlannerState {
     planner: Box<dyn CorePlanner + Send>,
-    humans: Vec<Human>,
     last_cost: f32,
 }
 
@@ -250,11 +249,7 @@ impl Planner {
         let blob = model_blob(model)?;
         let cfg = planner_config(config, overrides)?;
         let planner = planners::build_with(name, kind.model(), seed, blob, &cfg).map_err(chain_error)?;
-        Ok(Self {
-            state: Mutex::new(PlannerState { planner, humans: Vec::new(), last_cost: f32::NAN }),
-            name: name.to_owned(),
-            kind,
-        })
+        Ok(Self { state: Mutex::new(PlannerState { planner, last_cost: f32::NAN }), name: name.to_owned(), kind })
     }
 
     /// Plans one step: `(control (2,), sequence (h, 2))`, float32, robot units. Raises
@@ -271,14 +266,21 @@ impl Planner {
     ) -> PyResult<ControlAndSequence<'py>> {
         let robot = self::robot_state(robot_state)?;
         let goal = vec2(goal, "goal")?;
-        let mut guard = lock(&self.state);
-        let st = &mut *guard;
-        humans_into(humans, &mut st.humans)?;
-        let obs = Observation { robot, goal, humans: &st.humans };
-        let planner = &mut st.planner;
-        let out = py.detach(|| planner.plan(&obs).map(|p| (p.control, p.sequence.to_vec(), p.cost)));
-        let (control, seq, cost) = out.map_err(value_error)?;
-        st.last_cost = cost;
+        let mut hs = Vec::new();
+        humans_into(humans, &mut hs)?;
+        // Without the GIL, so other Python threads run meanwhile. The planner's lock is taken
+        // and released inside: a thread never holds it while it waits for the GIL (which a
+        // thread holding the GIL and waiting for the lock would deadlock on).
+        let out = py.detach(|| {
+            let mut st = lock(&self.state);
+            let obs = Observation { robot, goal, humans: &hs };
+            let r = st.planner.plan(&obs).map(|p| (p.control, p.sequence.to_vec(), p.cost));
+            if let Ok((_, _, cost)) = &r {
+                st.last_cost = *cost;
+            }
+            r
+        });
+        let (control, seq, _) = out.map_err(value_error)?;
         Ok((vec2_array(py, control), seq_array(py, &seq)))
     }
 
@@ -717,15 +719,15 @@ fn time_plan(
     let goal = vec2(goal, "goal")?;
     let mut hs = Vec::new();
     humans_into(humans, &mut hs)?;
-    let mut guard = lock(&planner.get().state);
-    let p = &mut guard.planner;
+    let state = &planner.get().state;
     py.detach(|| {
+        let mut st = lock(state);
         let obs = Observation { robot, goal, humans: &hs };
         let mut out = Vec::with_capacity(repeats);
         for _ in 0..repeats {
-            p.reset(seed);
+            st.planner.reset(seed);
             let t0 = Instant::now();
-            let r = p.plan(&obs).map(|plan| plan.cost);
+            let r = st.planner.plan(&obs).map(|plan| plan.cost);
             out.push(t0.elapsed().as_secs_f64());
             r?;
         }

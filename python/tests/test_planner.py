@@ -135,3 +135,28 @@ def test_robot_model():
     assert di.dynamics == "double-integrator"
     with pytest.raises(ValueError):
         r.step(STATE, [1.0])
+
+
+def test_threads_share_a_planner_without_deadlock():
+    # plan() runs without the GIL; several Python threads on one planner take turns.
+    import threading
+
+    p = flowmppi.Planner("mppi", overrides=["mppi.samples=32"])
+    errors = []
+
+    def work():
+        try:
+            for _ in range(20):
+                p.plan(STATE, GOAL, HUMANS)
+                p.reset(0)
+                p.last_cost
+        except Exception as e:  # pragma: no cover - reported below
+            errors.append(e)
+
+    threads = [threading.Thread(target=work) for _ in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(timeout=60)
+    assert not any(t.is_alive() for t in threads), "deadlock"
+    assert errors == []
