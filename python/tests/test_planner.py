@@ -78,17 +78,19 @@ def test_bad_arrays_raise_value_error(name, state, goal, humans, message):
 
 
 def test_nan_humans_follow_the_core_rule():
-    # A human with a non-finite position is ignored, a non-finite velocity counts as standing
-    # still: the same plan as without / with a standing human.
+    # A human with a non-finite position is ignored, one with a non-finite velocity counts as
+    # standing still: the same bits as without that human, or with it at zero velocity.
     p = flowmppi.Planner("mppi", overrides=["mppi.samples=16"])
-    ref, _ = p.plan(STATE, GOAL, HUMANS[:1])
-    p.reset(0)
-    ignored = np.vstack([HUMANS[:1], [[np.nan, 1.0, 0.0, 0.0]]])
-    got, _ = p.plan(STATE, GOAL, ignored)
-    p2 = flowmppi.Planner("mppi", overrides=["mppi.samples=16"])
-    want, _ = p2.plan(STATE, GOAL, HUMANS[:1])
-    assert np.array_equal(got.view(np.uint32), want.view(np.uint32))
-    assert ref is not None
+
+    def first_control(humans):
+        p.reset(0)
+        return p.plan(STATE, GOAL, humans)[0].view(np.uint32)
+
+    without = first_control(HUMANS[:1])
+    assert np.array_equal(first_control(np.vstack([HUMANS[:1], [[np.nan, 1.0, 0.0, 0.0]]])), without)
+    standing = first_control(np.vstack([HUMANS[:1], [[1.0, 1.0, 0.0, 0.0]]]))
+    assert np.array_equal(first_control(np.vstack([HUMANS[:1], [[1.0, 1.0, np.inf, np.nan]]])), standing)
+    assert not np.array_equal(standing, without)
 
 
 @pytest.mark.parametrize(
