@@ -106,8 +106,9 @@ enum FmError
      */
     FM_ERROR_INVALID_MODEL = 12,
     /**
-     * The library panicked; hosted builds catch it at the boundary. A bug: please report it.
-     * Reset or re-initialise the planner before using it again.
+     * An invariant of the planner itself failed (core: `Internal`), or the library panicked
+     * (hosted builds catch it at the boundary). A bug: please report it. Reset or
+     * re-initialise the planner before using it again.
      */
     FM_ERROR_INTERNAL = 13,
     /**

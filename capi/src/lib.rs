@@ -100,8 +100,9 @@ pub enum FmError {
     NonFiniteInput = 11,
     /// The model blob is truncated, corrupt or of another version (core: `InvalidModel`).
     InvalidModel = 12,
-    /// The library panicked; hosted builds catch it at the boundary. A bug: please report it.
-    /// Reset or re-initialise the planner before using it again.
+    /// An invariant of the planner itself failed (core: `Internal`), or the library panicked
+    /// (hosted builds catch it at the boundary). A bug: please report it. Reset or
+    /// re-initialise the planner before using it again.
     Internal = 13,
     /// `fm_planner_new` could not allocate the planner's storage.
     OutOfMemory = 14,
@@ -117,6 +118,7 @@ impl From<Error> for FmError {
             Error::InvalidConfig => FmError::InvalidConfig,
             Error::NonFiniteInput => FmError::NonFiniteInput,
             Error::InvalidModel => FmError::InvalidModel,
+            Error::Internal => FmError::Internal,
         }
     }
 }

@@ -16,6 +16,7 @@ pub mod planner_config;
 pub mod planners;
 pub mod plot;
 pub mod sweep;
+#[cfg(feature = "train")]
 pub mod train;
 
 /// The pedestrian data for tests that need it: `$FLOWMPPI_DATA` when set, else

@@ -412,11 +412,13 @@ struct Environment {
 }
 
 fn env_source(name: &str, suite: Option<&Bound<'_, PyAny>>) -> PyResult<EnvSource> {
-    let kind = EnvKind::from_str(name, true)
-        .map_err(|_| value_error(format!("unknown environment {name:?}; known: sfm, sfm-noisy, ucy, sdd, replay")))?;
+    let kind = EnvKind::from_str(name, true).map_err(|_| {
+        value_error(format!("unknown environment {name:?}; known: sfm, sfm-noisy, sfm-far, ucy, sdd, replay"))
+    })?;
     match kind {
         EnvKind::Sfm => Ok(EnvSource::Sfm { name: kind.name(), params: SfmParams::default() }),
         EnvKind::SfmNoisy => Ok(EnvSource::Sfm { name: kind.name(), params: SfmParams::noisy() }),
+        EnvKind::SfmFar => Ok(EnvSource::SfmFar),
         EnvKind::Ucy | EnvKind::Sdd | EnvKind::Replay => {
             let s = suite.filter(|s| !s.is_none()).ok_or_else(|| {
                 value_error(format!("environment {name:?} needs suite= (a Suite or a suite file's path)"))
