@@ -46,7 +46,7 @@ use flowmppi_core::{
     Error, Human, Observation, Planner, RobotKind, RobotState, Vec2,
     field::Field,
     mppi::MppiParams,
-    planner::{CfmPlanner, CfmPlannerConfig, MppiPlanner, MppiPlannerConfig, Refinement},
+    planner::{CfmPlannerConfig, MppiPlanner, MppiPlannerConfig, Refinement},
 };
 
 /// Steps of the longest plan (8 s at 0.1 s per step): a sequence buffer of this many
@@ -276,10 +276,14 @@ pub struct FmPlanner {
 
 // ---- the four planner types, as the firmware builds them --------------------------------
 
-type MppiMcu = MppiPlanner<FM_MCU_HUMANS, { flowmppi_core::HORIZON }>;
-type MppiPaper = MppiPlanner<FM_PAPER_HUMANS, { flowmppi_core::HORIZON }>;
-type CfmMcu = CfmPlanner<Field<'static>, FM_MCU_HUMANS, 40, { flowmppi_core::HORIZON }, 4, 8192>;
-type CfmPaper = CfmPlanner<Field<'static>, FM_PAPER_HUMANS, 200, { flowmppi_core::HORIZON }, 10, 32768>;
+// The core's named configurations (the firmware uses the same types).
+type MppiMcu = flowmppi_core::planner::MppiMcu;
+type MppiPaper = flowmppi_core::planner::MppiPaper;
+type CfmMcu = flowmppi_core::planner::CfmMcu<'static>;
+type CfmPaper = flowmppi_core::planner::CfmPaper<'static>;
+// The C constants name the same humans capacities.
+const _: fn(MppiPlanner<FM_MCU_HUMANS, { flowmppi_core::HORIZON }>) -> MppiMcu = |p| p;
+const _: fn(MppiPlanner<FM_PAPER_HUMANS, { flowmppi_core::HORIZON }>) -> MppiPaper = |p| p;
 
 /// `"FMPL"`: the first word of an initialised planner's storage.
 const MAGIC: u32 = u32::from_le_bytes(*b"FMPL");
