@@ -43,3 +43,13 @@ impl VelocityField for GaussianField {
         Ok(())
     }
 }
+
+/// Runs `f` on a thread with a 256 MiB stack and waits for it (a panic in `f` fails the
+/// caller): the paper-configuration CFM planners are large values that unoptimised test
+/// builds move through the stack.
+///
+/// # Panics
+/// When `f` panics, or the thread cannot be spawned.
+pub fn on_big_stack(f: impl FnOnce() + Send + 'static) {
+    std::thread::Builder::new().stack_size(256 << 20).spawn(f).unwrap().join().unwrap();
+}

@@ -14,6 +14,7 @@
 //! memory budget with `firmware/measure.sh --write` (needs qemu-system-arm).
 
 use flowmppi_core::{Human, Planner};
+use flowmppi_tests::on_big_stack;
 use std::path::{Path, PathBuf};
 
 #[allow(dead_code)]
@@ -38,12 +39,6 @@ const _: fn(
 
 /// The model the CFM configurations embed (the firmware binaries include the same file).
 static MLP_BLOB: &[u8] = include_bytes!("../../models/mlp-h128.fmb");
-
-/// Runs `f` on a thread with a large stack: the CFM planners are big values, built on the
-/// stack before they are boxed in unoptimised builds.
-fn on_big_stack(f: impl FnOnce() + Send + 'static) {
-    std::thread::Builder::new().stack_size(256 << 20).spawn(f).unwrap().join().unwrap();
-}
 
 fn firmware_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../firmware")

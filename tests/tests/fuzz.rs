@@ -36,6 +36,7 @@ use flowmppi_core::field::{Field, VelocityField, blob};
 use flowmppi_core::rng::Xoshiro128pp;
 use flowmppi_core::{Error, Human, Observation, Planner, RobotKind, RobotModel, RobotState, Vec2};
 use flowmppi_host::data::{ewap, sdd, sgan, suite, trajnet, vsp, windows};
+use flowmppi_tests::on_big_stack;
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::Instant;
@@ -191,11 +192,6 @@ fn fuzz_planner(target: &str, planner: &mut dyn Planner, kind: RobotKind, range:
         }
     }
     tally.report(target, n, t0);
-}
-
-/// Runs `f` on a thread with a large stack (the CFM planners are big values).
-fn on_big_stack(f: impl FnOnce() + Send + 'static) {
-    std::thread::Builder::new().stack_size(256 << 20).spawn(f).unwrap().join().unwrap();
 }
 
 #[test]
