@@ -167,13 +167,13 @@ enum FmSize
  {
     /**
      * For a Cortex-M7 budget: the 16 nearest humans; MPPI with 160 samples; CFM with
-     * S = 40 guided samples, K* = 4 modes, 16 MPPI samples per mode, 8 Ki floats of field
-     * scratch ("mppi-mcu", "cfm-mcu").
+     * S = 40 guided samples, 4 cold and 3 warm flow steps, K* = 4 modes, 16 MPPI samples
+     * per mode, 8 Ki floats of field scratch ("mppi-mcu", "cfm-mcu"); the tuned weights.
      */
     FM_SIZE_MCU = 0,
     /**
      * The paper's: 32 humans; MPPI with 2000 samples; CFM with S = 200, K* = 10, 200 per mode,
-     * 32 Ki floats of scratch ("mppi-paper", "cfm-paper").
+     * 32 Ki floats of scratch ("mppi-paper", "cfm-paper"); the tuned weights.
      */
     FM_SIZE_PAPER = 1,
 };

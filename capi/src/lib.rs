@@ -29,10 +29,12 @@
 //! - A model blob is borrowed, not copied: it must stay valid and unchanged until the planner
 //!   is de-initialised or freed.
 //! - A handle is not thread-safe: one call at a time per planner.
-//! - The configuration is the paper's reference configuration (`CfmPlannerConfig::reference`,
-//!   `MppiPlannerConfig::reference`) at one of two sizes ([`FmSize`]), the ones the firmware
-//!   ships (`firmware/src/config.rs`, `firmware/src/cfm_config.rs`): same bits as the
-//!   firmware and the Rust host for the same observations and seed.
+//! - The configuration is the one the firmware ships at each of two sizes ([`FmSize`];
+//!   `firmware/src/config.rs`, `firmware/src/cfm_config.rs`): at the MCU size the
+//!   microcontroller configuration (`CfmPlannerConfig::mcu`, `MppiPlannerConfig::mcu`, the
+//!   host's `configs/mcu.toml`), at the paper size the tuned default
+//!   (`CfmPlannerConfig::tuned`, `MppiPlannerConfig::tuned`, the host's built-in default).
+//!   Same bits as the firmware and the Rust host for the same observations and seed.
 #![no_std]
 #![warn(missing_docs)]
 #![deny(unsafe_op_in_unsafe_fn)]
@@ -45,7 +47,6 @@ use core::mem::{MaybeUninit, align_of, offset_of, size_of};
 use flowmppi_core::{
     Error, Human, Observation, Planner, RobotKind, RobotState, Vec2,
     field::Field,
-    mppi::MppiParams,
     planner::{CfmPlannerConfig, MppiPlanner, MppiPlannerConfig, Refinement},
 };
 
@@ -165,11 +166,11 @@ pub enum FmPlannerKind {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FmSize {
     /// For a Cortex-M7 budget: the 16 nearest humans; MPPI with 160 samples; CFM with
-    /// S = 40 guided samples, K* = 4 modes, 16 MPPI samples per mode, 8 Ki floats of field
-    /// scratch ("mppi-mcu", "cfm-mcu").
+    /// S = 40 guided samples, 4 cold and 3 warm flow steps, K* = 4 modes, 16 MPPI samples
+    /// per mode, 8 Ki floats of field scratch ("mppi-mcu", "cfm-mcu"); the tuned weights.
     Mcu = 0,
     /// The paper's: 32 humans; MPPI with 2000 samples; CFM with S = 200, K* = 10, 200 per mode,
-    /// 32 Ki floats of scratch ("mppi-paper", "cfm-paper").
+    /// 32 Ki floats of scratch ("mppi-paper", "cfm-paper"); the tuned weights.
     Paper = 1,
 }
 
@@ -408,13 +409,12 @@ impl Parsed {
 
     /// The firmware's `mppi_mcu` / `mppi_paper` configuration.
     fn mppi(&self) -> MppiPlannerConfig {
-        let reference = MppiPlannerConfig::reference(self.kind);
-        let default = match self.size {
-            FmSize::Mcu => 160,
-            FmSize::Paper => reference.mppi.samples,
+        let mut cfg = match self.size {
+            FmSize::Mcu => MppiPlannerConfig::mcu(self.kind),
+            FmSize::Paper => MppiPlannerConfig::tuned(self.kind),
         };
-        let samples = self.samples.unwrap_or(default);
-        MppiPlannerConfig { mppi: MppiParams { samples, ..reference.mppi }, ..reference }
+        cfg.mppi.samples = self.samples.unwrap_or(cfg.mppi.samples);
+        cfg
     }
 
     /// The firmware's `cfm_mcu` / `cfm_paper` configuration.
@@ -424,12 +424,11 @@ impl Parsed {
             FmPlannerKind::CfmMppi => Refinement::Joint,
             _ => Refinement::ModeSelective,
         };
-        let mut cfg = CfmPlannerConfig::reference(self.kind, refinement);
-        let default = match self.size {
-            FmSize::Mcu => 16,
-            FmSize::Paper => 200,
+        let mut cfg = match self.size {
+            FmSize::Mcu => CfmPlannerConfig::mcu(self.kind, refinement),
+            FmSize::Paper => CfmPlannerConfig::tuned(self.kind, refinement),
         };
-        cfg.mppi = MppiParams { samples: self.samples.unwrap_or(default), ..cfg.mppi };
+        cfg.mppi.samples = self.samples.unwrap_or(cfg.mppi.samples);
         cfg
     }
 }

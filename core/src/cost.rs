@@ -46,6 +46,15 @@ pub struct CostParams {
     pub proximity_cap: f32,
 }
 
+impl CostParams {
+    /// The reference costs with a human's proximity penalty growing inside the radius up to
+    /// 10⁴ (reached within 3.5 cm of the human's centre) instead of flat at 1: the part of
+    /// the tuned default (`configs/default.toml`) every planner shares.
+    pub fn tuned() -> Self {
+        Self { proximity_cap: 10_000.0, ..Self::default() }
+    }
+}
+
 impl Default for CostParams {
     fn default() -> Self {
         Self {

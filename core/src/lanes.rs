@@ -129,74 +129,78 @@ fn logf_normal(x: f32) -> f32 {
     s * (hfsq + r) + dk * LN2_LO - hfsq + f + dk * LN2_HI
 }
 
-/// `libm::sincosf` on every lane, bit for bit: `(sin, cos)`.
+/// Largest `|x|` of [`sincos`]'s own path (beyond it, and for NaN and ±∞, `libm::sincosf`).
+const SINCOS_RANGE: f32 = 8192.0;
+
+/// `(sin x, cos x)` in `f32` arithmetic only: the unicycle's trigonometry.
 ///
-/// Vector path for `|x| ≤ 5π/4` (headings wrapped to (−π, π] always are); any other lane
-/// takes the scalar call.
+/// `libm::sincosf` evaluates its kernels in `f64`, which a Cortex-M7 (single-precision FPU)
+/// emulates in software: about 1,500 instructions per call, a fifth of a `cfm-mcu` planning
+/// step. This one reduces `x` by the nearest multiple `j` of π/2 in three parts (Cody–Waite,
+/// exact products for `|j| < 2¹³`) and evaluates Cephes' single-precision minimax
+/// polynomials on `[−π/4, π/4]`: about 30 instructions, within 2 ulp of the true values
+/// (tested against `f64`) for `|x| ≤ 8192`. Beyond that range, and for non-finite `x`, it
+/// returns `libm::sincosf(x)`. Only IEEE-754 operations with one rounding each, so every
+/// target gives the same bits.
+#[inline(always)]
+pub fn sincos(x: f32) -> (f32, f32) {
+    // NaN is not in range either.
+    if !in_sincos_range(x) {
+        return libm::sincosf(x);
+    }
+    sincos_in_range(x)
+}
+
+/// `|x| ≤ 8192` (false for NaN).
+#[inline(always)]
+fn in_sincos_range(x: f32) -> bool {
+    libm::fabsf(x) <= SINCOS_RANGE
+}
+
+/// [`sincos`] for `|x| ≤ 8192`, branch-free (vectorises over lanes).
 #[inline(always)]
 #[allow(clippy::excessive_precision)]
+fn sincos_in_range(x: f32) -> (f32, f32) {
+    // π/2 = DP1 + DP2 + DP3; DP1 and DP2 have few significant bits, so j·DP1 and j·DP2
+    // are exact for |j| < 2¹³.
+    const DP1: f32 = 1.570_312_5;
+    const DP2: f32 = 4.837_512_969_970_703_125e-4;
+    const DP3: f32 = 7.549_789_954_891_882_161_9e-8;
+    const TWO_OVER_PI: f32 = core::f32::consts::FRAC_2_PI;
+    // Cephes sinf/cosf coefficients on [−π/4, π/4].
+    const S1: f32 = -1.666_665_461_1e-1;
+    const S2: f32 = 8.332_160_873_6e-3;
+    const S3: f32 = -1.951_529_589_1e-4;
+    const C1: f32 = 4.166_664_568_298_827e-2;
+    const C2: f32 = -1.388_731_625_493_765e-3;
+    const C3: f32 = 2.443_315_711_809_948e-5;
+    // Nearest integer of x·2/π (|·| < 2¹³ ≪ 2²²) by adding and subtracting 1.5·2²³.
+    const ROUND: f32 = 12_582_912.0;
+    let j = (x * TWO_OVER_PI + ROUND) - ROUND;
+    let r = ((x - j * DP1) - j * DP2) - j * DP3;
+    let z = r * r;
+    let sin_r = ((S3 * z + S2) * z + S1) * z * r + r;
+    let cos_r = ((C3 * z + C2) * z + C1) * (z * z) - 0.5 * z + 1.0;
+    // Quadrant j mod 4 (two's complement keeps negative j right).
+    let q = (j as i32) & 3;
+    let (s, c) = if q & 1 == 0 { (sin_r, cos_r) } else { (cos_r, sin_r) };
+    let s = if q & 2 == 0 { s } else { -s };
+    let c = if (q + 1) & 2 == 0 { c } else { -c };
+    (s, c)
+}
+
+/// [`sincos`] on every lane: `(sin, cos)`, bit for bit the scalar function on each.
+#[inline(always)]
 pub fn sincosf<const L: usize>(x: &Lanes<L>) -> (Lanes<L>, Lanes<L>) {
-    if L == 1 {
-        let (s, c) = libm::sincosf(x[0]);
-        return ([s; L], [c; L]);
-    }
-    // libm's constants, verbatim (π/2 rounded to f64, then its kernels' coefficients).
-    const PIO2: f64 = core::f64::consts::FRAC_PI_2;
-    const S1: f64 = -0.166_666_666_416_265_235_595;
-    const S2: f64 = 0.008_333_329_385_889_463_175_6;
-    const S3: f64 = -0.000_198_393_348_360_966_317_347;
-    const S4: f64 = 0.000_002_718_311_493_989_821_906_4;
-    const C0: f64 = -0.499_999_997_251_031_003_120;
-    const C1: f64 = 0.041_666_623_323_739_063_189_4;
-    const C2: f64 = -0.001_388_676_377_460_992_946_92;
-    const C3: f64 = 0.000_024_390_448_796_277_409_065_4;
     let (mut sin, mut cos) = ([0.0f32; L], [0.0f32; L]);
     let mut slow = false;
     for l in 0..L {
-        let xl = x[l];
-        let bits = xl.to_bits();
-        let neg = (bits >> 31) != 0;
-        let ix = bits & 0x7fff_ffff;
-        slow |= ix > 0x407b_53d1;
-        let xd = xl as f64;
-        // |x| ≤ π/4: the kernels at x. ≤ 3π/4: at π/2 − |x| (sign folded in). Else at x ∓ π.
-        let y = if ix <= 0x3f49_0fda {
-            xd
-        } else if ix <= 0x4016_cbe3 {
-            if neg { xd + PIO2 } else { PIO2 - xd }
-        } else if neg {
-            xd + 2.0 * PIO2
-        } else {
-            xd - 2.0 * PIO2
-        };
-        let z = y * y;
-        let w = z * z;
-        let ks = {
-            let r = S3 + z * S4;
-            let s = z * y;
-            ((y + s * (S1 + z * S2)) + s * w * r) as f32
-        };
-        let kc = {
-            let r = C2 + z * C3;
-            (((1.0 + z * C0) + w * C1) + (w * z) * r) as f32
-        };
-        let (s, c) = if ix < 0x3980_0000 {
-            (xl, 1.0)
-        } else if ix <= 0x3f49_0fda {
-            (ks, kc)
-        } else if ix <= 0x4016_cbe3 {
-            (if neg { -kc } else { kc }, ks)
-        } else {
-            (-ks, -kc)
-        };
-        sin[l] = s;
-        cos[l] = c;
+        slow |= !in_sincos_range(x[l]);
+        (sin[l], cos[l]) = sincos_in_range(x[l]);
     }
     if slow {
         for l in 0..L {
-            if x[l].to_bits() & 0x7fff_ffff > 0x407b_53d1 {
-                (sin[l], cos[l]) = libm::sincosf(x[l]);
-            }
+            (sin[l], cos[l]) = sincos(x[l]);
         }
     }
     (sin, cos)
@@ -289,14 +293,51 @@ mod tests {
     }
 
     #[test]
-    fn sincosf_matches_libm_bit_for_bit() {
-        let edges = [0x3980_0000, 0x3f49_0fda, 0x4016_cbe3, 0x407b_53d1, 0x4049_0fdb, 0, 0x7f80_0000, 0x0010_0000];
-        for x in inputs(-4.0, 4.0, &edges) {
+    fn sincos_lanes_equal_the_scalar_function_bit_for_bit() {
+        let edges = [0x3f49_0fda, 0x4016_cbe3, 0x4049_0fdb, 0, 0x7f80_0000, 0x4600_0000, 0x0010_0000, 0x7fc0_0000];
+        for x in inputs(-10.0, 10.0, &edges) {
             let (s, c) = sincosf(&x);
             for l in 0..8 {
-                let (ls, lc) = libm::sincosf(x[l]);
-                assert!(same(s[l], ls) && same(c[l], lc), "x {:e} ({:#x})", x[l], x[l].to_bits());
+                let (ss, sc) = sincos(x[l]);
+                assert!(same(s[l], ss) && same(c[l], sc), "x {:e} ({:#x})", x[l], x[l].to_bits());
             }
         }
+    }
+
+    /// Error in ulp of `y` against the true value `t` (computed in f64).
+    fn ulps(y: f32, t: f64) -> f64 {
+        let t32 = t as f32;
+        let ulp = if t32 == 0.0 {
+            f32::MIN_POSITIVE as f64
+        } else {
+            (f32::from_bits(t32.abs().to_bits() + 1) - t32.abs()) as f64
+        };
+        ((y as f64) - t).abs() / ulp
+    }
+
+    #[test]
+    fn sincos_is_within_two_ulp_and_exact_at_the_edges() {
+        let mut worst = 0.0f64;
+        for x in inputs(-8192.0, 8192.0, &[0x3f49_0fda, 0x4049_0fdb, 0x3fc9_0fdb, 0x4600_0000])
+            .flatten()
+            .chain(inputs(-4.0, 4.0, &[0]).flatten())
+        {
+            if !in_sincos_range(x) {
+                continue;
+            }
+            let (s, c) = sincos(x);
+            let (ts, tc) = (libm::sin(x as f64), libm::cos(x as f64));
+            // Absolute error near zeros (where an ulp of the tiny result is meaningless).
+            for (y, t) in [(s, ts), (c, tc)] {
+                let e = if t.abs() < 1e-3 { (y as f64 - t).abs() / f32::EPSILON as f64 } else { ulps(y, t) };
+                worst = worst.max(e);
+                assert!(e <= 2.0, "x {x:e}: {y:e} vs {t:e} ({e} ulp)");
+            }
+        }
+        assert!(worst > 0.0);
+        assert_eq!(sincos(0.0), (0.0, 1.0));
+        let (s, c) = sincos(f32::NAN);
+        assert!(s.is_nan() && c.is_nan());
+        assert_eq!(sincos(1e9), libm::sincosf(1e9));
     }
 }

@@ -53,12 +53,15 @@
 //!   `(t+1)·dt`, the same instant.
 
 #![no_std]
-#![forbid(unsafe_code)]
+// One module may use `unsafe`: the three ARMv7E-M DSP instructions of `field::intdot`
+// (register-only `asm!`); everything else is safe code.
+#![deny(unsafe_code)]
 #![warn(missing_docs)]
 
 #[cfg(feature = "std")]
 extern crate std;
 
+pub mod budget;
 pub mod cost;
 pub mod error;
 pub mod field;

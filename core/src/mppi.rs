@@ -21,7 +21,12 @@
 //! a time.
 
 use crate::{
-    ConfigError, Error, RobotModel, Vec2, cost::CostParams, lanes::LANES, lowest::LowestK, rng::Gaussian,
+    ConfigError, Error, RobotModel, Vec2,
+    budget::{Budget, Unlimited, Work},
+    cost::CostParams,
+    lanes::LANES,
+    lowest::LowestK,
+    rng::Gaussian,
     scene::Prediction,
 };
 
@@ -306,6 +311,43 @@ impl<const H: usize, const KS: usize> ModeSelectiveMppi<H, KS> {
         h: usize,
         modes: usize,
     ) -> Result<ModeChoice, Error> {
+        self.refine_within(
+            model,
+            pred,
+            cost,
+            params,
+            rng,
+            u_before,
+            previous,
+            candidates,
+            stride,
+            h,
+            modes,
+            &mut Unlimited,
+        )
+    }
+
+    /// [`ModeSelectiveMppi::refine`] under a [`Budget`] (see
+    /// [`ModeSelectiveMppi::refine_chosen_within`]).
+    ///
+    /// # Errors
+    /// As [`ModeSelectiveMppi::refine`].
+    #[allow(clippy::too_many_arguments)]
+    pub fn refine_within<const N: usize, M: RobotModel + ?Sized>(
+        &mut self,
+        model: &M,
+        pred: &Prediction<N, H>,
+        cost: &CostParams,
+        params: &MppiParams,
+        rng: &mut Gaussian,
+        u_before: Vec2,
+        previous: &[Vec2],
+        candidates: &[Vec2],
+        stride: usize,
+        h: usize,
+        modes: usize,
+        budget: &mut dyn Budget,
+    ) -> Result<ModeChoice, Error> {
         if candidates.len() < h || h == 0 || KS == 0 || modes == 0 {
             return Err(Error::EmptySequence);
         }
@@ -327,7 +369,7 @@ impl<const H: usize, const KS: usize> ModeSelectiveMppi<H, KS> {
         for (c, b) in chosen.iter_mut().zip(&best[..n]) {
             *c = b.1;
         }
-        self.refine_chosen(model, pred, cost, params, rng, u_before, candidates, stride, h, &chosen[..n])
+        self.refine_chosen_within(model, pred, cost, params, rng, u_before, candidates, stride, h, &chosen[..n], budget)
     }
 
     /// Refines the candidates `chosen` (indices, at most `KS`, in the order given) each with
@@ -352,6 +394,43 @@ impl<const H: usize, const KS: usize> ModeSelectiveMppi<H, KS> {
         h: usize,
         chosen: &[usize],
     ) -> Result<ModeChoice, Error> {
+        self.refine_chosen_within(
+            model,
+            pred,
+            cost,
+            params,
+            rng,
+            u_before,
+            candidates,
+            stride,
+            h,
+            chosen,
+            &mut Unlimited,
+        )
+    }
+
+    /// [`ModeSelectiveMppi::refine_chosen`] under a [`Budget`]: each refined mode is reported
+    /// with its rollouts, and when the budget says stop no further mode is refined (the first
+    /// always is); the cheapest refined one wins. With [`Unlimited`] the same bits as
+    /// `refine_chosen`.
+    ///
+    /// # Errors
+    /// As [`ModeSelectiveMppi::refine_chosen`].
+    #[allow(clippy::too_many_arguments)]
+    pub fn refine_chosen_within<const N: usize, M: RobotModel + ?Sized>(
+        &mut self,
+        model: &M,
+        pred: &Prediction<N, H>,
+        cost: &CostParams,
+        params: &MppiParams,
+        rng: &mut Gaussian,
+        u_before: Vec2,
+        candidates: &[Vec2],
+        stride: usize,
+        h: usize,
+        chosen: &[usize],
+        budget: &mut dyn Budget,
+    ) -> Result<ModeChoice, Error> {
         if chosen.is_empty() || h == 0 {
             return Err(Error::EmptySequence);
         }
@@ -366,11 +445,16 @@ impl<const H: usize, const KS: usize> ModeSelectiveMppi<H, KS> {
         }
         self.n_modes = chosen.len();
         let mut winner = ModeChoice { candidate: chosen[0], slot: 0, cost: f32::INFINITY };
+        let rollouts = u32::try_from(params.samples.saturating_mul(params.iterations)).unwrap_or(u32::MAX);
         for (slot, &idx) in chosen.iter().enumerate() {
             self.chosen[slot] = idx;
             let seq = &mut self.refined[slot][..h];
             seq.copy_from_slice(&candidates[idx * stride..idx * stride + h]);
             self.mppi.optimize(model, pred, cost, params, rng, u_before, seq)?;
+            if budget.spend(Work::Mode { rollouts }) && slot + 1 < chosen.len() {
+                self.n_modes = slot + 1;
+                break;
+            }
         }
         // The refined plans' costs, LANES at a time (they draw nothing, so the order is free).
         let (refined, refined_cost, chosen) = (&self.refined, &mut self.refined_cost, &self.chosen);

@@ -15,6 +15,7 @@
 //! deploying. Cost: at most 1 + 17 rollouts of `lookahead_steps` steps against `N` humans,
 //! a few thousand flops, on the stack.
 
+use crate::budget::{Budget, Unlimited};
 use crate::planner::{Plan, Planner};
 use crate::{ConfigError, Error, Human, Observation, Robot, RobotKind, RobotModel, RobotState, Vec2};
 
@@ -212,9 +213,14 @@ impl<P: Planner, const H: usize> SafetyFiltered<P, H> {
 impl<P: Planner, const H: usize> Planner for SafetyFiltered<P, H> {
     /// The inner plan, filtered. An inner error is passed on (the caller brakes).
     fn plan(&mut self, obs: &Observation<'_>) -> Result<Plan<'_>, Error> {
+        self.plan_within(obs, &mut Unlimited)
+    }
+
+    /// The inner planner's plan under `budget`, filtered (the filter itself is not cut).
+    fn plan_within(&mut self, obs: &Observation<'_>, budget: &mut dyn Budget) -> Result<Plan<'_>, Error> {
         // An error replaces nothing: the caller's fallback (braking) runs instead.
         self.last_intervened = false;
-        let plan = self.inner.plan(obs)?;
+        let plan = self.inner.plan_within(obs, budget)?;
         let f = self.filter.filter(&obs.robot, obs.humans, plan.control);
         let n = plan.sequence.len().min(H);
         self.seq[..n].copy_from_slice(&plan.sequence[..n]);
@@ -244,5 +250,9 @@ impl<P: Planner, const H: usize> Planner for SafetyFiltered<P, H> {
 
     fn last_step_intervened(&self) -> bool {
         self.last_intervened
+    }
+
+    fn last_step_cut(&self) -> bool {
+        self.inner.last_step_cut()
     }
 }

@@ -25,6 +25,7 @@
 
 use crate::{
     ConfigError, Error, Vec2,
+    budget::{Budget, Unlimited, Work},
     field::VelocityField,
     lanes::LANES,
     reward::{GuidanceParams, GuidanceScene, cbf_reward_grad_lanes, goal_reward_grad},
@@ -141,6 +142,7 @@ pub struct GuidedSampler<const S: usize, const H: usize> {
     spare: [[Vec2; H]; LANES - 1],
     tmp2: [Vec2; H],
     len: usize,
+    steps: usize,
 }
 
 impl<const S: usize, const H: usize> Default for GuidedSampler<S, H> {
@@ -178,6 +180,7 @@ impl<const S: usize, const H: usize> GuidedSampler<S, H> {
             spare: [z; LANES - 1],
             tmp2: z,
             len: 0,
+            steps: 0,
         }
     };
 
@@ -210,6 +213,29 @@ impl<const S: usize, const H: usize> GuidedSampler<S, H> {
         start: Start<'_>,
         rng: &mut Gaussian,
         scratch: &mut [f32],
+    ) -> Result<(), Error> {
+        self.sample_within(field, scene, cfg, history, len, start, rng, scratch, &mut Unlimited)
+    }
+
+    /// [`GuidedSampler::sample`] under a [`Budget`]: each flow step is reported as `S`
+    /// network evaluations, and when the budget says stop, that step integrates straight to
+    /// τ = 1 along its guided velocity and the rest of the schedule is skipped (see
+    /// [`crate::budget`]). With [`Unlimited`] the same bits as `sample`.
+    ///
+    /// # Errors
+    /// As [`GuidedSampler::sample`].
+    #[allow(clippy::too_many_arguments)]
+    pub fn sample_within<V: VelocityField + ?Sized, const N: usize>(
+        &mut self,
+        field: &V,
+        scene: &GuidanceScene<N>,
+        cfg: &SamplerConfig,
+        history: &[Vec2],
+        len: usize,
+        start: Start<'_>,
+        rng: &mut Gaussian,
+        scratch: &mut [f32],
+        budget: &mut dyn Budget,
     ) -> Result<(), Error> {
         if !cfg.is_valid() {
             return Err(Error::InvalidConfig);
@@ -249,11 +275,12 @@ impl<const S: usize, const H: usize> GuidedSampler<S, H> {
             }
         };
         self.len = len;
+        self.steps = 0;
         let goal = scene.goal() - scene.origin();
         let blocks = cfg.w_safe.len();
         for i in 0..schedule.len() - 1 {
             let tau = schedule[i];
-            let dtau = schedule[i + 1] - tau;
+            let mut dtau = schedule[i + 1] - tau;
             for row in self.z.iter_mut() {
                 row[..nh].copy_from_slice(history);
             }
@@ -292,6 +319,11 @@ impl<const S: usize, const H: usize> GuidedSampler<S, H> {
                     gg2 += (len - nh) as f32 * self.g_goal[b].norm_squared();
                 }
             }
+            // The budget hears of every step; a cut one jumps to τ = 1 and ends the schedule.
+            let cut = budget.spend(Work::FlowStep { evaluations: S as u32 }) && i + 2 < schedule.len();
+            if cut {
+                dtau = 1.0 - tau;
+            }
             let (kc, kg) = match cfg.rescale {
                 GradRescale::BatchNorm => {
                     let vn = libm::sqrtf(v2);
@@ -309,6 +341,10 @@ impl<const S: usize, const H: usize> GuidedSampler<S, H> {
                     self.z[b][t] += vt * dtau;
                     markup *= cfg.markup;
                 }
+            }
+            self.steps = i + 1;
+            if cut {
+                break;
             }
         }
         for row in self.z.iter_mut() {
@@ -359,6 +395,11 @@ impl<const S: usize, const H: usize> GuidedSampler<S, H> {
     /// included); `None` past `S`.
     pub fn sequence(&self, b: usize) -> Option<&[Vec2]> {
         self.z.get(b).map(|row| &row[..self.len])
+    }
+
+    /// Flow steps the last batch ran (its schedule's length less one, unless a budget cut it).
+    pub fn flow_steps(&self) -> usize {
+        self.steps
     }
 
     /// Length of the sequences of the last batch.

@@ -8,7 +8,6 @@ use core::mem::MaybeUninit;
 use flowmppi_core::{
     Error,
     field::Field,
-    mppi::MppiParams,
     planner::{CfmPlanner, CfmPlannerConfig, Refinement},
 };
 
@@ -17,29 +16,22 @@ pub const MCU_STEPS: usize = 10;
 /// Steps of the scenario "cfm-paper" replays (slow under QEMU).
 pub const PAPER_STEPS: usize = 2;
 
-/// MPPI samples per refined mode of "cfm-mcu" (the paper uses 200).
-pub const MCU_MODE_SAMPLES: usize = 16;
-
 /// "cfm-mcu": CFM-MPPI*, 16 humans, S = 40 guided samples, horizon 80, K* = 4 modes, 8 Ki
-/// floats of field scratch.
+/// floats of field scratch, in the microcontroller configuration (`CfmPlannerConfig::mcu`,
+/// `configs/mcu.toml`: the tuned weights, 4 cold and 3 warm flow steps, 16 rollouts per mode).
 pub type CfmMcu = CfmPlanner<Field<'static>, 16, 40, { flowmppi_core::HORIZON }, 4, 8192>;
 
-/// "cfm-paper": CFM-MPPI* as the host runs it: 32 humans, S = 200, K* = 10, 200 samples per
-/// mode, 32 Ki floats of field scratch.
+/// "cfm-paper": CFM-MPPI* as the host runs it by default (`CfmPlannerConfig::tuned`): 32
+/// humans, S = 200, K* = 10, 200 samples per mode, 32 Ki floats of field scratch.
 pub type CfmPaper = CfmPlanner<Field<'static>, 32, 200, { flowmppi_core::HORIZON }, 10, 32768>;
-
-fn cfg(mode_samples: usize) -> CfmPlannerConfig {
-    let mut cfg = CfmPlannerConfig::reference(ROBOT, Refinement::ModeSelective);
-    cfg.mppi = MppiParams { samples: mode_samples, ..cfg.mppi };
-    cfg
-}
 
 /// Builds "cfm-mcu" on the model `blob`, in place in `slot` (no copy on the stack).
 ///
 /// # Errors
 /// A blob that does not load, or scratch too small for it.
 pub fn cfm_mcu<'s>(slot: &'s mut MaybeUninit<CfmMcu>, blob: &'static [u8]) -> Result<&'s mut CfmMcu, Error> {
-    CfmPlanner::new_in(slot, Field::from_blob(blob)?, ROBOT.model(), cfg(MCU_MODE_SAMPLES), SEED)
+    let cfg = CfmPlannerConfig::mcu(ROBOT, Refinement::ModeSelective);
+    CfmPlanner::new_in(slot, Field::from_blob(blob)?, ROBOT.model(), cfg, SEED)
 }
 
 /// Builds "cfm-paper" on the model `blob`, in place in `slot`.
@@ -47,5 +39,6 @@ pub fn cfm_mcu<'s>(slot: &'s mut MaybeUninit<CfmMcu>, blob: &'static [u8]) -> Re
 /// # Errors
 /// As [`cfm_mcu`].
 pub fn cfm_paper<'s>(slot: &'s mut MaybeUninit<CfmPaper>, blob: &'static [u8]) -> Result<&'s mut CfmPaper, Error> {
-    CfmPlanner::new_in(slot, Field::from_blob(blob)?, ROBOT.model(), cfg(200), SEED)
+    let cfg = CfmPlannerConfig::tuned(ROBOT, Refinement::ModeSelective);
+    CfmPlanner::new_in(slot, Field::from_blob(blob)?, ROBOT.model(), cfg, SEED)
 }

@@ -6,21 +6,18 @@
 
 use flowmppi_core::{
     Plan, RobotKind, Vec2,
-    mppi::MppiParams,
     planner::{MppiPlanner, MppiPlannerConfig},
 };
 
 /// The planner seed of every configuration.
 pub const SEED: u64 = 7;
 
-/// Samples per step of the MCU MPPI configuration (the paper's baseline uses 2000).
-pub const MCU_MPPI_SAMPLES: usize = 160;
-
-/// "mppi-mcu": MPPI for a Cortex-M7 budget: 16 nearest humans, horizon 80, 160 samples.
+/// "mppi-mcu": MPPI for a Cortex-M7 budget: 16 nearest humans, horizon 80, 160 samples, the
+/// tuned costs (`MppiPlannerConfig::mcu`, `configs/mcu.toml`).
 pub type MppiMcu = MppiPlanner<16, { flowmppi_core::HORIZON }>;
 
-/// "mppi-paper": the paper's MPPI baseline as the host runs it (32 humans, horizon 80,
-/// 2000 samples).
+/// "mppi-paper": the paper's MPPI baseline as the host runs it by default (32 humans,
+/// horizon 80, 2000 samples, `MppiPlannerConfig::tuned`).
 pub type MppiPaper = MppiPlanner<32, { flowmppi_core::HORIZON }>;
 
 /// Steps of the scenario each configuration replays (the paper one is slow under QEMU).
@@ -33,14 +30,12 @@ pub const ROBOT: RobotKind = RobotKind::Unicycle;
 
 /// Builds "mppi-mcu".
 pub fn mppi_mcu() -> MppiMcu {
-    let reference = MppiPlannerConfig::reference(ROBOT);
-    let config = MppiPlannerConfig { mppi: MppiParams { samples: MCU_MPPI_SAMPLES, ..reference.mppi }, ..reference };
-    MppiPlanner::new(ROBOT.model(), config, SEED)
+    MppiPlanner::new(ROBOT.model(), MppiPlannerConfig::mcu(ROBOT), SEED)
 }
 
 /// Builds "mppi-paper".
 pub fn mppi_paper() -> MppiPaper {
-    MppiPlanner::new(ROBOT.model(), MppiPlannerConfig::reference(ROBOT), SEED)
+    MppiPlanner::new(ROBOT.model(), MppiPlannerConfig::tuned(ROBOT), SEED)
 }
 
 /// 64-bit FNV-1a over the bits of a control sequence (x then y of each control), so that one

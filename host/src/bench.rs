@@ -243,7 +243,7 @@ pub fn simd_level() -> &'static str {
 /// Runs `flowmppi bench`.
 pub fn run(a: BenchArgs) -> Result<()> {
     let model = if a.planner.iter().any(|p| planners::needs_model(p)) {
-        Some(planners::load_model(a.model.as_deref())?)
+        planners::model_arg(a.model.as_deref())?
     } else {
         None
     };

@@ -6,6 +6,7 @@
 //! the CFM velocity fields that `models/` ships.
 
 pub mod anatomy;
+pub mod anytime;
 pub mod bench;
 pub mod data;
 pub mod env;

@@ -1,16 +1,19 @@
 //! The core planners by name, for the command line and the evaluation runner.
 //!
 //! Every planner is built at the paper's sizes (horizon capacity 80, up to 32 humans, 200
-//! guided samples and up to K* = 10 modes for the CFM planners), with the settings of a
-//! [`PlannerConfig`] (the built-in default unless a file is given).
+//! guided samples and up to K* = 10 modes for the CFM planners), or with `size = "mcu"` at
+//! the microcontroller's (the core's `CfmMcu` and `MppiMcu`: 16 humans, 40 guided samples,
+//! K* ≤ 4, the int8 model), with the settings of a [`PlannerConfig`] (the built-in default
+//! unless a file is given).
 
 use crate::planner_config::PlannerConfig;
+use crate::planner_config::schema::SizeKey;
 use anyhow::{Context, Result, bail};
 use flowmppi_core::safety::{SafetyFilter, SafetyFiltered};
 use flowmppi_core::{
     Planner, Robot,
     field::Field,
-    planner::{CfmPlanner, MppiPlanner, Refinement},
+    planner::{CfmMcu, CfmPlanner, MppiMcu, MppiPlanner, Refinement},
 };
 use std::path::Path;
 
@@ -32,6 +35,9 @@ pub type PaperCfmPlanner = CfmPlanner<
     PAPER_MODES,
     HOST_FIELD_SCRATCH,
 >;
+
+/// Refined modes K* of the microcontroller configuration ([`flowmppi_core::planner::CfmMcu`]).
+pub const MCU_MODES: usize = 4;
 
 /// Planner names accepted by [`build`].
 pub const NAMES: &[&str] = &["mppi", "cfm", "cfm-mppi", "cfm-mppi-star"];
@@ -56,6 +62,26 @@ pub fn load_model(path: Option<&Path>) -> Result<&'static [u8]> {
             Some(b) => Ok(b),
             None => bail!("no model is shipped in models/; pass --model FILE"),
         },
+    }
+}
+
+/// The model a command's `--model` names: the blob of `path`, or `None` without one, so that
+/// each planner takes the shipped model of its size (the f32 `mlp-h128` at the paper size,
+/// the int8 one at `size = "mcu"`).
+///
+/// # Errors
+/// As [`load_model`].
+pub fn model_arg(path: Option<&Path>) -> Result<Option<&'static [u8]>> {
+    path.map(|p| load_model(Some(p))).transpose()
+}
+
+/// The shipped model a CFM planner of `size` takes without `--model`: the f32 `mlp-h128`
+/// ([`flowmppi_models::default_model`]) at the paper size, its int8 twin
+/// ([`flowmppi_models::mcu_model`], what the firmware embeds) at `size = "mcu"`.
+pub fn shipped_model_for(size: SizeKey) -> &'static [u8] {
+    match size {
+        SizeKey::Paper => flowmppi_models::default_model(),
+        SizeKey::Mcu => flowmppi_models::mcu_model(),
     }
 }
 
@@ -130,12 +156,16 @@ pub fn build_with(
         bail!("unknown planner {name:?}; known: {NAMES:?}");
     }
     let settings = config.settings(name, robot.kind())?;
-    let planner = build_planner(name, robot, seed, model, &settings)?;
-    if !settings.safety.enabled {
-        return Ok(planner);
+    let mut planner = build_planner(name, robot, seed, model, &settings)?;
+    if settings.safety.enabled {
+        let filter =
+            SafetyFilter::new(robot.kind(), settings.safety).map_err(|e| anyhow::anyhow!("safety filter: {e}"))?;
+        planner = Box::new(SafetyFiltered::<_, { flowmppi_core::HORIZON }>::new(planner, filter));
     }
-    let filter = SafetyFilter::new(robot.kind(), settings.safety).map_err(|e| anyhow::anyhow!("safety filter: {e}"))?;
-    Ok(Box::new(SafetyFiltered::<_, { flowmppi_core::HORIZON }>::new(planner, filter)))
+    if settings.anytime_ms > 0.0 {
+        planner = Box::new(crate::anytime::Anytime::new(planner, settings.anytime_ms));
+    }
+    Ok(planner)
 }
 
 fn build_planner(
@@ -145,7 +175,9 @@ fn build_planner(
     model: Option<&'static [u8]>,
     settings: &crate::planner_config::schema::Settings,
 ) -> Result<Box<dyn Planner + Send>> {
+    let mcu = settings.size == SizeKey::Mcu;
     let refinement = match name {
+        "mppi" if mcu => return Ok(Box::new(MppiMcu::new(robot, settings.mppi_planner(), seed))),
         "mppi" => {
             let cfg = settings.mppi_planner();
             return Ok(Box::new(MppiPlanner::<HOST_MAX_HUMANS, { flowmppi_core::HORIZON }>::new(robot, cfg, seed)));
@@ -154,12 +186,15 @@ fn build_planner(
         "cfm-mppi" => Refinement::Joint,
         _ => Refinement::ModeSelective,
     };
-    let blob = match model {
-        Some(b) => b,
-        None => load_model(None)?,
-    };
+    let blob = model.unwrap_or_else(|| shipped_model_for(settings.size));
     let field = Field::from_blob(blob).map_err(|e| anyhow::anyhow!("model blob: {e}"))?;
     let cfg = settings.cfm(refinement);
+    if mcu {
+        let mut slot = Box::<CfmMcu<'static>>::new_uninit();
+        CfmMcu::new_in(&mut slot, field, robot, cfg, seed).map_err(|e| anyhow::anyhow!("building {name}: {e}"))?;
+        // SAFETY: as below.
+        return Ok(unsafe { slot.assume_init() });
+    }
     // Built in place on the heap: the paper-configuration planner is ~0.7 MB, too much to
     // pass through a thread's stack.
     let mut slot = Box::<PaperCfmPlanner>::new_uninit();

@@ -594,6 +594,7 @@ fn metrics_dict<'py>(py: Python<'py>, m: &EpisodeMetrics) -> PyResult<Bound<'py,
     d.set_item("deadline_misses", m.deadline_misses)?;
     d.set_item("planner_errors", m.planner_errors)?;
     d.set_item("safety_interventions", m.safety_interventions)?;
+    d.set_item("anytime_cuts", m.anytime_cuts)?;
     Ok(d)
 }
 

@@ -280,3 +280,62 @@ fn diverse_modes_differ_from_the_lowest_scores_and_zero_is_the_reference() {
     assert_ne!(diverse.0, reference.0, "a 3 m separation (two of the lowest four are 2.8 m apart) picks other modes");
     assert_eq!(run(3.0), diverse, "deterministic");
 }
+
+/// One planner stepped 12 times through a small crowd, every step under a fresh budget from
+/// `budget`; the control bits, and per step (flow steps run, modes refined, cut).
+fn run_within(
+    kind: RobotKind,
+    diverse: bool,
+    mut budget: impl FnMut() -> Box<dyn flowmppi_core::budget::Budget>,
+) -> (Vec<u32>, Vec<(usize, usize, bool)>) {
+    let mut cfg = CfmPlannerConfig::reference(kind, Refinement::ModeSelective);
+    cfg.mppi.samples = 30;
+    cfg.diversity_m = if diverse { 0.5 } else { 0.0 };
+    let robot = kind.model();
+    let mut p = Box::new(Small::new(field(), robot, cfg, 3).unwrap());
+    let hs = [Human::new(Vec2::new(3.0, 3.0), Vec2::new(-0.3, -0.3))];
+    let (mut s, mut bits, mut work) = (RobotState::AT_REST_ORIGIN, Vec::new(), Vec::new());
+    for t in 0..12 {
+        let now: Vec<Human> = hs.iter().map(|h| Human::new(h.predict(t), h.vel)).collect();
+        let obs = Observation { robot: s, goal: Vec2::new(6.0, 6.0), humans: &now };
+        let mut b = budget();
+        let plan = p.plan_within(&obs, &mut *b).unwrap();
+        assert!(robot.limits().contains(plan.control));
+        assert_eq!(plan.sequence.len(), 80 - t);
+        let u = plan.control;
+        bits.extend([u.x.to_bits(), u.y.to_bits()]);
+        work.push((p.sampler().flow_steps(), p.modes().modes(), p.last_step_cut()));
+        s = robot.step(&s, u);
+    }
+    (bits, work)
+}
+
+#[test]
+fn an_unlimited_budget_changes_nothing_and_a_small_one_cuts_in_order() {
+    use flowmppi_core::budget::{Unlimited, WorkBudget};
+    for kind in [RobotKind::Unicycle, RobotKind::DoubleIntegrator] {
+        for diverse in [false, true] {
+            // plan() is plan_within(Unlimited): the same bits as the plain loop of `run`.
+            let (free, work) = run_within(kind, diverse, || Box::new(Unlimited));
+            // Cold 9 flow steps at the first step, warm 7 after; 4 modes; nothing cut.
+            assert_eq!(work[0], (9, 4, false), "{kind:?}");
+            assert!(work[1..].iter().all(|w| *w == (7, 4, false)), "{kind:?} {work:?}");
+            // Three flow steps' worth of evaluations (40 samples each): the sampling is cut,
+            // the modes are not.
+            let (cut, work) = run_within(kind, diverse, || Box::new(WorkBudget::new(120, 1000)));
+            assert!(work.iter().all(|w| *w == (3, 4, true)), "{kind:?} {work:?}");
+            assert_ne!(free, cut, "a cut must change the plan");
+            // Two modes' rollouts (30 each): every flow step, two modes.
+            let (_, work) = run_within(kind, diverse, || Box::new(WorkBudget::new(1000, 60)));
+            assert_eq!(work[0], (9, 2, true), "{kind:?}");
+            assert!(work[1..].iter().all(|w| *w == (7, 2, true)), "{kind:?} {work:?}");
+            // The least a step does: one flow step, one mode.
+            let (_, work) = run_within(kind, diverse, || Box::new(WorkBudget::new(0, 0)));
+            assert!(work.iter().all(|w| *w == (1, 1, true)), "{kind:?} {work:?}");
+            // A budget that is exactly the schedule cuts nothing.
+            let (same, work) = run_within(kind, diverse, || Box::new(WorkBudget::new(9 * 40, 4 * 30)));
+            assert_eq!(same, free);
+            assert!(work.iter().all(|w| !w.2));
+        }
+    }
+}

@@ -191,10 +191,15 @@ impl MlpHparams {
     /// Floats of scratch an evaluation at sequence length `len` needs (the planner's `W`
     /// must be at least this at `len = min(max_len, H)`): per-layer biases and gains,
     /// conditioning features, skip coefficients, then for a group of samples evaluated
-    /// together (8) the input, two hidden buffers and the output.
+    /// together (8) the input, two hidden buffers, the output and the `int8` layers' packed
+    /// `i16` inputs.
     pub const fn scratch_len(&self, len: usize) -> usize {
         let group = super::mlp::GROUP;
-        2 * self.layers * self.hidden + (2 * self.n_freq + 1) + 2 * len + group * (4 * len + 2 * self.hidden)
+        let widest = if 2 * len > self.hidden { 2 * len } else { self.hidden };
+        2 * self.layers * self.hidden
+            + (2 * self.n_freq + 1)
+            + 2 * len
+            + group * (4 * len + 2 * self.hidden + super::intdot::packed_words(widest))
     }
 }
 

@@ -1,7 +1,8 @@
 //! The MLP velocity field (see the [module docs](super) for the architecture).
 
 use super::blob::{self, Cursor, Header, MlpHparams};
-use super::quant::{Linear, Matrix, Weights, f32_at};
+use super::intdot;
+use super::quant::{Linear, Matrix, Weights};
 use super::{MAX_LAYERS, VelocityField, check_args, time_features};
 use crate::{BlobError, Error, Vec2};
 
@@ -107,67 +108,51 @@ struct Bufs<'s> {
     ha: &'s mut [f32],
     hb: &'s mut [f32],
     y: &'s mut [f32],
+    q: &'s mut [f32],
 }
 
 /// `f(r, [Σ_{i<cols} W[r,i]·x_s[i]]_s)` for every row `r < rows`, `x` sample-interleaved.
 ///
-/// The sum of every (row, sample) runs over `i` in order from 0.0, whatever `G` and however
-/// rows are blocked, so a sample gets the same bits alone or in a group; int8 rows are
-/// multiplied by their scale after the sum.
+/// `f32` weights: the sum of every (row, sample) runs over `i` in order from 0.0, whatever
+/// `G` and however rows are blocked. `int8` weights: exact integer sums over `i16`-quantized
+/// inputs ([`intdot`]), `q` being the packed inputs' scratch. Either way a sample gets the
+/// same bits alone or in a group.
 #[inline(always)]
-fn matvec_g<const G: usize>(m: &Matrix<'_>, rows: usize, cols: usize, x: &[f32], mut f: impl FnMut(usize, &[f32; G])) {
+fn matvec_g<const G: usize>(
+    m: &Matrix<'_>,
+    rows: usize,
+    cols: usize,
+    x: &[f32],
+    q: &mut [f32],
+    mut f: impl FnMut(usize, &[f32; G]),
+) {
     let x = &x[..cols * G];
+    let b = match m.w {
+        Weights::F32(b) => b,
+        Weights::I8 { scales, codes } => return intdot::matvec_i8::<G>(codes, scales, m.cols, rows, cols, x, q, f),
+    };
     let mut r = 0;
     while r < rows {
         let nr = if r + ROWS <= rows { ROWS } else { 1 };
         let mut acc = [[0.0f32; G]; ROWS];
-        match m.w {
-            Weights::F32(b) => {
-                if nr == ROWS {
-                    let [w0, w1, w2, w3]: [&[u8]; ROWS] =
-                        core::array::from_fn(|k| &b[4 * (r + k) * m.cols..4 * ((r + k) * m.cols + cols)]);
-                    let ws = w0.chunks_exact(4).zip(w1.chunks_exact(4)).zip(w2.chunks_exact(4)).zip(w3.chunks_exact(4));
-                    for (xv, (((c0, c1), c2), c3)) in x.chunks_exact(G).zip(ws) {
-                        let wk = [le_f32(c0), le_f32(c1), le_f32(c2), le_f32(c3)];
-                        for k in 0..ROWS {
-                            for s in 0..G {
-                                acc[k][s] += wk[k] * xv[s];
-                            }
-                        }
-                    }
-                } else {
-                    let w = &b[4 * r * m.cols..4 * (r * m.cols + cols)];
-                    for (xv, c) in x.chunks_exact(G).zip(w.chunks_exact(4)) {
-                        let wk = le_f32(c);
-                        for s in 0..G {
-                            acc[0][s] += wk * xv[s];
-                        }
+        if nr == ROWS {
+            let [w0, w1, w2, w3]: [&[u8]; ROWS] =
+                core::array::from_fn(|k| &b[4 * (r + k) * m.cols..4 * ((r + k) * m.cols + cols)]);
+            let ws = w0.chunks_exact(4).zip(w1.chunks_exact(4)).zip(w2.chunks_exact(4)).zip(w3.chunks_exact(4));
+            for (xv, (((c0, c1), c2), c3)) in x.chunks_exact(G).zip(ws) {
+                let wk = [le_f32(c0), le_f32(c1), le_f32(c2), le_f32(c3)];
+                for k in 0..ROWS {
+                    for s in 0..G {
+                        acc[k][s] += wk[k] * xv[s];
                     }
                 }
             }
-            Weights::I8 { scales, codes } => {
-                if nr == ROWS {
-                    let w: [&[u8]; ROWS] = core::array::from_fn(|k| &codes[(r + k) * m.cols..(r + k) * m.cols + cols]);
-                    for (i, xv) in x.chunks_exact(G).enumerate() {
-                        for k in 0..ROWS {
-                            let wk = (w[k][i] as i8) as f32;
-                            for s in 0..G {
-                                acc[k][s] += wk * xv[s];
-                            }
-                        }
-                    }
-                } else {
-                    let w = &codes[r * m.cols..r * m.cols + cols];
-                    for (xv, &q) in x.chunks_exact(G).zip(w) {
-                        let wk = (q as i8) as f32;
-                        for s in 0..G {
-                            acc[0][s] += wk * xv[s];
-                        }
-                    }
-                }
-                for (k, a) in acc.iter_mut().enumerate().take(nr) {
-                    let sc = f32_at(scales, r + k);
-                    a.iter_mut().for_each(|v| *v *= sc);
+        } else {
+            let w = &b[4 * r * m.cols..4 * (r * m.cols + cols)];
+            for (xv, c) in x.chunks_exact(G).zip(w.chunks_exact(4)) {
+                let wk = le_f32(c);
+                for s in 0..G {
+                    acc[0][s] += wk * xv[s];
                 }
             }
         }
@@ -199,7 +184,7 @@ impl Mlp<'_> {
         let first = &self.layers[0];
         let (cb, gn) = (b.cb, b.gn);
         let ha = &mut *b.ha;
-        matvec_g::<G>(&first.lin.w, hd, l2, b.x, |r, d| {
+        matvec_g::<G>(&first.lin.w, hd, l2, b.x, b.q, |r, d| {
             for s in 0..G {
                 ha[r * G + s] = relu((cb[r] + d[s]) * gn[r]);
             }
@@ -207,8 +192,9 @@ impl Mlp<'_> {
         let mut in_a = true;
         for (i, layer) in self.layers.iter().enumerate().skip(1) {
             let (src, dst) = if in_a { (&*b.ha, &mut *b.hb) } else { (&*b.hb, &mut *b.ha) };
+            let q = &mut *b.q;
             let (cbi, gni) = (&cb[i * hd..(i + 1) * hd], &gn[i * hd..(i + 1) * hd]);
-            matvec_g::<G>(&layer.lin.w, hd, hd, src, |r, d| {
+            matvec_g::<G>(&layer.lin.w, hd, hd, src, q, |r, d| {
                 for s in 0..G {
                     dst[r * G + s] = relu((cbi[r] + d[s]) * gni[r]);
                 }
@@ -216,9 +202,9 @@ impl Mlp<'_> {
             in_a = !in_a;
         }
         let h = if in_a { &*b.ha } else { &*b.hb };
-        let (y, x, sk) = (&mut *b.y, &*b.x, b.sk);
+        let (y, x, sk, q) = (&mut *b.y, &*b.x, b.sk, &mut *b.q);
         let ob = self.out.b;
-        matvec_g::<G>(&self.out.w, l2, hd, h, |r, d| {
+        matvec_g::<G>(&self.out.w, l2, hd, h, q, |r, d| {
             for s in 0..G {
                 y[r * G + s] = d[s] + ob.get(r) + sk[r] * x[r * G + s];
             }
@@ -264,7 +250,8 @@ impl VelocityField for Mlp<'_> {
         let (x, rest) = rest.split_at_mut(GROUP * 2 * len);
         let (ha, rest) = rest.split_at_mut(GROUP * hd);
         let (hb, rest) = rest.split_at_mut(GROUP * hd);
-        let y = &mut rest[..GROUP * 2 * len];
+        let (y, rest) = rest.split_at_mut(GROUP * 2 * len);
+        let q = &mut rest[..GROUP * intdot::packed_words((2 * len).max(hd))];
 
         // Once per batch: conditioning features and every layer's effective bias.
         let nf2 = 2 * p.n_freq;
@@ -286,7 +273,7 @@ impl VelocityField for Mlp<'_> {
         }
         self.skip.w.matvec(e, Some(self.skip.b), sk);
 
-        let mut bufs = Bufs { cb, gn, sk, x, ha, hb, y };
+        let mut bufs = Bufs { cb, gn, sk, x, ha, hb, y, q };
         let n = batch * len;
         let (z, out) = (&z[..n], &mut out[..n]);
         let groups = batch / GROUP;

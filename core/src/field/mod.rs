@@ -31,13 +31,17 @@
 //!   feed-forward), a final LayerNorm and a Linear(d→2) on the trajectory tokens.
 //!
 //! Both read their weights in place from a blob ([`blob`] documents the byte layout), as
-//! `f32` or as `int8` with one `f32` scale per output channel (activations stay `f32`).
+//! `f32` or as `int8` with one `f32` scale per output channel. The MLP's `int8` layers
+//! quantize each layer input to `i16` and sum exactly in `i32` (`intdot`: `SMLAD` on a
+//! Cortex-M7, two multiply-adds per instruction); the transformer's convert its weights to
+//! `f32` (its activations stay `f32`).
 //!
 //! ## Numerics
 //! `libm` for every transcendental function and fixed summation orders without fused
 //! multiply-add, so the host and a Cortex-M give the same bits.
 
 pub mod blob;
+mod intdot;
 mod mlp;
 pub mod quant;
 mod transformer;

@@ -17,6 +17,7 @@
 use super::{Plan, Planner};
 use crate::{
     ConfigError, DT, Error, Observation, Robot, RobotKind, RobotModel, Scene, Vec2,
+    budget::{Budget, Unlimited},
     cost::CostParams,
     field::{Scratch, VelocityField},
     mppi::{HorizonMode, ModeSelectiveMppi, MppiParams},
@@ -134,6 +135,25 @@ impl CfmPlannerConfig {
         }
     }
 
+    /// The tuned default for `kind` and `refinement`: the `flowmppi` command's built-in
+    /// default (`configs/default.toml`, chosen on held-out crowd scenes; a host test checks
+    /// that the two agree), written over [`CfmPlannerConfig::reference`]:
+    /// every `w_safe` × 2.5, sampler goal weight 0.3, arrival speed 1.2 m/s, modes at least
+    /// 1 m apart, MPPI goal and terminal weights 1.2, proximity cap 10⁴.
+    pub fn tuned(kind: RobotKind, refinement: Refinement) -> Self {
+        let mut c = Self::reference(kind, refinement);
+        for w in c.sampler.w_safe.iter_mut() {
+            *w *= 2.5;
+        }
+        c.sampler.goal_weight = 0.3;
+        c.arrival_speed = 1.2;
+        c.diversity_m = 1.0;
+        c.cost = CostParams::tuned();
+        c.cost.goal_weight = 1.2;
+        c.cost.terminal_weight = 1.2;
+        c
+    }
+
     /// Checks every field (sampler, per-mode MPPI, costs, horizon, K*).
     ///
     /// # Errors
@@ -189,6 +209,7 @@ pub struct CfmPlanner<V, const N: usize, const S: usize, const H: usize, const K
     tmp: [Vec2; H],
     horizon: usize,
     step: usize,
+    cut: bool,
 }
 
 impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS: usize, const W: usize>
@@ -272,6 +293,7 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
             tmp: z,
             horizon: 0,
             step: 0,
+            cut: false,
         }
     }
 
@@ -335,7 +357,8 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         (steps as usize).clamp(MIN_SAMPLE_STEPS.min(h), h)
     }
 
-    fn plan_inner(&mut self, obs: &Observation<'_>) -> Result<f32, Error> {
+    fn plan_inner(&mut self, obs: &Observation<'_>, budget: &mut dyn Budget) -> Result<f32, Error> {
+        self.cut = false;
         let t = self.step;
         self.step += 1;
         self.scene.update(obs)?;
@@ -378,7 +401,11 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
             }
             _ => Start::Cold,
         };
-        self.sampler.sample(
+        let scheduled = match start {
+            Start::Cold => self.cfg.sampler.cold_schedule.len(),
+            Start::Warm(_) => self.cfg.sampler.warm_schedule.len(),
+        } - 1;
+        self.sampler.sample_within(
             &self.field,
             &gscene,
             &self.cfg.sampler,
@@ -387,7 +414,9 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
             start,
             &mut self.rng,
             &mut self.scratch.buf,
+            budget,
         )?;
+        self.cut = self.sampler.flow_steps() < scheduled;
 
         // Robot controls of every sample, tracked in closed loop from the current state; a
         // sample shorter than the horizon holds still after it.
@@ -448,6 +477,7 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
                 }
             }
             Refinement::ModeSelective => {
+                let mut requested = usize::MAX;
                 let prev_n = self.prev_opt_len.saturating_sub(1);
                 let previous = &self.prev_opt[1..1 + prev_n.min(H - 1)];
                 let choice = if diverse {
@@ -464,7 +494,8 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
                     let k = self.cfg.modes.min(KS);
                     // No finite score at all: refine the first candidate, as LowestK would.
                     let n = select_diverse(&self.costs, &self.keys, self.cfg.diversity_m, &mut chosen[..k]).max(1);
-                    self.modes.refine_chosen(
+                    requested = n;
+                    self.modes.refine_chosen_within(
                         &self.robot,
                         &self.pred,
                         cost,
@@ -475,9 +506,10 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
                         H,
                         h,
                         &chosen[..n],
+                        budget,
                     )?
                 } else {
-                    self.modes.refine(
+                    self.modes.refine_within(
                         &self.robot,
                         &self.pred,
                         cost,
@@ -489,8 +521,12 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
                         H,
                         h,
                         self.cfg.modes,
+                        budget,
                     )?
                 };
+                // Without a cut, refine_within refines min(modes, KS, candidates) modes.
+                requested = requested.min(self.cfg.modes.min(KS).min(S));
+                self.cut |= self.modes.modes() < requested;
                 let refined = self.modes.refined(choice.slot).ok_or(Error::Internal)?;
                 self.solution[..h].copy_from_slice(&refined[..h]);
                 (choice.candidate, choice.cost)
@@ -537,7 +573,13 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
     /// start (they may hold what caused it, e.g. a finite but absurd velocity that overflowed
     /// the guidance), so the next call starts cold; its seed stream and step count go on.
     fn plan(&mut self, obs: &Observation<'_>) -> Result<Plan<'_>, Error> {
-        let cost = match self.plan_inner(obs) {
+        self.plan_within(obs, &mut Unlimited)
+    }
+
+    /// [`Planner::plan`] under `budget`: flow steps, then refinement modes, are cut in the
+    /// order [`crate::budget`] documents; with [`Unlimited`] the same bits as `plan`.
+    fn plan_within(&mut self, obs: &Observation<'_>, budget: &mut dyn Budget) -> Result<Plan<'_>, Error> {
+        let cost = match self.plan_inner(obs, budget) {
             Ok(c) => c,
             Err(e) => {
                 self.history.clear();
@@ -562,6 +604,10 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
 
     fn name(&self) -> &'static str {
         self.cfg.refinement.planner_name()
+    }
+
+    fn last_step_cut(&self) -> bool {
+        self.cut
     }
 
     fn candidates(&self, visit: &mut dyn FnMut(usize, &[Vec2])) {

@@ -1,6 +1,6 @@
 //! The planner interface: one observation in, one control (and the plan behind it) out.
 
-use crate::{Error, Observation, Vec2};
+use crate::{Error, Observation, Vec2, budget::Budget};
 
 /// The result of one planning step. It borrows the planner's own buffers, so producing it
 /// allocates nothing.
@@ -31,6 +31,24 @@ pub trait Planner {
     /// At least [`Error::InvalidRobotState`] and [`Error::InvalidGoal`] for non-finite input.
     fn plan(&mut self, obs: &Observation<'_>) -> Result<Plan<'_>, Error>;
 
+    /// [`Planner::plan`] under a per-step [`Budget`]: an anytime planner cuts its work when
+    /// the budget says so, in the order [`crate::budget`] documents, and still returns a
+    /// plan. Planners whose work is fixed (plain MPPI) ignore the budget; that is the
+    /// default.
+    ///
+    /// # Errors
+    /// As [`Planner::plan`].
+    fn plan_within(&mut self, obs: &Observation<'_>, budget: &mut dyn Budget) -> Result<Plan<'_>, Error> {
+        let _ = budget;
+        self.plan(obs)
+    }
+
+    /// Whether the budget of the last [`Planner::plan_within`] cut any work (a flow step or
+    /// a refinement mode); `false` for planners that ignore budgets.
+    fn last_step_cut(&self) -> bool {
+        false
+    }
+
     /// Forgets everything learnt between calls (start of a new episode) and reseeds.
     fn reset(&mut self, seed: u64);
 
@@ -54,6 +72,12 @@ pub trait Planner {
 impl<P: Planner + ?Sized> Planner for std::boxed::Box<P> {
     fn plan(&mut self, obs: &Observation<'_>) -> Result<Plan<'_>, Error> {
         (**self).plan(obs)
+    }
+    fn plan_within(&mut self, obs: &Observation<'_>, budget: &mut dyn Budget) -> Result<Plan<'_>, Error> {
+        (**self).plan_within(obs, budget)
+    }
+    fn last_step_cut(&self) -> bool {
+        (**self).last_step_cut()
     }
     fn reset(&mut self, seed: u64) {
         (**self).reset(seed);
@@ -79,7 +103,7 @@ use crate::HORIZON;
 use crate::field::{Field, blob::MLP_H128};
 
 /// Plain MPPI in the microcontroller configuration: 16 humans, the 80-step horizon (run it
-/// with 160 samples, see `firmware/src/config.rs`).
+/// with [`MppiPlannerConfig::mcu`]: 160 samples).
 pub type MppiMcu = MppiPlanner<16, HORIZON>;
 /// Plain MPPI in the paper configuration: 32 humans, the 80-step horizon, 2,000 samples.
 pub type MppiPaper = MppiPlanner<32, HORIZON>;
@@ -96,8 +120,7 @@ pub type MppiPaper = MppiPlanner<32, HORIZON>;
 ///
 /// let kind = RobotKind::Unicycle;
 /// let field = Field::from_blob(flowmppi_models::MLP_H128_INT8)?;
-/// let mut cfg = CfmPlannerConfig::reference(kind, Refinement::ModeSelective);
-/// cfg.mppi.samples = 16; // rollouts per mode, as the firmware runs it
+/// let cfg = CfmPlannerConfig::mcu(kind, Refinement::ModeSelective); // as the firmware runs it
 /// let mut slot = Box::new(MaybeUninit::<CfmMcu>::uninit()); // a `static` on a microcontroller
 /// let planner = CfmMcu::new_in(&mut slot, field, kind.model(), cfg, 7)?;
 /// let obs = Observation { robot: RobotState::AT_REST_ORIGIN, goal: Vec2::new(6.0, 6.0), humans: &[] };
@@ -122,6 +145,45 @@ pub type MppiPaper = MppiPlanner<32, HORIZON>;
 pub type CfmMcu<'m> = CfmPlanner<Field<'m>, 16, 40, HORIZON, 4, 8192>;
 /// CFM-MPPI* in the paper configuration: 32 humans, 200 samples, 10 modes.
 pub type CfmPaper<'m> = CfmPlanner<Field<'m>, 32, 200, HORIZON, 10, 32768>;
+
+/// Cold-start flow times of the microcontroller configuration: 4 Euler steps (the
+/// reference's 9 do not fit the Cortex-M7's 48 M-instruction step; `configs/mcu.toml`).
+pub const MCU_COLD_SCHEDULE: [f32; 5] = [0.0, 0.5, 0.8, 0.9, 1.0];
+/// Warm-start flow times of the microcontroller configuration: 3 Euler steps from τ = 0.8
+/// (the reference takes 7).
+pub const MCU_WARM_SCHEDULE: [f32; 4] = [0.8, 0.9, 0.95, 1.0];
+/// MPPI rollouts per refined mode of [`CfmMcu`] (the paper's 200 do not fit).
+pub const MCU_MODE_SAMPLES: usize = 16;
+/// Modes K* of [`CfmMcu`].
+pub const MCU_MODES: usize = 4;
+/// Rollouts per step of plain MPPI on the microcontroller ([`MppiMcu`]; the paper's 2,000
+/// do not fit).
+pub const MCU_MPPI_SAMPLES: usize = 160;
+
+impl CfmPlannerConfig {
+    /// The microcontroller configuration of [`CfmMcu`] (`configs/mcu.toml`, what the firmware
+    /// runs; a host test checks that the two agree): [`CfmPlannerConfig::tuned`] with
+    /// [`MCU_COLD_SCHEDULE`], [`MCU_WARM_SCHEDULE`], [`MCU_MODES`] modes and
+    /// [`MCU_MODE_SAMPLES`] rollouts per mode.
+    pub fn mcu(kind: crate::RobotKind, refinement: Refinement) -> Self {
+        let mut c = Self::tuned(kind, refinement);
+        c.sampler.cold_schedule = MCU_COLD_SCHEDULE.iter().copied().collect();
+        c.sampler.warm_schedule = MCU_WARM_SCHEDULE.iter().copied().collect();
+        c.modes = MCU_MODES;
+        c.mppi.samples = MCU_MODE_SAMPLES;
+        c
+    }
+}
+
+impl MppiPlannerConfig {
+    /// Plain MPPI on the microcontroller ([`MppiMcu`], `configs/mcu.toml`):
+    /// [`MppiPlannerConfig::tuned`] with [`MCU_MPPI_SAMPLES`] rollouts.
+    pub fn mcu(kind: crate::RobotKind) -> Self {
+        let mut c = Self::tuned(kind);
+        c.mppi.samples = MCU_MPPI_SAMPLES;
+        c
+    }
+}
 
 // The shipped model fits both configurations' scratch.
 const _: () = assert!(MLP_H128.scratch_len(HORIZON) <= 8192);

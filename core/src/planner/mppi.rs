@@ -32,6 +32,13 @@ impl MppiPlannerConfig {
         }
     }
 
+    /// The tuned default for `kind` (`configs/default.toml`): the reference with the
+    /// proximity penalty capped at 10⁴ instead of flat inside the radius
+    /// ([`CostParams::tuned`]).
+    pub fn tuned(kind: RobotKind) -> Self {
+        Self { cost: CostParams::tuned(), ..Self::reference(kind) }
+    }
+
     /// Checks every field (MPPI, costs, horizon).
     ///
     /// # Errors

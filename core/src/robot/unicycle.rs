@@ -1,4 +1,6 @@
 //! Unicycle `(x, y, θ)` with controls `(v, ω)`, and control-point tracking.
+//!
+//! Its sines and cosines are [`lanes::sincos`] (single-precision arithmetic only).
 
 use super::{ControlLimits, LaneStates, RobotModel, RobotState, check_track_args, wrap_angle};
 use crate::{
@@ -33,7 +35,7 @@ impl Unicycle {
     /// heading `heading`. A non-positive or non-finite offset falls back to 0.1 m.
     #[inline]
     pub fn velocity_to_control(&self, heading: f32, vel: Vec2) -> Vec2 {
-        self.control_for(libm::sincosf(heading), vel)
+        self.control_for(lanes::sincos(heading), vel)
     }
 
     /// [`Unicycle::velocity_to_control`] given `(sin θ, cos θ)`.
@@ -55,7 +57,7 @@ impl Unicycle {
 impl RobotModel for Unicycle {
     #[inline]
     fn step(&self, st: &RobotState, u: Vec2) -> RobotState {
-        self.step_from(st, u, libm::sincosf(st.heading))
+        self.step_from(st, u, lanes::sincos(st.heading))
     }
 
     #[inline]
@@ -84,7 +86,8 @@ impl RobotModel for Unicycle {
     }
 
     fn tracked_point(&self, s: &RobotState) -> Vec2 {
-        s.pos + Vec2::new(libm::cosf(s.heading), libm::sinf(s.heading)) * self.offset
+        let (sin, cos) = lanes::sincos(s.heading);
+        s.pos + Vec2::new(cos, sin) * self.offset
     }
 
     fn track(&self, start: &RobotState, velocities: &[Vec2], controls: &mut [Vec2]) -> Result<RobotState, Error> {
@@ -92,7 +95,7 @@ impl RobotModel for Unicycle {
         let mut s = *start;
         for (v, c) in velocities.iter().zip(controls.iter_mut()) {
             // One sine and cosine of the heading serve the conversion and the step.
-            let sc = libm::sincosf(s.heading);
+            let sc = lanes::sincos(s.heading);
             *c = self.limits.clamp(self.control_for(sc, *v));
             s = self.step_from(&s, *c, sc);
         }

@@ -361,7 +361,7 @@ pub fn run(a: AnatomyArgs) -> Result<()> {
     let env = EnvSource::from_args(&a.env)?;
     let config = a.config.load()?;
     let needs = a.planner.iter().any(|p| planners::needs_model(p));
-    let model = if needs { Some(planners::load_model(a.model.as_deref())?) } else { None };
+    let model = if needs { planners::model_arg(a.model.as_deref())? } else { None };
     let params = AnatomyParams { clear_window: a.clear_window, ..AnatomyParams::default() };
     let mut lookbacks = a.lookback.clone();
     lookbacks.sort_unstable();

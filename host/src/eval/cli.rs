@@ -93,7 +93,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
     let kind = a.dynamics.kind();
     crate::output::check_writable(&a.out)?;
     let env = EnvSource::from_args(&a.env)?;
-    let model = if planners::needs_model(&a.planner) { Some(planners::load_model(a.model.as_deref())?) } else { None };
+    let model = if planners::needs_model(&a.planner) { planners::model_arg(a.model.as_deref())? } else { None };
     let config = a.config.load()?;
     // Fail early (before any thread starts) on an unknown planner name or a bad configuration.
     let name = planners::build_with(&a.planner, kind.model(), 0, model, &config)?.name();

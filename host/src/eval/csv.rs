@@ -2,7 +2,8 @@
 //!
 //! Columns: `scenario, env, dynamics, planner, steps, collision (0/1), first_collision_step
 //! (empty if none), collision_steps, reach_m, min_dist_m (inf without humans), path_len_m,
-//! step_ms_median, step_ms_p99, step_ms_max, deadline_misses, planner_errors,
+//! step_ms_median, step_ms_p99, step_ms_max, deadline_misses, anytime_cuts (steps whose
+//! anytime budget cut work), planner_errors,
 //! safety_interventions, reached_step (first instant within 0.3 m of the goal, empty if
 //! never), drift_after_reach_m (NaN if never reached), config,
 //! config_sha256, config_set` (the planner configuration: file name, first 16 hex digits of
@@ -33,6 +34,7 @@ pub const COLUMNS: &[&str] = &[
     "step_ms_p99",
     "step_ms_max",
     "deadline_misses",
+    "anytime_cuts",
     "planner_errors",
     "safety_interventions",
     "reached_step",
@@ -43,7 +45,8 @@ pub const COLUMNS: &[&str] = &[
 ];
 
 /// The columns that depend on wall-clock time.
-pub const TIMING_COLUMNS: &[&str] = &["step_ms_median", "step_ms_p99", "step_ms_max", "deadline_misses"];
+pub const TIMING_COLUMNS: &[&str] =
+    &["step_ms_median", "step_ms_p99", "step_ms_max", "deadline_misses", "anytime_cuts"];
 
 /// Labels written into every row.
 #[derive(Debug, Clone, Copy)]
@@ -81,6 +84,7 @@ pub fn row_fields(labels: RowLabels<'_>, e: &EpisodeMetrics, timing: bool) -> Ve
         e.step_ms_p99.to_string(),
         e.step_ms_max.to_string(),
         e.deadline_misses.to_string(),
+        e.anytime_cuts.to_string(),
         e.planner_errors.to_string(),
         e.safety_interventions.to_string(),
         e.reached_step.map(|s| s.to_string()).unwrap_or_default(),
@@ -170,6 +174,8 @@ pub fn parse_row(header: &::csv::StringRecord, rec: &::csv::StringRecord, at: &s
         step_ms_p99: opt_num("step_ms_p99")?,
         step_ms_max: opt_num("step_ms_max")?,
         deadline_misses: if timing { int("deadline_misses")? } else { 0 },
+        // Files written before anytime budgets existed have no such column.
+        anytime_cuts: if timing && header.iter().any(|h| h == "anytime_cuts") { int("anytime_cuts")? } else { 0 },
         planner_errors: int("planner_errors")?,
         // Files written before the safety filter existed have no such column.
         safety_interventions: if header.iter().any(|h| h == "safety_interventions") {

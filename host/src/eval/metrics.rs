@@ -55,6 +55,8 @@ pub struct EpisodeMetrics {
     pub step_ms_max: f64,
     /// Calls slower than the deadline.
     pub deadline_misses: usize,
+    /// Calls whose anytime budget (`anytime.budget_ms`) cut flow steps or refinement modes.
+    pub anytime_cuts: usize,
     /// Calls that returned an error (the robot then braked).
     pub planner_errors: usize,
     /// Steps at which a safety filter after the planner replaced its control.
@@ -80,6 +82,7 @@ pub struct MetricsAccumulator {
     collision_steps: usize,
     step_ms: Vec<f64>,
     deadline_misses: usize,
+    anytime_cuts: usize,
     planner_errors: usize,
     safety_interventions: usize,
     reached_step: Option<usize>,
@@ -100,6 +103,7 @@ impl MetricsAccumulator {
             collision_steps: 0,
             step_ms: Vec::new(),
             deadline_misses: 0,
+            anytime_cuts: 0,
             planner_errors: 0,
             safety_interventions: 0,
             reached_step: None,
@@ -122,6 +126,11 @@ impl MetricsAccumulator {
     /// Records that a safety filter replaced the planner's control at this step.
     pub fn record_intervention(&mut self) {
         self.safety_interventions += 1;
+    }
+
+    /// Records that the planner's anytime budget cut work at this step.
+    pub fn record_cut(&mut self) {
+        self.anytime_cuts += 1;
     }
 
     /// Records one `plan` call: its wall-clock time (ms) and whether it failed.
@@ -173,6 +182,7 @@ impl MetricsAccumulator {
             step_ms_max: sorted.last().copied().unwrap_or(f64::NAN),
             step_ms: self.step_ms,
             deadline_misses: self.deadline_misses,
+            anytime_cuts: self.anytime_cuts,
             planner_errors: self.planner_errors,
             safety_interventions: self.safety_interventions,
             reached_step: self.reached_step,
@@ -232,6 +242,8 @@ pub struct Summary {
     pub step_ms_p99: f64,
     /// Total deadline misses.
     pub deadline_misses: usize,
+    /// Total steps whose anytime budget cut work.
+    pub anytime_cuts: usize,
     /// Total planner errors.
     pub planner_errors: usize,
     /// Total steps at which a safety filter replaced the planner's control.
@@ -273,6 +285,7 @@ impl Summary {
             step_ms_median: quantile(&all, 0.5),
             step_ms_p99: quantile(&all, 0.99),
             deadline_misses: episodes.iter().map(|e| e.deadline_misses).sum(),
+            anytime_cuts: episodes.iter().map(|e| e.anytime_cuts).sum(),
             planner_errors: episodes.iter().map(|e| e.planner_errors).sum(),
             safety_interventions: episodes.iter().map(|e| e.safety_interventions).sum(),
             config: String::new(),
@@ -300,6 +313,9 @@ impl std::fmt::Display for Summary {
             self.step_ms_p99,
             self.deadline_misses
         )?;
+        if self.anytime_cuts > 0 {
+            write!(f, " anytime_cuts={}", self.anytime_cuts)?;
+        }
         if self.safety_interventions > 0 {
             write!(f, " safety_interventions={}", self.safety_interventions)?;
         }
@@ -410,6 +426,7 @@ mod tests {
             step_ms_p99: 3.0,
             step_ms_max: 3.0,
             deadline_misses: 1,
+            anytime_cuts: 0,
             planner_errors: 0,
             safety_interventions: 0,
             reached_step: None,

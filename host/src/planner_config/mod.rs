@@ -40,7 +40,7 @@ use flowmppi_core::{
     RobotKind,
     planner::{CfmPlannerConfig, MppiPlannerConfig, Refinement},
 };
-use schema::{KeyError, Layer, Settings};
+use schema::{ExtendsKey, KeyError, Layer, Settings, SizeKey};
 use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
 
@@ -78,6 +78,8 @@ impl std::fmt::Display for ConfigLabel {
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlannerConfig {
     label: ConfigLabel,
+    /// The built-in layer the file extends (`extends = "default"`), below the file.
+    base: Option<Layer>,
     file: Layer,
     sets: Layer,
 }
@@ -90,6 +92,9 @@ fn sha256_16(bytes: &[u8]) -> String {
 /// Checks the robot and planner table names and how they nest.
 fn check_tables(layer: &Layer, at: &str, robot_ok: bool, planner_ok: bool) -> Result<(), KeyError> {
     let err = |key: String, reason: &str| KeyError { key, reason: reason.to_owned() };
+    if layer.extends.is_some() && !planner_ok {
+        return Err(err(format!("{at}extends"), "only at the top level of a file"));
+    }
     if let Some(r) = &layer.robot {
         if !robot_ok {
             return Err(err(format!("{at}robot"), "robot tables cannot nest here"));
@@ -134,6 +139,7 @@ pub fn reference_settings(kind: RobotKind) -> Settings {
     let c = CfmPlannerConfig::reference(kind, Refinement::ModeSelective);
     let m = MppiPlannerConfig::reference(kind);
     Settings {
+        size: SizeKey::Paper,
         frame: c.axis,
         horizon: c.horizon,
         warm: c.warm,
@@ -146,6 +152,7 @@ pub fn reference_settings(kind: RobotKind) -> Settings {
         mppi: m.mppi,
         cost: c.cost,
         safety: flowmppi_core::safety::SafetyConfig::default(),
+        anytime_ms: 0.0,
         w_safe_scale: 1.0,
         warm_tau: None,
     }
@@ -192,8 +199,19 @@ impl PlannerConfig {
     pub fn parse(name: &str, text: &str) -> Result<Self> {
         let file: Layer = toml::from_str(text).map_err(|e| anyhow!("{name}: {e}"))?;
         check_tables(&file, "", true, true).map_err(|e| anyhow!("{name}: {e}"))?;
-        let label = ConfigLabel { name: name.to_owned(), sha256: sha256_16(text.as_bytes()), sets: String::new() };
-        Ok(Self { label, file, sets: Layer::default() })
+        // A file that extends the default is recorded by the hash of both texts.
+        let (base, hashed) = match file.extends {
+            Some(ExtendsKey::Default) => {
+                let base: Layer = toml::from_str(DEFAULT_TOML).map_err(|e| anyhow!("configs/default.toml: {e}"))?;
+                (Some(base), format!("{DEFAULT_TOML}{text}"))
+            }
+            Some(ExtendsKey::Reference) | None => (None, text.to_owned()),
+        };
+        if base.as_ref().is_some_and(|b| b.extends.is_some()) {
+            bail!("configs/default.toml: the default cannot extend another configuration");
+        }
+        let label = ConfigLabel { name: name.to_owned(), sha256: sha256_16(hashed.as_bytes()), sets: String::new() };
+        Ok(Self { label, base, file, sets: Layer::default() })
     }
 
     /// Reads a configuration file. `default` and `reference` name the built-in files when no
@@ -239,6 +257,9 @@ impl PlannerConfig {
         insert_dotted(&mut table, &key, value)?;
         let sets: Layer = toml::Value::Table(table).try_into().map_err(|e| anyhow!("--set {set}: {e}"))?;
         check_tables(&sets, "", true, true).map_err(|e| anyhow!("--set {set}: {e}"))?;
+        if sets.extends.is_some() {
+            bail!("--set {set}: extends belongs in a file (--planner-config default names the default)");
+        }
         let mut out = self.clone();
         out.sets = sets;
         let mut all: Vec<&str> = if out.label.sets.is_empty() { vec![] } else { out.label.sets.split(';').collect() };
@@ -260,17 +281,26 @@ impl PlannerConfig {
         let robot = kind.name();
         let ctx = |e: KeyError| anyhow!("config {} ({planner}, {robot}): {e}", self.label.name);
         let mut s = reference_settings(kind);
-        for layer in layers_for(&self.file, planner, robot).into_iter().chain(layers_for(&self.sets, planner, robot)) {
+        let base = self.base.as_ref().map(|b| layers_for(b, planner, robot)).unwrap_or_default();
+        let layers = base
+            .into_iter()
+            .chain(layers_for(&self.file, planner, robot))
+            .chain(layers_for(&self.sets, planner, robot));
+        for layer in layers {
             layer.apply(&mut s).map_err(ctx)?;
         }
         let s = s.finish().map_err(ctx)?;
         s.cfm(Refinement::ModeSelective).validate().map_err(|e| ctx(KeyError::from_core(e, "refine")))?;
         s.mppi_planner().validate().map_err(|e| ctx(KeyError::from_core(e, "mppi")))?;
         s.safety.validate().map_err(|e| ctx(KeyError::from_core(e, "safety")))?;
-        if s.modes > planners::PAPER_MODES {
+        let (most, size) = match s.size {
+            SizeKey::Paper => (planners::PAPER_MODES, "paper"),
+            SizeKey::Mcu => (planners::MCU_MODES, "mcu"),
+        };
+        if s.modes > most {
             return Err(ctx(KeyError {
                 key: "refine.modes".into(),
-                reason: format!("at most {} on the host", planners::PAPER_MODES),
+                reason: format!("at most {most} at size {size:?}"),
             }));
         }
         Ok(s)
@@ -327,6 +357,10 @@ impl Settings {
         let c = &self.cost;
         let g = &self.sampler.guidance;
         Layer {
+            extends: None,
+            // Only at "mcu", so that the resolved text of a paper-size configuration (and the
+            // sweep's run keys) stays what it was before sizes existed.
+            size: (self.size == SizeKey::Mcu).then_some(SizeKey::Mcu),
             frame: Some(match self.frame {
                 FrameAxis::Heading => FrameKey::Heading,
                 FrameAxis::World => FrameKey::World,
@@ -399,6 +433,8 @@ impl Settings {
                 lookahead_steps: Some(self.safety.lookahead_steps),
                 hold_steps: Some(self.safety.hold_steps),
             }),
+            // Only when set, for the same reason.
+            anytime: (self.anytime_ms > 0.0).then_some(AnytimeKeys { budget_ms: Some(self.anytime_ms) }),
             robot: None,
             planner: None,
         }

@@ -20,6 +20,13 @@ use std::collections::BTreeMap;
 #[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Layer {
+    /// The built-in configuration this file's keys go over (top level of a file only):
+    /// `"reference"` (what a file without it does) or `"default"` (the built-in default).
+    pub extends: Option<ExtendsKey>,
+    /// The planners' sizes: `"paper"` (200 guided samples, K* ≤ 10, 32 humans) or `"mcu"`
+    /// (the microcontroller's: 40 guided samples, K* ≤ 4, the 16 nearest humans, the int8
+    /// model by default).
+    pub size: Option<SizeKey>,
     /// Model-frame axis of the CFM planners: `"heading"` or `"world"`.
     pub frame: Option<FrameKey>,
     /// The horizon rule.
@@ -38,10 +45,35 @@ pub struct Layer {
     pub cost: Option<CostKeys>,
     /// The last-resort safety filter after the planner (every planner; off in the reference).
     pub safety: Option<SafetyKeys>,
+    /// The CFM planners' anytime budget per step (off in the reference).
+    pub anytime: Option<AnytimeKeys>,
     /// Per-robot layers: `unicycle`, `double-integrator`, `single-integrator`.
     pub robot: Option<BTreeMap<String, Layer>>,
     /// Per-planner layers: `mppi`, `cfm`, `cfm-mppi`, `cfm-mppi-star`.
     pub planner: Option<BTreeMap<String, Layer>>,
+}
+
+/// `extends = "reference" | "default"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ExtendsKey {
+    /// The reference values (as if `extends` were left out).
+    Reference,
+    /// The built-in default, `configs/default.toml`.
+    Default,
+}
+
+/// `size = "paper" | "mcu"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SizeKey {
+    /// The paper configuration: 200 guided samples, K* ≤ 10, 32 humans; MPPI with 32 humans.
+    #[default]
+    Paper,
+    /// The microcontroller configuration (`flowmppi_core::planner::{CfmMcu, MppiMcu}`, as the
+    /// firmware builds them): 40 guided samples, K* ≤ 4, the 16 nearest humans, the shipped
+    /// int8 model unless `--model` says otherwise.
+    Mcu,
 }
 
 /// `frame = "heading" | "world"`.
@@ -223,9 +255,22 @@ pub struct SafetyKeys {
     pub hold_steps: Option<usize>,
 }
 
+/// `[anytime]`.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct AnytimeKeys {
+    /// Wall-clock budget of one planning step on the host, milliseconds (0: none). When it
+    /// runs out, the CFM planners skip the rest of the flow schedule, then further
+    /// refinement modes (`flowmppi_core::budget`); plain MPPI ignores it. Not deterministic:
+    /// which steps are cut depends on the machine.
+    pub budget_ms: Option<f64>,
+}
+
 /// Every setting of every planner, resolved for one robot and planner.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Settings {
+    /// Planner sizes.
+    pub size: SizeKey,
     /// Model-frame axis.
     pub frame: FrameAxis,
     /// Horizon rule.
@@ -250,6 +295,8 @@ pub struct Settings {
     pub cost: CostParams,
     /// The safety filter.
     pub safety: flowmppi_core::safety::SafetyConfig,
+    /// Wall-clock budget per step, ms (0: none).
+    pub anytime_ms: f64,
     /// `sampler.w_safe_scale` in force (applied by [`Settings::finish`]).
     pub w_safe_scale: f32,
     /// `warm.tau` in force, unless a later layer gave a warm schedule (applied by
@@ -339,6 +386,7 @@ impl Layer {
     /// A list longer than its capacity, a non-finite `w_safe_scale`, a `warm.tau` outside
     /// [0, 1), or `warm.tau` together with `sampler.warm_schedule` in the same layer.
     pub fn apply(&self, s: &mut Settings) -> Result<(), KeyError> {
+        set(&mut s.size, self.size);
         if let Some(f) = self.frame {
             s.frame = match f {
                 FrameKey::Heading => FrameAxis::Heading,
@@ -440,6 +488,12 @@ impl Layer {
             set(&mut p.terminal_weight, c.terminal_weight);
             set(&mut p.selection_weight, c.selection_weight);
             set(&mut p.proximity_cap, c.proximity_cap);
+        }
+        if let Some(b) = self.anytime.as_ref().and_then(|a| a.budget_ms) {
+            if !(b.is_finite() && b >= 0.0) {
+                return Err(KeyError::new("anytime.budget_ms", "must be a finite number of ms, ≥ 0 (0: no budget)"));
+            }
+            s.anytime_ms = b;
         }
         if let Some(k) = &self.safety {
             let p = &mut s.safety;

@@ -24,6 +24,62 @@ fn reference_file_is_the_cores_reference_for_every_robot_and_planner() {
 }
 
 #[test]
+fn default_file_is_the_cores_tuned_configuration_for_every_robot_and_planner() {
+    for kind in KINDS {
+        for name in planners::NAMES {
+            let s = PlannerConfig::builtin().settings(name, kind).unwrap();
+            if *name == "mppi" {
+                assert_eq!(s.mppi_planner(), MppiPlannerConfig::tuned(kind), "{kind:?}");
+                continue;
+            }
+            for r in [Refinement::None, Refinement::Joint, Refinement::ModeSelective] {
+                assert_eq!(s.cfm(r), CfmPlannerConfig::tuned(kind, r), "{name} {kind:?}");
+            }
+        }
+    }
+}
+
+#[test]
+fn mcu_file_is_the_cores_microcontroller_configuration() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/mcu.toml");
+    let c = PlannerConfig::from_file(&path).unwrap();
+    for kind in KINDS {
+        for name in planners::NAMES {
+            let s = c.settings(name, kind).unwrap();
+            assert_eq!(s.size, SizeKey::Mcu);
+            if *name == "mppi" {
+                assert_eq!(s.mppi_planner(), MppiPlannerConfig::mcu(kind), "{kind:?}");
+                continue;
+            }
+            for r in [Refinement::None, Refinement::Joint, Refinement::ModeSelective] {
+                assert_eq!(s.cfm(r), CfmPlannerConfig::mcu(kind, r), "{name} {kind:?}");
+            }
+        }
+    }
+}
+
+#[test]
+fn a_file_can_extend_the_default_and_name_the_mcu_size() {
+    let c = PlannerConfig::parse("x", "extends = \"default\"\nsize = \"mcu\"\n[refine]\nmodes = 4\n").unwrap();
+    let s = c.settings("cfm-mppi-star", RobotKind::Unicycle).unwrap();
+    let d = PlannerConfig::builtin().settings("cfm-mppi-star", RobotKind::Unicycle).unwrap();
+    assert_eq!(s.size, SizeKey::Mcu);
+    assert_eq!((s.sampler.clone(), s.cost, s.arrival_speed), (d.sampler.clone(), d.cost, d.arrival_speed));
+    assert_eq!(s.modes, 4);
+    // The label hashes the default's text too, so a changed default is a changed config.
+    assert_ne!(c.label().sha256, PlannerConfig::parse("x", "size = \"mcu\"").unwrap().label().sha256);
+    // More modes than the microcontroller planner holds, extends below the top, in --set.
+    let five = PlannerConfig::parse("x", "size = \"mcu\"\n[refine]\nmodes = 5\n").unwrap();
+    assert!(err(five.settings("cfm-mppi-star", RobotKind::Unicycle)).contains("refine.modes: at most 4"));
+    assert!(err(PlannerConfig::parse("x", "[planner.mppi]\nextends = \"default\"\n")).contains("extends"));
+    assert!(err(PlannerConfig::builtin().with_set("extends=default")).contains("extends"));
+    assert!(err(PlannerConfig::parse("x", "extends = \"mine.toml\"")).contains("extends"));
+    // Only an "mcu" size shows in the resolved text.
+    assert!(!PlannerConfig::builtin().resolved_toml("mppi", RobotKind::Unicycle).unwrap().contains("size"));
+    assert!(c.resolved_toml("mppi", RobotKind::Unicycle).unwrap().contains("size = \"mcu\""));
+}
+
+#[test]
 fn default_file_parses_and_resolves_for_every_robot_and_planner() {
     for kind in KINDS {
         for name in planners::NAMES {

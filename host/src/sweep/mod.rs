@@ -400,8 +400,7 @@ pub fn run(a: SweepArgs) -> Result<()> {
     }
     let envs: Vec<SweepEnv> = a.env.iter().map(|e| parse_env(e)).collect::<Result<_>>()?;
     let needs = a.planner.iter().any(|p| planners::needs_model(p));
-    let model = if needs { Some(planners::load_model(a.model.as_deref())?) } else { None };
-    let model_id = model.map_or_else(|| "none".to_owned(), |m| hex(&Sha256::digest(m)));
+    let model = if needs { planners::model_arg(a.model.as_deref())? } else { None };
     // Every configuration resolved before anything runs, so a bad point fails at once.
     let mut jobs = Vec::new();
     for (i, sets) in points.iter().enumerate() {
@@ -415,6 +414,10 @@ pub fn run(a: SweepArgs) -> Result<()> {
                     let kind = d.kind();
                     planners::build_with(p, kind.model(), 0, model, &cfg)?;
                     let resolved = cfg.resolved_toml(p, kind)?;
+                    // The blob the planners use (the size's shipped one without --model).
+                    let size = cfg.settings(p, kind)?.size;
+                    let used = model.or_else(|| needs.then(|| planners::shipped_model_for(size)));
+                    let model_id = used.map_or_else(|| "none".to_owned(), |m| hex(&Sha256::digest(m)));
                     let key = format!(
                         "{resolved}\nplanner={p}\ndynamics={}\nenv={}\nscenarios={}+{}\nmodel={model_id}\n",
                         kind.name(),
