@@ -254,6 +254,7 @@ pub struct ModeSelectiveMppi<const H: usize, const KS: usize> {
     refined_cost: [f32; KS],
     chosen: [usize; KS],
     n_modes: usize,
+    n_chosen: usize,
 }
 
 impl<const H: usize, const KS: usize> Default for ModeSelectiveMppi<H, KS> {
@@ -282,6 +283,7 @@ impl<const H: usize, const KS: usize> ModeSelectiveMppi<H, KS> {
             refined_cost: [f32::INFINITY; KS],
             chosen: [0; KS],
             n_modes: 0,
+            n_chosen: 0,
         }
     }
 
@@ -444,6 +446,7 @@ impl<const H: usize, const KS: usize> ModeSelectiveMppi<H, KS> {
             return Err(Error::BufferTooSmall);
         }
         self.n_modes = chosen.len();
+        self.n_chosen = chosen.len();
         let mut winner = ModeChoice { candidate: chosen[0], slot: 0, cost: f32::INFINITY };
         let rollouts = u32::try_from(params.samples.saturating_mul(params.iterations)).unwrap_or(u32::MAX);
         for (slot, &idx) in chosen.iter().enumerate() {
@@ -477,6 +480,11 @@ impl<const H: usize, const KS: usize> ModeSelectiveMppi<H, KS> {
     /// The refined sequence in `slot` (full capacity; the first `h` are meaningful).
     pub fn refined(&self, slot: usize) -> Option<&[Vec2; H]> {
         self.refined.get(slot).filter(|_| slot < self.n_modes)
+    }
+
+    /// Whether a budget stopped the last call before every chosen mode was refined.
+    pub fn was_cut(&self) -> bool {
+        self.n_modes < self.n_chosen
     }
 
     /// Number of modes refined by the last call.

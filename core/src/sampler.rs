@@ -143,6 +143,7 @@ pub struct GuidedSampler<const S: usize, const H: usize> {
     tmp2: [Vec2; H],
     len: usize,
     steps: usize,
+    scheduled: usize,
 }
 
 impl<const S: usize, const H: usize> Default for GuidedSampler<S, H> {
@@ -181,6 +182,7 @@ impl<const S: usize, const H: usize> GuidedSampler<S, H> {
             tmp2: z,
             len: 0,
             steps: 0,
+            scheduled: 0,
         }
     };
 
@@ -276,6 +278,7 @@ impl<const S: usize, const H: usize> GuidedSampler<S, H> {
         };
         self.len = len;
         self.steps = 0;
+        self.scheduled = schedule.len() - 1;
         let goal = scene.goal() - scene.origin();
         let blocks = cfg.w_safe.len();
         for i in 0..schedule.len() - 1 {
@@ -400,6 +403,11 @@ impl<const S: usize, const H: usize> GuidedSampler<S, H> {
     /// Flow steps the last batch ran (its schedule's length less one, unless a budget cut it).
     pub fn flow_steps(&self) -> usize {
         self.steps
+    }
+
+    /// Whether a budget cut the last batch's schedule short.
+    pub fn was_cut(&self) -> bool {
+        self.steps < self.scheduled
     }
 
     /// Length of the sequences of the last batch.

@@ -58,10 +58,7 @@ pub fn load_model(path: Option<&Path>) -> Result<&'static [u8]> {
             Field::from_blob(&bytes).map_err(|e| anyhow::anyhow!("{}: not a valid model blob: {e}", p.display()))?;
             Ok(Box::leak(bytes.into_boxed_slice()))
         }
-        None => match shipped_default() {
-            Some(b) => Ok(b),
-            None => bail!("no model is shipped in models/; pass --model FILE"),
-        },
+        None => Ok(shipped_model_for(SizeKey::Paper)),
     }
 }
 
@@ -83,11 +80,6 @@ pub fn shipped_model_for(size: SizeKey) -> &'static [u8] {
         SizeKey::Paper => flowmppi_models::default_model(),
         SizeKey::Mcu => flowmppi_models::mcu_model(),
     }
-}
-
-/// The shipped default model ([`flowmppi_models::default_model`]).
-pub fn shipped_default() -> Option<&'static [u8]> {
-    Some(flowmppi_models::default_model())
 }
 
 /// Builds the planner called `name` for `robot` in the built-in default configuration,

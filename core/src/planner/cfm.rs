@@ -401,10 +401,6 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
             }
             _ => Start::Cold,
         };
-        let scheduled = match start {
-            Start::Cold => self.cfg.sampler.cold_schedule.len(),
-            Start::Warm(_) => self.cfg.sampler.warm_schedule.len(),
-        } - 1;
         self.sampler.sample_within(
             &self.field,
             &gscene,
@@ -416,7 +412,7 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
             &mut self.scratch.buf,
             budget,
         )?;
-        self.cut = self.sampler.flow_steps() < scheduled;
+        self.cut = self.sampler.was_cut();
 
         // Robot controls of every sample, tracked in closed loop from the current state; a
         // sample shorter than the horizon holds still after it.
@@ -477,7 +473,6 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
                 }
             }
             Refinement::ModeSelective => {
-                let mut requested = usize::MAX;
                 let prev_n = self.prev_opt_len.saturating_sub(1);
                 let previous = &self.prev_opt[1..1 + prev_n.min(H - 1)];
                 let choice = if diverse {
@@ -494,7 +489,6 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
                     let k = self.cfg.modes.min(KS);
                     // No finite score at all: refine the first candidate, as LowestK would.
                     let n = select_diverse(&self.costs, &self.keys, self.cfg.diversity_m, &mut chosen[..k]).max(1);
-                    requested = n;
                     self.modes.refine_chosen_within(
                         &self.robot,
                         &self.pred,
@@ -524,9 +518,7 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
                         budget,
                     )?
                 };
-                // Without a cut, refine_within refines min(modes, KS, candidates) modes.
-                requested = requested.min(self.cfg.modes.min(KS).min(S));
-                self.cut |= self.modes.modes() < requested;
+                self.cut |= self.modes.was_cut();
                 let refined = self.modes.refined(choice.slot).ok_or(Error::Internal)?;
                 self.solution[..h].copy_from_slice(&refined[..h]);
                 (choice.candidate, choice.cost)

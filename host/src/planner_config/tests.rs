@@ -23,39 +23,39 @@ fn reference_file_is_the_cores_reference_for_every_robot_and_planner() {
     }
 }
 
-#[test]
-fn default_file_is_the_cores_tuned_configuration_for_every_robot_and_planner() {
+/// Checks that `c` resolves, for every robot, to `mppi(kind)` for plain MPPI and to
+/// `cfm(kind, r)` for every CFM planner and refinement, at size `size`.
+fn assert_resolves_to(
+    c: &PlannerConfig,
+    size: SizeKey,
+    cfm: fn(RobotKind, Refinement) -> CfmPlannerConfig,
+    mppi: fn(RobotKind) -> MppiPlannerConfig,
+) {
     for kind in KINDS {
         for name in planners::NAMES {
-            let s = PlannerConfig::builtin().settings(name, kind).unwrap();
+            let s = c.settings(name, kind).unwrap();
+            assert_eq!(s.size, size, "{name} {kind:?}");
             if *name == "mppi" {
-                assert_eq!(s.mppi_planner(), MppiPlannerConfig::tuned(kind), "{kind:?}");
+                assert_eq!(s.mppi_planner(), mppi(kind), "{kind:?}");
                 continue;
             }
             for r in [Refinement::None, Refinement::Joint, Refinement::ModeSelective] {
-                assert_eq!(s.cfm(r), CfmPlannerConfig::tuned(kind, r), "{name} {kind:?}");
+                assert_eq!(s.cfm(r), cfm(kind, r), "{name} {kind:?}");
             }
         }
     }
 }
 
 #[test]
+fn default_file_is_the_cores_tuned_configuration_for_every_robot_and_planner() {
+    assert_resolves_to(&PlannerConfig::builtin(), SizeKey::Paper, CfmPlannerConfig::tuned, MppiPlannerConfig::tuned);
+}
+
+#[test]
 fn mcu_file_is_the_cores_microcontroller_configuration() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/mcu.toml");
     let c = PlannerConfig::from_file(&path).unwrap();
-    for kind in KINDS {
-        for name in planners::NAMES {
-            let s = c.settings(name, kind).unwrap();
-            assert_eq!(s.size, SizeKey::Mcu);
-            if *name == "mppi" {
-                assert_eq!(s.mppi_planner(), MppiPlannerConfig::mcu(kind), "{kind:?}");
-                continue;
-            }
-            for r in [Refinement::None, Refinement::Joint, Refinement::ModeSelective] {
-                assert_eq!(s.cfm(r), CfmPlannerConfig::mcu(kind, r), "{name} {kind:?}");
-            }
-        }
-    }
+    assert_resolves_to(&c, SizeKey::Mcu, CfmPlannerConfig::mcu, MppiPlannerConfig::mcu);
 }
 
 #[test]

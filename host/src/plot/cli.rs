@@ -45,7 +45,7 @@ pub fn run(a: PlotArgs) -> Result<()> {
     crate::output::check_writable(&a.out)?;
     let source = EnvSource::from_args(&a.env)?;
     let mut env = source.build(a.scenario)?;
-    let model = if planners::needs_model(&a.planner) { Some(planners::load_model(a.model.as_deref())?) } else { None };
+    let model = if planners::needs_model(&a.planner) { planners::model_arg(a.model.as_deref())? } else { None };
     let mut planner = planners::build_with(&a.planner, kind.model(), a.scenario as u64, model, &a.config.load()?)?;
     let cfg = EpisodeConfig { record: Record { trajectory: true, plan_steps: a.steps.clone() }, ..Default::default() };
     let ep = run_episode(a.scenario, env.as_mut(), kind.model(), planner.as_mut(), &cfg, None);
