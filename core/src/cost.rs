@@ -131,9 +131,9 @@ impl CostParams {
         u: Vec2,
         u_prev: Vec2,
     ) -> f32 {
-        self.goal_weight * (pos - pred.goal()).norm()
+        self.goal_weight * crate::lanes::norm(pos - pred.goal())
             + self.proximity_weight * (1.0 + decay_t) * self.crowd_proximity(pred, t, pos)
-            + self.smooth_weight * (u - u_prev).norm()
+            + self.smooth_weight * crate::lanes::norm(u - u_prev)
     }
 
     /// `Σ_i min(c, exp(−β(‖p − q_i‖ − r)))` over the humans predicted at the end of control `t`.
@@ -160,7 +160,7 @@ impl CostParams {
             let (dx, dy) = (pos.x - x, pos.y - y);
             let d2 = dx * dx + dy * dy;
             if d2 < reach2 {
-                prox += proximity_capped(libm::sqrtf(d2), self.beta, self.radius_m, self.proximity_cap);
+                prox += proximity_capped(crate::lanes::sqrt(d2), self.beta, self.radius_m, self.proximity_cap);
             }
         }
         prox
@@ -169,7 +169,7 @@ impl CostParams {
     /// The terminal cost of the final position `pos`.
     #[inline]
     pub fn terminal<const N: usize, const H: usize>(&self, pred: &Prediction<N, H>, pos: Vec2) -> f32 {
-        self.terminal_weight * (pos - pred.goal()).norm()
+        self.terminal_weight * crate::lanes::norm(pos - pred.goal())
     }
 
     /// Rolls `controls` out from the prediction's robot state and returns stage + terminal
@@ -508,7 +508,11 @@ mod tests {
                         .map(|(x, y)| {
                             let (dx, dy) = (pos.x - x, pos.y - y);
                             let d2 = dx * dx + dy * dy;
-                            if d2 < 4.0 { proximity_capped(libm::sqrtf(d2), p.beta, p.radius_m, cap) } else { 0.0 }
+                            if d2 < 4.0 {
+                                proximity_capped(crate::lanes::sqrt(d2), p.beta, p.radius_m, cap)
+                            } else {
+                                0.0
+                            }
                         })
                         .fold(0.0, |a, b| if b == 0.0 { a } else { a + b });
                     assert_eq!(p.crowd_proximity(&pred, 0, pos).to_bits(), plain.to_bits(), "N {N} n {n} pos {pos:?}");

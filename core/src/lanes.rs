@@ -216,15 +216,66 @@ pub fn sqrtf<const L: usize>(x: &Lanes<L>) -> Lanes<L> {
 }
 
 /// The correctly rounded square root of one `f32`.
+///
+/// On a hard-float ARM core (`thumbv7em-none-eabihf`: Cortex-M4F/M7) this is the FPU's
+/// `VSQRT.F32` (14 cycles on the M7), not `libm`'s bit-by-bit software root (about 5 % of a
+/// planning step there). All three paths are the IEEE-754 square root, so the bits are the
+/// same for every non-NaN input (NaN payloads may differ; a NaN is an error either way).
 #[inline(always)]
 pub fn sqrt(x: f32) -> f32 {
-    #[cfg(feature = "std")]
+    #[cfg(all(target_arch = "arm", target_abi = "eabihf"))]
+    {
+        fpu::vsqrt(x)
+    }
+    #[cfg(all(feature = "std", not(all(target_arch = "arm", target_abi = "eabihf"))))]
     {
         x.sqrt()
     }
-    #[cfg(not(feature = "std"))]
+    #[cfg(not(any(feature = "std", all(target_arch = "arm", target_abi = "eabihf"))))]
     {
         libm::sqrtf(x)
+    }
+}
+
+/// `‖v‖` with [`sqrt`]: the same bits as nalgebra's `v.norm()` (`x·x + y·y`, then the
+/// square root), which on `no_std` targets goes through `libm`'s software root.
+#[inline(always)]
+pub fn norm(v: crate::Vec2) -> f32 {
+    sqrt(v.x * v.x + v.y * v.y)
+}
+
+#[cfg(all(target_arch = "arm", target_abi = "eabihf"))]
+#[allow(unsafe_code)]
+mod fpu {
+    //! The one FPU instruction `libm` does not use, as a two-instruction leaf function in
+    //! assembly (Rust's `asm!` has no single-precision register class on this target: its
+    //! `sreg` class asks for the double-precision `vfp2` feature, which a Cortex-M4F lacks).
+    //! Under the hard-float ABI (`eabihf`) the argument and the result travel in `s0`; the
+    //! function touches no memory, no stack and no other register (it may set FPSCR's sticky
+    //! invalid/inexact flags, which nothing reads).
+
+    core::arch::global_asm!(
+        ".section .text.flowmppi_core_vsqrtf,\"ax\",%progbits",
+        ".global flowmppi_core_vsqrtf",
+        ".type flowmppi_core_vsqrtf,%function",
+        ".fpu fpv4-sp-d16",
+        ".thumb_func",
+        "flowmppi_core_vsqrtf:",
+        "vsqrt.f32 s0, s0",
+        "bx lr",
+        ".size flowmppi_core_vsqrtf, . - flowmppi_core_vsqrtf",
+    );
+
+    unsafe extern "C" {
+        fn flowmppi_core_vsqrtf(x: f32) -> f32;
+    }
+
+    /// `VSQRT.F32`: the correctly rounded square root.
+    #[inline(always)]
+    pub(super) fn vsqrt(x: f32) -> f32 {
+        // SAFETY: the function above follows the hard-float C ABI (argument and result in s0)
+        // and has no side effect.
+        unsafe { flowmppi_core_vsqrtf(x) }
     }
 }
 
@@ -280,6 +331,18 @@ mod tests {
                 assert!(same(y[l], libm::logf(x[l])), "x {:e} ({:#x})", x[l], x[l].to_bits());
             }
         }
+    }
+
+    #[test]
+    fn norm_matches_nalgebra_bit_for_bit() {
+        let mut r = Xoshiro128pp::from_u64(7);
+        for _ in 0..100_000 {
+            let v = crate::Vec2::new(r.uniform(-50.0, 50.0), r.uniform(-50.0, 50.0)) * r.uniform(0.0, 1.0);
+            assert_eq!(norm(v).to_bits(), v.norm().to_bits(), "{v:?}");
+        }
+        assert_eq!(norm(crate::Vec2::zeros()), 0.0);
+        assert!(norm(crate::Vec2::new(f32::NAN, 0.0)).is_nan());
+        assert_eq!(norm(crate::Vec2::new(f32::INFINITY, 1.0)), f32::INFINITY);
     }
 
     #[test]

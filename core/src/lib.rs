@@ -53,8 +53,9 @@
 //!   `(t+1)·dt`, the same instant.
 
 #![no_std]
-// One module may use `unsafe`: the three ARMv7E-M DSP instructions of `field::intdot`
-// (register-only `asm!`); everything else is safe code.
+// Two modules may use `unsafe`, each for register-only `asm!` on ARM: the three ARMv7E-M DSP
+// instructions of `field::intdot` and the FPU square root of `lanes::sqrt`; everything else
+// is safe code.
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 

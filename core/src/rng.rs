@@ -112,7 +112,8 @@ impl SeedableRng for Xoshiro128pp {
 
 /// Standard normal draws by Marsaglia's polar method, two per accepted pair of uniforms.
 ///
-/// Deterministic across targets: `libm`'s `logf` and `sqrtf` are pure Rust. About 21% of
+/// Deterministic across targets: `libm`'s `logf` is pure Rust and the square root is the
+/// IEEE-754 one everywhere ([`crate::lanes::sqrt`]). About 21% of
 /// pairs are rejected; a draw needs one `logf` and one `sqrtf` per two normals.
 #[derive(Debug, Clone)]
 pub struct Gaussian {
@@ -140,7 +141,7 @@ impl Gaussian {
         loop {
             let (x, y, s) = self.polar_candidate();
             if polar_accepts(s) {
-                let f = libm::sqrtf(-2.0 * libm::logf(s) / s);
+                let f = crate::lanes::sqrt(-2.0 * libm::logf(s) / s);
                 self.spare = Some(y * f);
                 return x * f;
             }

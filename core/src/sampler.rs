@@ -329,8 +329,8 @@ impl<const S: usize, const H: usize> GuidedSampler<S, H> {
             }
             let (kc, kg) = match cfg.rescale {
                 GradRescale::BatchNorm => {
-                    let vn = libm::sqrtf(v2);
-                    (vn / (libm::sqrtf(gc2) + 1e-8), vn / (libm::sqrtf(gg2) + 1e-8))
+                    let vn = crate::lanes::sqrt(v2);
+                    (vn / (crate::lanes::sqrt(gc2) + 1e-8), vn / (crate::lanes::sqrt(gg2) + 1e-8))
                 }
                 GradRescale::Raw => (1.0, 1.0),
             };

@@ -303,10 +303,10 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         match (self.cfg.axis, self.robot.kind()) {
             (FrameAxis::World, _) => 0.0,
             (FrameAxis::Heading, RobotKind::Unicycle) => s.heading,
-            (FrameAxis::Heading, _) if s.vel.norm() > 0.05 => libm::atan2f(s.vel.y, s.vel.x),
+            (FrameAxis::Heading, _) if crate::lanes::norm(s.vel) > 0.05 => libm::atan2f(s.vel.y, s.vel.x),
             (FrameAxis::Heading, _) => {
                 let d = self.scene.goal() - s.pos;
-                if d.norm() > 1e-6 { libm::atan2f(d.y, d.x) } else { 0.0 }
+                if crate::lanes::norm(d) > 1e-6 { libm::atan2f(d.y, d.x) } else { 0.0 }
             }
         }
     }
@@ -351,7 +351,7 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         if v <= 0.0 {
             return h;
         }
-        let d = (self.scene.goal() - self.scene.robot().pos).norm();
+        let d = crate::lanes::norm(self.scene.goal() - self.scene.robot().pos);
         let steps = libm::ceilf(d / (v * DT));
         // `steps` is finite and ≥ 0 for a finite scene and v > 0; NaN casts to 0.
         (steps as usize).clamp(MIN_SAMPLE_STEPS.min(h), h)
