@@ -16,6 +16,7 @@ pub mod output;
 pub mod planner_config;
 pub mod planners;
 pub mod plot;
+pub mod report;
 pub mod sweep;
 #[cfg(feature = "train")]
 pub mod train;

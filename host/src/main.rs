@@ -2,7 +2,7 @@
 //! module that owns them; this file only wires them together.
 
 use clap::{Parser, Subcommand};
-use flowmppi_host::{anatomy, bench, data, eval, firmware_scenario, plot, sweep, train};
+use flowmppi_host::{anatomy, bench, data, eval, firmware_scenario, plot, report, sweep, train};
 
 #[derive(Parser)]
 #[command(name = "flowmppi", version, about = "CFM-MPPI social navigation: train, replay, simulate, evaluate, plot")]
@@ -22,6 +22,8 @@ enum Command {
     Data(data::cli::DataCommand),
     /// Evaluate a grid of planner settings and draw the safety–progress front.
     Sweep(sweep::SweepArgs),
+    /// The reproduction matrix (planners × robots × environments) in one command: report.md beside the paper, Fig. 6 and 7.
+    Report(report::ReportArgs),
     /// SVG figures of episodes and samples.
     Plot(plot::cli::PlotArgs),
     /// Train a CFM velocity field from a config file.
@@ -44,6 +46,7 @@ fn main() -> anyhow::Result<()> {
         Command::Data(c) => data::cli::run(c),
         Command::Plot(a) => plot::cli::run(a),
         Command::Sweep(a) => sweep::run(a),
+        Command::Report(a) => report::run(a),
         Command::Train(a) => train::cli::train(a),
         Command::Export(a) => train::export::run(&a),
         Command::ModelCheck(a) => train::check::run(&a),

@@ -372,6 +372,15 @@ pub fn panels(results: &[PointResult]) -> Vec<FrontPanel> {
 /// Bad arguments, a point whose configuration is invalid (before anything runs), a failing
 /// evaluation, or output that cannot be written.
 pub fn run(a: SweepArgs) -> Result<()> {
+    run_points(&a).map(|_| ())
+}
+
+/// Runs `flowmppi sweep` and returns its points in job order (`None` for a `--shard` run,
+/// which writes no outputs).
+///
+/// # Errors
+/// As [`run`].
+pub fn run_points(a: &SweepArgs) -> Result<Option<Vec<PointResult>>> {
     ensure!(a.scenarios >= 1, "--scenarios must be at least 1");
     crate::output::check_dir_writable(&a.out.join("runs"))?;
     let threads = a.threads.unwrap_or_else(default_threads);
@@ -492,7 +501,7 @@ pub fn run(a: SweepArgs) -> Result<()> {
             "shard {i}/{k}: {} of {total} evaluations done; run --merge once every shard has finished",
             results.len()
         );
-        return Ok(());
+        return Ok(None);
     }
     let mut csv = String::from(POINTS_HEADER);
     csv.push('\n');
@@ -509,7 +518,7 @@ pub fn run(a: SweepArgs) -> Result<()> {
     let title = format!("{} — {} scenarios from {}, base {}", a.title, a.scenarios, a.seed_offset, base.label());
     write("front.svg", &render_front(&title, &panels(&results)))?;
     eprintln!("wrote {}/points.csv, summaries.txt and front.svg", a.out.display());
-    Ok(())
+    Ok(Some(results))
 }
 
 #[cfg(test)]
