@@ -8,7 +8,7 @@
 //! With `--episode`, every step of the whole episode is timed instead (the horizon shrinks
 //! from 80 to 1, as in the paper's protocol): the episode is recorded once, then replayed
 //! `--iters` times, and each step's time is the median over the replays. The summary gives
-//! the median, 90th percentile and maximum over the steps, and the first (full-horizon,
+//! the median, 90th and 99th percentile and maximum over the steps, and the first (full-horizon,
 //! cold-start) step.
 //!
 //! The benchmark runs on the calling thread only; the core planners are single-threaded.
@@ -71,12 +71,14 @@ pub struct BenchResult {
     pub planner: String,
     /// Timed steps.
     pub iters: usize,
-    /// Median, 10th and 90th percentile, milliseconds.
+    /// Median step time, milliseconds.
     pub median_ms: f64,
     /// 10th percentile, ms.
     pub p10_ms: f64,
     /// 90th percentile, ms.
     pub p90_ms: f64,
+    /// 99th percentile, ms (with fewer than 100 timed steps, interpolated toward the slowest).
+    pub p99_ms: f64,
 }
 
 /// The steps of one closed-loop episode: what the planner observed at each step.
@@ -164,6 +166,7 @@ pub fn bench_planner(
         median_ms: quantile(&times, 0.5),
         p10_ms: quantile(&times, 0.1),
         p90_ms: quantile(&times, 0.9),
+        p99_ms: quantile(&times, 0.99),
     })
 }
 
@@ -259,13 +262,14 @@ pub fn run(a: BenchArgs) -> Result<()> {
     for name in &a.planner {
         let r = bench_planner(name, &a, model, &config)?;
         println!(
-            "bench planner={} dynamics={} iters={} step_ms_median={:.3} step_ms_p10={:.3} step_ms_p90={:.3} simd={} {label}",
+            "bench planner={} dynamics={} iters={} step_ms_median={:.3} step_ms_p10={:.3} step_ms_p90={:.3} step_ms_p99={:.3} simd={} {label}",
             r.planner,
             a.dynamics.kind().name(),
             r.iters,
             r.median_ms,
             r.p10_ms,
             r.p90_ms,
+            r.p99_ms,
             simd_level()
         );
     }
@@ -289,7 +293,7 @@ fn run_episode_bench(a: &BenchArgs, model: Option<&'static [u8]>, config: &Plann
         series.push(Series { label: name.clone(), ms: r.steps.iter().map(|s| s.1).collect() });
         let first = r.steps.first().map_or(f64::NAN, |s| s.1);
         println!(
-            "bench-episode planner={} dynamics={} steps={} rounds={} step_ms_median={:.3} step_ms_p90={:.3} \
+            "bench-episode planner={} dynamics={} steps={} rounds={} step_ms_median={:.3} step_ms_p90={:.3} step_ms_p99={:.3} \
              step_ms_max={:.3} first_step_ms={:.3} simd={} {label}",
             r.planner,
             a.dynamics.kind().name(),
@@ -297,6 +301,7 @@ fn run_episode_bench(a: &BenchArgs, model: Option<&'static [u8]>, config: &Plann
             r.rounds,
             r.quantile_ms(0.5),
             r.quantile_ms(0.9),
+            r.quantile_ms(0.99),
             r.quantile_ms(1.0),
             first,
             simd_level()
@@ -363,7 +368,7 @@ mod tests {
         }
         assert!(r.quantile_ms(0.5) <= r.quantile_ms(0.9) && r.quantile_ms(0.9) <= r.quantile_ms(1.0));
         let one = bench_planner("mppi", &args(false), None, &PlannerConfig::builtin()).unwrap();
-        assert!(one.p10_ms <= one.median_ms && one.median_ms <= one.p90_ms);
+        assert!(one.p10_ms <= one.median_ms && one.median_ms <= one.p90_ms && one.p90_ms <= one.p99_ms);
         let mut zero = args(true);
         zero.iters = 0;
         assert!(bench_episode("mppi", &zero, None, &PlannerConfig::builtin()).is_err());

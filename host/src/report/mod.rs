@@ -107,6 +107,8 @@ pub struct StepTiming {
     pub median_ms: f64,
     /// 90th percentile over the steps, ms.
     pub p90_ms: f64,
+    /// 99th percentile over the steps, ms.
+    pub p99_ms: f64,
     /// Slowest step, ms.
     pub max_ms: f64,
     /// The first step (full horizon, cold start), ms.
@@ -120,6 +122,7 @@ impl StepTiming {
             dynamics,
             median_ms: b.quantile_ms(0.5),
             p90_ms: b.quantile_ms(0.9),
+            p99_ms: b.quantile_ms(0.99),
             max_ms: b.quantile_ms(1.0),
             first_ms: b.steps.first().map_or(f64::NAN, |s| s.1),
         }
@@ -336,13 +339,13 @@ pub fn render_report(meta: &ReportMeta, results: &[PointResult], timings: &[Step
              replays; run after the evaluations, on a machine that may be shared, so compare ratios.\n",
             meta.bench.0, meta.bench.1
         );
-        let _ = writeln!(s, "| planner | robot | median ms | p90 ms | max ms | first step ms |");
-        let _ = writeln!(s, "|---|---|---|---|---|---|");
+        let _ = writeln!(s, "| planner | robot | median ms | p90 ms | p99 ms | max ms | first step ms |");
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|");
         for t in timings {
             let _ = writeln!(
                 s,
-                "| {} | {} | {:.3} | {:.3} | {:.3} | {:.3} |",
-                t.planner, t.dynamics, t.median_ms, t.p90_ms, t.max_ms, t.first_ms
+                "| {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
+                t.planner, t.dynamics, t.median_ms, t.p90_ms, t.p99_ms, t.max_ms, t.first_ms
             );
         }
     }

@@ -81,8 +81,11 @@ fn step_times_come_from_bench_and_draw_fig7() {
     assert!(report.contains("| step ms |") && report.contains("## Time per step (Fig. 7)"), "{report}");
     let row = report.lines().find(|l| l.starts_with("| mppi | double-integrator |")).expect("timing row");
     let ms: Vec<f64> = row.split('|').filter_map(|c| c.trim().parse().ok()).collect();
-    assert_eq!(ms.len(), 4, "{row}");
-    assert!(ms.iter().all(|m| m.is_finite() && *m > 0.0) && ms[0] <= ms[1] && ms[1] <= ms[2], "{row}");
+    assert_eq!(ms.len(), 5, "{row}");
+    assert!(
+        ms.iter().all(|m| m.is_finite() && *m > 0.0) && ms[0] <= ms[1] && ms[1] <= ms[2] && ms[2] <= ms[3],
+        "{row}"
+    );
     let svg = std::fs::read_to_string(out.join("fig7.svg")).unwrap();
     assert!(svg.contains("<svg") && svg.contains("mppi double-integrator: median"), "{svg}");
     let _ = std::fs::remove_dir_all(&root);
