@@ -53,7 +53,24 @@ impl CostParams {
     pub fn tuned() -> Self {
         Self { proximity_cap: 10_000.0, ..Self::default() }
     }
+
+    /// [`CostParams::tuned`] for `kind`: the double integrator's proximity penalty keeps a
+    /// [`DI_COST_RADIUS_M`] margin instead of the collision radius, since it cannot turn or
+    /// stop at once (`configs/default.toml`'s `[robot.double-integrator.cost]`).
+    pub fn tuned_for(kind: crate::RobotKind) -> Self {
+        match kind {
+            crate::RobotKind::DoubleIntegrator => Self { radius_m: DI_COST_RADIUS_M, ..Self::tuned() },
+            _ => Self::tuned(),
+        }
+    }
 }
+
+/// The proximity penalty's radius for the double integrator in the tuned default, metres:
+/// 0.1 m more than [`crate::COLLISION_RADIUS_M`]. Chosen on fresh crowd scenes 4000–4599 (600
+/// per cell, `results/2026-12-16-report/README.md`) by the project's rule (lowest collision %
+/// plus mean reach m): CFM-MPPI* 1.83 % / 0.23 m → 1.17 % / 0.43 m (sfm) and
+/// 2.33 % / 0.22 m → 0.83 % / 0.45 m (sfm-noisy); plain MPPI 13.2 % / 0.48 m → 10.2 % / 0.87 m.
+pub const DI_COST_RADIUS_M: f32 = 0.6;
 
 impl Default for CostParams {
     fn default() -> Self {

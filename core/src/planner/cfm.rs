@@ -139,7 +139,8 @@ impl CfmPlannerConfig {
     /// default (`configs/default.toml`, chosen on held-out crowd scenes; a host test checks
     /// that the two agree), written over [`CfmPlannerConfig::reference`]:
     /// every `w_safe` × 2.5, sampler goal weight 0.3, arrival speed 1.2 m/s, modes at least
-    /// 1 m apart, MPPI goal and terminal weights 1.2, proximity cap 10⁴.
+    /// 1 m apart, MPPI goal and terminal weights 1.2, proximity cap 10⁴, and for the double
+    /// integrator a 0.6 m proximity radius ([`CostParams::tuned_for`]).
     pub fn tuned(kind: RobotKind, refinement: Refinement) -> Self {
         let mut c = Self::reference(kind, refinement);
         for w in c.sampler.w_safe.iter_mut() {
@@ -148,7 +149,7 @@ impl CfmPlannerConfig {
         c.sampler.goal_weight = 0.3;
         c.arrival_speed = 1.2;
         c.diversity_m = 1.0;
-        c.cost = CostParams::tuned();
+        c.cost = CostParams::tuned_for(kind);
         c.cost.goal_weight = 1.2;
         c.cost.terminal_weight = 1.2;
         c

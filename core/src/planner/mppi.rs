@@ -33,10 +33,10 @@ impl MppiPlannerConfig {
     }
 
     /// The tuned default for `kind` (`configs/default.toml`): the reference with the
-    /// proximity penalty capped at 10⁴ instead of flat inside the radius
-    /// ([`CostParams::tuned`]).
+    /// proximity penalty capped at 10⁴ instead of flat inside the radius, and for the double
+    /// integrator a 0.6 m penalty radius ([`CostParams::tuned_for`]).
     pub fn tuned(kind: RobotKind) -> Self {
-        Self { cost: CostParams::tuned(), ..Self::reference(kind) }
+        Self { cost: CostParams::tuned_for(kind), ..Self::reference(kind) }
     }
 
     /// Checks every field (MPPI, costs, horizon).
