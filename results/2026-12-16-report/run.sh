@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# The reproduction report of the built-in default configuration: `flowmppi report` over the
-# whole matrix (CFM-MPPI*, CFM-MPPI, CFM, MPPI x unicycle, double integrator x sfm, sfm-noisy,
-# UCY, UCY-clear, SDD, SDD-clear x scenarios 0..299), then the README's generated section.
+# The reproduction report of the built-in default configuration: `flowmppi report` over
+# CFM-MPPI* and MPPI x unicycle, double integrator x sfm, sfm-noisy, UCY, UCY-clear, SDD,
+# SDD-clear x scenarios 0..299, then the README's generated section. (The whole matrix, with
+# CFM and CFM-MPPI, is the same command without --planners: about twice the time, 2.5 h on
+# two cores; it did not fit this session.)
 # Resumable: finished runs in runs/ are kept (not committed; deterministic, this script remakes
 # them). The UCY and SDD suites are built from ../shared/data into suites/ (not committed).
 # Usage: results/2026-12-16-report/run.sh [BIN] [extra report args, e.g. --shard 0/4]
@@ -9,4 +11,4 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 BIN=$(realpath "${1:-target/release/flowmppi}")
 shift || true
-"$BIN" report --out results/2026-12-16-report --threads 2 --readme README.md "$@"
+"$BIN" report --planners cfm-mppi-star,mppi --out results/2026-12-16-report --threads 2 --readme README.md "$@"

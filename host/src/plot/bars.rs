@@ -48,7 +48,7 @@ pub fn render_bars(title: &str, y_label: &str, bars: &[Bar]) -> String {
         }
     }
     let group_w = BAR * labels.len().max(1) as f64 + GAP;
-    let pw = (group_w * groups.len().max(1) as f64).max(240.0);
+    let pw = (group_w * groups.len().max(1) as f64).max(420.0);
     let w = LEFT + pw + RIGHT;
     let ph = H - TOP - BOTTOM;
     let data_max = bars.iter().flat_map(|b| [b.median_ms, b.p90_ms]).filter(|v| v.is_finite()).fold(0.0, f64::max);
