@@ -218,8 +218,8 @@ pub fn sqrtf<const L: usize>(x: &Lanes<L>) -> Lanes<L> {
 /// The correctly rounded square root of one `f32`.
 ///
 /// On a hard-float ARM core (`thumbv7em-none-eabihf`: Cortex-M4F/M7) this is the FPU's
-/// `VSQRT.F32` (14 cycles on the M7), not `libm`'s bit-by-bit software root (about 5 % of a
-/// planning step there). All three paths are the IEEE-754 square root, so the bits are the
+/// `VSQRT.F32` (14 cycles on a Cortex-M4F), not `libm`'s bit-by-bit software root (about
+/// 5 % of a planning step there). All three paths are the IEEE-754 square root, so the bits are the
 /// same for every non-NaN input (NaN payloads may differ; a NaN is an error either way).
 #[inline(always)]
 pub fn sqrt(x: f32) -> f32 {
