@@ -2,6 +2,7 @@
 //! the paper's Fig. 7): one group of bars per planner, one bar per robot, the median with a
 //! whisker up to the 90th percentile.
 
+use super::axes::{fmt_tick, y_grid};
 use super::episode::xml_escape;
 use std::fmt::Write as _;
 
@@ -26,13 +27,6 @@ const TOP: f64 = 40.0;
 const BOTTOM: f64 = 50.0;
 const BAR: f64 = 26.0;
 const GAP: f64 = 28.0;
-
-/// A step of 1, 2 or 5 × 10^k giving at most about 8 ticks up to `max`.
-fn tick_step(max: f64) -> f64 {
-    let raw = (max / 8.0).max(1e-9);
-    let mag = 10f64.powf(raw.log10().floor());
-    [1.0, 2.0, 5.0, 10.0].into_iter().map(|m| m * mag).find(|&s| s >= raw).unwrap_or(10.0 * mag)
-}
 
 /// Renders `bars` (grouped in first-seen order) as a complete SVG document. Non-finite
 /// times draw no bar.
@@ -61,21 +55,7 @@ pub fn render_bars(title: &str, y_label: &str, bars: &[Bar]) -> String {
     );
     let _ = writeln!(out, r#"<rect width="{w}" height="{H}" fill="white"/>"#);
     let _ = writeln!(out, r#"<text x="{LEFT}" y="22" font-size="14">{}</text>"#, xml_escape(title));
-    let dy = tick_step(y_max);
-    let mut v = 0.0;
-    while v <= y_max {
-        let yy = y(v);
-        let _ =
-            writeln!(out, r##"<line x1="{LEFT}" y1="{yy:.1}" x2="{:.1}" y2="{yy:.1}" stroke="#e5e5e5"/>"##, LEFT + pw);
-        let _ = writeln!(
-            out,
-            r#"<text x="{:.1}" y="{:.1}" text-anchor="end">{}</text>"#,
-            LEFT - 6.0,
-            yy + 4.0,
-            fmt_tick(v)
-        );
-        v += dy;
-    }
+    y_grid(&mut out, LEFT, LEFT + pw, y_max, y, |v| fmt_tick(v, 3));
     let _ = writeln!(
         out,
         r#"<text x="16" y="{:.1}" transform="rotate(-90 16 {:.1})" text-anchor="middle">{}</text>"#,
@@ -121,7 +101,7 @@ pub fn render_bars(title: &str, y_label: &str, bars: &[Bar]) -> String {
                     r#"<text x="{:.1}" y="{:.1}" text-anchor="middle" font-size="10">{}</text>"#,
                     x + BAR / 2.0,
                     top - 4.0 - if b.p90_ms.is_finite() { top - y(b.p90_ms.max(b.median_ms)) } else { 0.0 },
-                    fmt_tick((b.median_ms * 100.0).round() / 100.0)
+                    fmt_tick((b.median_ms * 100.0).round() / 100.0, 3)
                 );
             }
             if b.p90_ms.is_finite() && b.median_ms.is_finite() && b.p90_ms > b.median_ms {
@@ -164,11 +144,6 @@ pub fn render_bars(title: &str, y_label: &str, bars: &[Bar]) -> String {
     out
 }
 
-fn fmt_tick(v: f64) -> String {
-    let s = format!("{v:.3}");
-    s.trim_end_matches('0').trim_end_matches('.').to_owned()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -186,7 +161,5 @@ mod tests {
         assert_eq!(svg.matches("<rect").count(), 2 + 2 + 1);
         assert!(svg.contains("cfm &lt;x&gt;") && svg.contains("t &amp; u"));
         assert!(svg.contains("median 4.000 ms, p90 5.000 ms"));
-        assert_eq!(fmt_tick(2.5), "2.5");
-        assert_eq!(fmt_tick(10.0), "10");
     }
 }

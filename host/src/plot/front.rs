@@ -3,6 +3,7 @@
 //! mean reaching distance (m) on y; one colour per planner, its non-dominated points joined
 //! (lower left is better); the paper's points (reference.md §9) as hollow squares.
 
+use super::axes::fmt_tick;
 use super::episode::xml_escape;
 use crate::eval::paper::PaperPoint;
 use std::fmt::Write as _;
@@ -102,7 +103,7 @@ fn panel(out: &mut String, p: &FrontPanel, ox: f64, oy: f64, planners: &[String]
             y0 + h,
             x(vx),
             y0 + h + 14.0,
-            fmt_tick(vx)
+            fmt_tick(vx, 2)
         );
         let _ = writeln!(
             out,
@@ -112,7 +113,7 @@ fn panel(out: &mut String, p: &FrontPanel, ox: f64, oy: f64, planners: &[String]
             y(vy),
             x0 - 4.0,
             y(vy) + 4.0,
-            fmt_tick(vy)
+            fmt_tick(vy, 2)
         );
     }
     let _ = writeln!(
@@ -167,11 +168,6 @@ fn panel(out: &mut String, p: &FrontPanel, ox: f64, oy: f64, planners: &[String]
             );
         }
     }
-}
-
-fn fmt_tick(v: f64) -> String {
-    let s = format!("{v:.2}");
-    s.trim_end_matches('0').trim_end_matches('.').to_owned()
 }
 
 /// Renders `panels` (two per row) as one SVG document.

@@ -2,6 +2,7 @@
 //! (`flowmppi bench --episode --svg`): one line per planner, step on x, milliseconds on y,
 //! and a dashed line at a chosen budget.
 
+use super::axes::{tick_step, y_grid};
 use super::episode::xml_escape;
 use std::fmt::Write as _;
 
@@ -22,13 +23,6 @@ const RIGHT: f64 = 170.0;
 const TOP: f64 = 36.0;
 const BOTTOM: f64 = 44.0;
 
-/// A step of 1, 2 or 5 × 10^k giving at most about 8 ticks up to `max`.
-fn tick_step(max: f64) -> f64 {
-    let raw = (max / 8.0).max(1e-9);
-    let mag = 10f64.powf(raw.log10().floor());
-    [1.0, 2.0, 5.0, 10.0].into_iter().map(|m| m * mag).find(|&s| s >= raw).unwrap_or(10.0 * mag)
-}
-
 /// Renders `series` as a complete SVG document, with a dashed line at `budget_ms` if given.
 pub fn render_step_times(title: &str, series: &[Series], budget_ms: Option<f64>) -> String {
     let steps = series.iter().map(|s| s.ms.len()).max().unwrap_or(0).max(2);
@@ -45,15 +39,7 @@ pub fn render_step_times(title: &str, series: &[Series], budget_ms: Option<f64>)
     let _ = writeln!(out, r#"<rect width="{W}" height="{H}" fill="white"/>"#);
     let _ = writeln!(out, r#"<text x="{LEFT}" y="20" font-size="14">{}</text>"#, xml_escape(title));
     // Axes, grid and ticks.
-    let dy = tick_step(y_max);
-    let mut v = 0.0;
-    while v <= y_max {
-        let yy = y(v);
-        let _ =
-            writeln!(out, r##"<line x1="{LEFT}" y1="{yy:.1}" x2="{:.1}" y2="{yy:.1}" stroke="#e5e5e5"/>"##, LEFT + pw);
-        let _ = writeln!(out, r#"<text x="{:.1}" y="{:.1}" text-anchor="end">{v}</text>"#, LEFT - 6.0, yy + 4.0);
-        v += dy;
-    }
+    y_grid(&mut out, LEFT, LEFT + pw, y_max, y, |v| format!("{v}"));
     let dx = tick_step((steps - 1) as f64).max(1.0);
     let mut k = 0.0;
     while k <= (steps - 1) as f64 {
