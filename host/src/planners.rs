@@ -154,8 +154,8 @@ pub fn build_with(
             SafetyFilter::new(robot.kind(), settings.safety).map_err(|e| anyhow::anyhow!("safety filter: {e}"))?;
         planner = Box::new(SafetyFiltered::<_, { flowmppi_core::HORIZON }>::new(planner, filter));
     }
-    if settings.anytime_ms > 0.0 {
-        planner = Box::new(crate::anytime::Anytime::new(planner, settings.anytime_ms));
+    if settings.anytime.is_on() {
+        planner = Box::new(crate::anytime::Anytime::new(planner, settings.anytime));
     }
     Ok(planner)
 }

@@ -152,7 +152,7 @@ pub fn reference_settings(kind: RobotKind) -> Settings {
         mppi: m.mppi,
         cost: c.cost,
         safety: flowmppi_core::safety::SafetyConfig::default(),
-        anytime_ms: 0.0,
+        anytime: crate::anytime::AnytimeParams::OFF,
         w_safe_scale: 1.0,
         warm_tau: None,
     }
@@ -434,7 +434,11 @@ impl Settings {
                 hold_steps: Some(self.safety.hold_steps),
             }),
             // Only when set, for the same reason.
-            anytime: (self.anytime_ms > 0.0).then_some(AnytimeKeys { budget_ms: Some(self.anytime_ms) }),
+            anytime: self.anytime.is_on().then_some(AnytimeKeys {
+                budget_ms: Some(self.anytime.budget_ms),
+                margin: Some(self.anytime.margin),
+                release: Some(self.anytime.release),
+            }),
             robot: None,
             planner: None,
         }

@@ -259,11 +259,17 @@ pub struct SafetyKeys {
 #[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct AnytimeKeys {
-    /// Wall-clock budget of one planning step on the host, milliseconds (0: none). When it
-    /// runs out, the CFM planners skip the rest of the flow schedule, then further
-    /// refinement modes (`flowmppi_core::budget`); plain MPPI ignores it. Not deterministic:
-    /// which steps are cut depends on the machine.
+    /// Wall-clock budget of one planning step on the host, milliseconds (0: none). Before a
+    /// piece of work that would not fit, the CFM planners skip the rest of the flow schedule,
+    /// then further refinement modes (`flowmppi_core::budget`; `crate::anytime` says how the
+    /// pieces are predicted); plain MPPI ignores it. Not deterministic: which steps are cut
+    /// depends on the machine.
     pub budget_ms: Option<f64>,
+    /// Safety factor on every predicted duration, `(1 + margin)·estimate`, ≥ 0 (0.25).
+    pub margin: Option<f64>,
+    /// Share of the difference by which a shorter measurement pulls its estimate down, in
+    /// (0, 1] (0.05).
+    pub release: Option<f64>,
 }
 
 /// Every setting of every planner, resolved for one robot and planner.
@@ -295,8 +301,8 @@ pub struct Settings {
     pub cost: CostParams,
     /// The safety filter.
     pub safety: flowmppi_core::safety::SafetyConfig,
-    /// Wall-clock budget per step, ms (0: none).
-    pub anytime_ms: f64,
+    /// The wall-clock anytime budget per step (`budget_ms = 0`: none).
+    pub anytime: crate::anytime::AnytimeParams,
     /// `sampler.w_safe_scale` in force (applied by [`Settings::finish`]).
     pub w_safe_scale: f32,
     /// `warm.tau` in force, unless a later layer gave a warm schedule (applied by
@@ -489,11 +495,26 @@ impl Layer {
             set(&mut p.selection_weight, c.selection_weight);
             set(&mut p.proximity_cap, c.proximity_cap);
         }
-        if let Some(b) = self.anytime.as_ref().and_then(|a| a.budget_ms) {
-            if !(b.is_finite() && b >= 0.0) {
-                return Err(KeyError::new("anytime.budget_ms", "must be a finite number of ms, ≥ 0 (0: no budget)"));
+        if let Some(a) = &self.anytime {
+            let p = &mut s.anytime;
+            if let Some(b) = a.budget_ms {
+                if !(b.is_finite() && b >= 0.0) {
+                    return Err(KeyError::new("anytime.budget_ms", "must be a finite number of ms, ≥ 0 (0: no budget)"));
+                }
+                p.budget_ms = b;
             }
-            s.anytime_ms = b;
+            if let Some(m) = a.margin {
+                if !(m.is_finite() && m >= 0.0) {
+                    return Err(KeyError::new("anytime.margin", "must be a finite number ≥ 0"));
+                }
+                p.margin = m;
+            }
+            if let Some(r) = a.release {
+                if !(r > 0.0 && r <= 1.0) {
+                    return Err(KeyError::new("anytime.release", "must be in (0, 1]"));
+                }
+                p.release = r;
+            }
         }
         if let Some(k) = &self.safety {
             let p = &mut s.safety;

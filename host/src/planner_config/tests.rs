@@ -155,6 +155,10 @@ fn invalid_values_name_the_key_and_its_invariant() {
         ("[sampler]\narrival_speed = -1.0", "sampler.arrival_speed"),
         ("[refine]\ndiversity_m = inf", "refine.diversity_m"),
         ("[refine]\ndiversity_steps = 0", "refine.diversity_steps"),
+        ("[anytime]\nbudget_ms = -1.0", "anytime.budget_ms"),
+        ("[anytime]\nmargin = nan", "anytime.margin"),
+        ("[anytime]\nrelease = 0.0", "anytime.release"),
+        ("[anytime]\nrelease = 1.5", "anytime.release"),
     ];
     for (text, key) in cases {
         let c = PlannerConfig::parse("bad.toml", text).unwrap();
