@@ -46,8 +46,8 @@ use core::ffi::{c_char, c_void};
 use core::mem::{MaybeUninit, align_of, offset_of, size_of};
 use flowmppi_core::{
     Error, Human, Observation, Planner, RobotKind, RobotState, Vec2,
-    field::Field,
     planner::{CfmPlannerConfig, MppiPlanner, MppiPlannerConfig, Refinement},
+    prior::Field,
 };
 
 /// Steps of the longest plan (8 s at 0.1 s per step): a sequence buffer of this many

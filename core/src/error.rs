@@ -46,8 +46,8 @@ impl core::error::Error for Error {}
 
 /// Which field of a planner configuration is out of its documented range.
 ///
-/// Returned by the `validate` methods of the configuration types ([`crate::sampler::SamplerConfig`],
-/// [`crate::mppi::MppiParams`], [`crate::cost::CostParams`], the planner configurations). A
+/// Returned by the `validate` methods of the configuration types ([`crate::guidance::sampler::SamplerConfig`],
+/// [`crate::refine::mppi::MppiParams`], [`crate::refine::cost::CostParams`], the planner configurations). A
 /// planner constructor that meets one reports [`Error::InvalidConfig`]. [`ConfigError::field`]
 /// names the field by its path in a planner configuration file (`sampler.cold_schedule`), so
 /// the host and the core report the same fault with the same words.
@@ -198,9 +198,9 @@ impl From<ConfigError> for Error {
     }
 }
 
-/// Why a model blob was rejected (the format is in [`crate::field::blob`]).
+/// Why a model blob was rejected (the format is in [`crate::prior::blob`]).
 ///
-/// Returned by [`crate::field::Field::from_blob`] and the per-architecture parsers; it
+/// Returned by [`crate::prior::Field::from_blob`] and the per-architecture parsers; it
 /// converts into [`Error::InvalidModel`] with `?`. The checks run in the order of the
 /// variants below, up to [`BlobError::Format`] on the header, then record by record.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

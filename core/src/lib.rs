@@ -10,43 +10,47 @@
 //! [`Error`] or a documented safe fallback.
 //!
 //! ## The flow of one planning step
+//! Each stage is one module (the crate's modules are listed in this order):
 //! ```text
 //! Observation (robot state, goal, humans)      caller (crowd sim, replay, sensors)
 //!    │
 //!    ▼
-//! Scene: nearest N humans, constant-velocity   scene
+//! 1 Scene: nearest N humans, constant-velocity  scene
 //!    │  prediction over the horizon
 //!    ▼
-//! Guidance rewards (CBF safety, goal) and      reward
-//!    │  their exact gradients
-//!    ▼
-//! Guided sampling of S velocity sequences      field, sampler
-//!    │  (the CFM prior, bent by the rewards)
-//!    ▼
-//! Robot model: velocity sequence → controls    robot
+//! 2 Prior: the CFM velocity field v_θ(z, g, τ)  prior (MLP or transformer, f32 or int8)
 //!    │
 //!    ▼
-//! MPPI costs of every candidate                cost
+//! 3 Guidance: S sequences sampled along v_θ,    guidance::sampler, guidance::reward
+//!    │  bent by the CBF safety and goal rewards'
+//!    │  exact gradients
+//!    ▼
+//!   Robot model: velocity sequence → controls   robot
 //!    │
 //!    ▼
-//! Mode selection (K* lowest, or diverse)       select, mppi
+//! 4 Refinement costs of every candidate         refine::cost
 //!    │
 //!    ▼
-//! One-pass MPPI refinement of each mode        mppi
+//! 5 Mode selection (K* lowest, or diverse)      select
 //!    │
 //!    ▼
-//! Plan: control to execute + planned sequence  planner
+//! 4 One-pass MPPI refinement of each mode       refine::mppi
 //!    │
 //!    ▼
-//! Safety filter (optional): brake or escape    safety
-//!    when braking after the control is unsafe
+//! 6 Plan: control to execute + planned sequence planner (ties the stages together)
+//!    │
+//!    ▼
+//!   Safety filter (optional): brake or escape   safety
+//!      when braking after the control is unsafe
 //! ```
+//! Shared by every stage: [`budget`] (anytime limits), [`error`], [`math`] (lane-wise
+//! functions, `LowestK`, the real type) and [`rng`].
 //!
 //! ## Units and frames
 //! - Lengths in metres, times in seconds, velocities in m/s, angles in radians.
 //! - [`Observation`], [`Scene`] and [`RobotState`] are in the **world frame**.
 //! - The guidance rewards work in the model's **scaled, robot-relative frame**: positions
-//!   relative to the robot's current position, divided by [`reward::GuidanceParams::scale`]
+//!   relative to the robot's current position, divided by [`guidance::reward::GuidanceParams::scale`]
 //!   (10 in the reference).
 //! - One control step lasts [`DT`] = 0.1 s. Control `u_t` of a sequence moves the robot from
 //!   time `t·dt` to `(t+1)·dt`; it is always compared with the humans predicted at
@@ -54,7 +58,7 @@
 
 #![no_std]
 // Two modules may use `unsafe`, each for register-only `asm!` on ARM: the three ARMv7E-M DSP
-// instructions of `field::intdot` and the FPU square root of `lanes::sqrt`; everything else
+// instructions of `prior::intdot` and the FPU square root of `math::lanes::sqrt`; everything else
 // is safe code.
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
@@ -62,23 +66,21 @@
 #[cfg(feature = "std")]
 extern crate std;
 
-pub mod budget;
-pub mod cost;
-pub mod error;
-pub mod field;
-pub mod lanes;
-pub mod lowest;
-pub mod mppi;
-
+// The stages of a planning step, in the order a plan flows through them (the diagram above).
+pub mod guidance;
 pub mod planner;
-pub mod real;
-pub mod reward;
-pub mod rng;
+pub mod prior;
+pub mod refine;
 pub mod robot;
 pub mod safety;
-pub mod sampler;
 pub mod scene;
 pub mod select;
+
+// What every stage shares.
+pub mod budget;
+pub mod error;
+pub mod math;
+pub mod rng;
 
 pub use error::{BlobError, ConfigError, Error};
 pub use planner::{Plan, Planner};

@@ -4,7 +4,7 @@
 //! on a Cortex-M. The generator implements [`rand_core::TryRng`] (hence [`rand_core::Rng`])
 //! and [`rand_core::SeedableRng`].
 
-use crate::{Vec2, lanes};
+use crate::{Vec2, math::lanes};
 use core::convert::Infallible;
 use rand_core::{SeedableRng, TryRng};
 
@@ -113,7 +113,7 @@ impl SeedableRng for Xoshiro128pp {
 /// Standard normal draws by Marsaglia's polar method, two per accepted pair of uniforms.
 ///
 /// Deterministic across targets: `libm`'s `logf` is pure Rust and the square root is the
-/// IEEE-754 one everywhere ([`crate::lanes::sqrt`]). About 21% of
+/// IEEE-754 one everywhere ([`crate::math::lanes::sqrt`]). About 21% of
 /// pairs are rejected; a draw needs one `logf` and one `sqrtf` per two normals.
 #[derive(Debug, Clone)]
 pub struct Gaussian {
@@ -141,7 +141,7 @@ impl Gaussian {
         loop {
             let (x, y, s) = self.polar_candidate();
             if polar_accepts(s) {
-                let f = crate::lanes::sqrt(-2.0 * libm::logf(s) / s);
+                let f = crate::math::lanes::sqrt(-2.0 * libm::logf(s) / s);
                 self.spare = Some(y * f);
                 return x * f;
             }

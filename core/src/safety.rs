@@ -106,7 +106,7 @@ impl SafetyFilter {
             let u = if k <= hold { first } else { self.robot.brake(&x) };
             x = self.robot.step(&x, u);
             for h in humans {
-                let d = crate::lanes::norm(x.pos - h.predict(k));
+                let d = crate::math::lanes::norm(x.pos - h.predict(k));
                 // A NaN distance (non-finite human) is ignored, as the scene drops such humans.
                 if d < worst {
                     worst = d;
@@ -167,7 +167,7 @@ impl SafetyFilter {
         for (c, hold) in backups {
             let cl = self.clearance(s, c, hold, humans);
             if cl >= r {
-                let d = crate::lanes::norm(c - u);
+                let d = crate::math::lanes::norm(c - u);
                 if best_safe.is_none_or(|(bd, _, _)| d < bd) {
                     best_safe = Some((d, c, cl));
                 }

@@ -1,6 +1,6 @@
 //! Mode selection: which of the guided candidates mode-selective MPPI refines.
 //!
-//! The reference takes the `K*` lowest selection scores ([`crate::mppi::ModeSelectiveMppi::refine`]).
+//! The reference takes the `K*` lowest selection scores ([`crate::refine::mppi::ModeSelectiveMppi::refine`]).
 //! Those are often one mode many times over: ten near-copies of the same way past a human.
 //! [`select_diverse`] takes them greedily by score but skips a candidate whose key (a point
 //! on its path, metres) lies within a minimum separation of one already taken, so that the

@@ -7,8 +7,8 @@ use super::config::{ROBOT, SEED};
 use core::mem::MaybeUninit;
 use flowmppi_core::{
     Error,
-    field::Field,
     planner::{CfmPlanner, CfmPlannerConfig, Refinement},
+    prior::Field,
 };
 
 /// Steps of the scenario "cfm-mcu" replays.

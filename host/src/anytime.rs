@@ -301,7 +301,10 @@ mod tests {
         assert_eq!((est.flow, est.bridge, est.has_modes), (Some(1.0), Some(1.0), false));
         // One more flow step and the bridge, 1 + 1 from t: go on while t ≤ 8.
         let ev: Vec<_> = (1..=9).map(|t| (FLOW, f64::from(t))).collect();
-        assert_eq!(step(&mut est, params(10.0), &ev, 10.0), [false, false, false, false, false, false, false, false, true]);
+        assert_eq!(
+            step(&mut est, params(10.0), &ev, 10.0),
+            [false, false, false, false, false, false, false, false, true]
+        );
     }
 
     #[test]

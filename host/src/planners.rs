@@ -12,8 +12,8 @@ use anyhow::{Context, Result, bail};
 use flowmppi_core::safety::{SafetyFilter, SafetyFiltered};
 use flowmppi_core::{
     Planner, Robot,
-    field::Field,
     planner::{CfmMcu, CfmPlanner, MppiMcu, MppiPlanner, Refinement},
+    prior::Field,
 };
 use std::path::Path;
 

@@ -1,7 +1,7 @@
 //! Trained CFM velocity-field weights shipped with flowmppi.
 //!
 //! Each model is a byte blob in the format that `flowmppi export` writes and that
-//! `flowmppi_core::field::Field::from_blob` loads (layout: `flowmppi_core::field::blob`);
+//! `flowmppi_core::prior::Field::from_blob` loads (layout: `flowmppi_core::prior::blob`);
 //! the model cards next to the blobs (`models/<name>.md`) say how each was made, how big and
 //! fast each is, and how well it samples.
 //!

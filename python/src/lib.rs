@@ -140,7 +140,7 @@ fn robot_kind(dynamics: &str) -> PyResult<RobotKind> {
 static MODELS: Mutex<Vec<&'static [u8]>> = Mutex::new(Vec::new());
 
 fn keep_model(bytes: &[u8]) -> PyResult<&'static [u8]> {
-    flowmppi_core::field::Field::from_blob(bytes).map_err(|e| value_error(format!("not a valid model blob: {e}")))?;
+    flowmppi_core::prior::Field::from_blob(bytes).map_err(|e| value_error(format!("not a valid model blob: {e}")))?;
     let mut models = lock(&MODELS);
     if let Some(m) = models.iter().find(|m| **m == bytes) {
         return Ok(m);

@@ -11,4 +11,4 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 BIN=$(realpath "${1:-target/release/flowmppi}")
 shift || true
-"$BIN" report --planners cfm-mppi-star,mppi --out results/2026-12-16-report --threads 2 --readme README.md "$@"
+"$BIN" report --out results/2026-12-16-report --threads 2 --readme README.md "$@"

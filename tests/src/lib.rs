@@ -1,6 +1,6 @@
 //! Helpers of the cross-crate tests in `tests/tests/`.
 
-use flowmppi_core::{Error, Vec2, field::VelocityField};
+use flowmppi_core::{Error, Vec2, prior::VelocityField};
 
 /// The exact conditional-OT velocity field of a Gaussian data distribution: data
 /// `x1 ~ N(μ, s²I)` with `μ_t = mean` at every step, noise `x0 ~ N(0, I)`. For
@@ -34,7 +34,7 @@ impl VelocityField for GaussianField {
         out: &mut [Vec2],
         _s: &mut [f32],
     ) -> Result<(), Error> {
-        flowmppi_core::field::check_args(z, len, self.max_len, goal, tau, out, 0, 0)?;
+        flowmppi_core::prior::check_args(z, len, self.max_len, goal, tau, out, 0, 0)?;
         let s2 = self.spread * self.spread;
         let k = (tau * s2 - (1.0 - tau)) / (tau * tau * s2 + (1.0 - tau) * (1.0 - tau));
         for (o, x) in out.iter_mut().zip(z) {

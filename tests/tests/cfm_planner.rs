@@ -163,7 +163,7 @@ fn bad_observations_are_errors_and_the_planner_recovers() {
 #[test]
 fn a_field_too_big_for_the_scratch_is_refused() {
     struct Greedy;
-    impl flowmppi_core::field::VelocityField for Greedy {
+    impl flowmppi_core::prior::VelocityField for Greedy {
         fn max_len(&self) -> usize {
             80
         }

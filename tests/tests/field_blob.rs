@@ -1,7 +1,7 @@
 //! The model blob: round trip, and corrupt, truncated or mismatched blobs give the
 //! [`BlobError`] that says what failed, without panicking; bad call arguments give their errors.
 
-use flowmppi_core::field::{Field, Mlp, Transformer, VelocityField, blob};
+use flowmppi_core::prior::{Field, Mlp, Transformer, VelocityField, blob};
 use flowmppi_core::rng::Xoshiro128pp;
 use flowmppi_core::{BlobError, Error, Vec2};
 use flowmppi_host::train::testing::{blob_of, random_net, small_mlp, small_transformer};

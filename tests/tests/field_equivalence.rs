@@ -2,7 +2,7 @@
 //! with, and int8 against f32.
 
 use flowmppi_core::Vec2;
-use flowmppi_core::field::{Field, VelocityField};
+use flowmppi_core::prior::{Field, VelocityField};
 use flowmppi_core::rng::Gaussian;
 use flowmppi_host::train::config::Arch;
 use flowmppi_host::train::testing::{blob_of, candle_eval, random_net, small_mlp, small_transformer};

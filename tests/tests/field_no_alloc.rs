@@ -2,7 +2,7 @@
 //! counter, so the parallel test runner does not disturb the count).
 
 use flowmppi_core::Vec2;
-use flowmppi_core::field::{Field, Scratch, VelocityField};
+use flowmppi_core::prior::{Field, Scratch, VelocityField};
 use flowmppi_host::train::testing::{blob_of, random_net, small_mlp, small_transformer};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;

@@ -32,7 +32,7 @@ mod config;
 #[path = "../../firmware/src/scenario.rs"]
 mod scenario;
 
-use flowmppi_core::field::{Field, VelocityField, blob};
+use flowmppi_core::prior::{Field, VelocityField, blob};
 use flowmppi_core::rng::Xoshiro128pp;
 use flowmppi_core::{Error, Human, Observation, Planner, RobotKind, RobotModel, RobotState, Vec2};
 use flowmppi_host::data::{ewap, sdd, sgan, suite, trajnet, vsp, windows};

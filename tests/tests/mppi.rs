@@ -4,9 +4,9 @@
 
 use flowmppi_core::{
     ControlLimits, Human, Observation, Planner, Robot, RobotKind, RobotModel, RobotState, Scene, Vec2,
-    cost::CostParams,
-    mppi::{HorizonMode, ModeSelectiveMppi, Mppi, MppiParams},
     planner::{MppiPlanner, MppiPlannerConfig},
+    refine::cost::CostParams,
+    refine::mppi::{HorizonMode, ModeSelectiveMppi, Mppi, MppiParams},
     rng::Gaussian,
     scene::Prediction,
 };
@@ -131,7 +131,7 @@ fn batched_update_equals_the_one_sample_fold_bit_for_bit() {
             Mppi::<25>::new().optimize(&robot, &s, &cost, &params, &mut rng, ub, &mut seq).unwrap();
 
             let mut r = Gaussian::new(41);
-            let expf = |x: f32| flowmppi_core::lanes::expf::<1>(&[x])[0]; // libm's expf
+            let expf = |x: f32| flowmppi_core::math::lanes::expf::<1>(&[x])[0]; // libm's expf
             let inv_lambda = 1.0 / params.lambda;
             let (mut min_cost, mut wsum) = (f32::INFINITY, 0.0f32);
             let mut acc = [Vec2::zeros(); 25];

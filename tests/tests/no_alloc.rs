@@ -3,10 +3,10 @@
 
 use flowmppi_core::{
     Human, Observation, Planner, RobotKind, RobotState, Scene, Vec2,
-    cost::CostParams,
-    mppi::{ModeSelectiveMppi, MppiParams},
+    guidance::reward::{GuidanceParams, GuidanceScene, cbf_reward_grad, goal_reward_grad},
     planner::{MppiPlanner, MppiPlannerConfig},
-    reward::{GuidanceParams, GuidanceScene, cbf_reward_grad, goal_reward_grad},
+    refine::cost::CostParams,
+    refine::mppi::{ModeSelectiveMppi, MppiParams},
     rng::Gaussian,
 };
 use nalgebra::Vector2;

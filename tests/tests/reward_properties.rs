@@ -11,12 +11,12 @@
 
 use flowmppi_core::{
     Human, Observation, RobotState, Scene, Vec2,
-    cost::proximity,
-    lanes::LANES,
-    reward::{
+    guidance::reward::{
         GuidanceParams, GuidanceScene, cbf_reward, cbf_reward_grad, cbf_reward_grad_lanes, goal_reward,
         goal_reward_grad,
     },
+    math::lanes::LANES,
+    refine::cost::proximity,
 };
 use nalgebra::Vector2;
 use proptest::prelude::*;

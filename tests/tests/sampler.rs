@@ -4,10 +4,10 @@
 
 use flowmppi_core::{
     DT, Human, Observation, RobotState, Scene, Vec2,
-    field::VelocityField,
-    reward::{GuidanceParams, GuidanceScene},
+    guidance::reward::{GuidanceParams, GuidanceScene},
+    guidance::sampler::{GuidedSampler, SamplerConfig, Start},
+    prior::VelocityField,
     rng::Gaussian,
-    sampler::{GuidedSampler, SamplerConfig, Start},
 };
 use flowmppi_tests::GaussianField;
 

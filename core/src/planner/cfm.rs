@@ -16,14 +16,14 @@
 
 use super::{Plan, Planner};
 use crate::{
-    ConfigError, DT, Error, Observation, Robot, RobotKind, RobotModel, Scene, Vec2,
+    ConfigError, DT, Error, Observation, Robot, RobotKind, RobotModel, RobotState, Scene, Vec2,
     budget::{Budget, Unlimited},
-    cost::CostParams,
-    field::{Scratch, VelocityField},
-    mppi::{HorizonMode, ModeSelectiveMppi, MppiParams},
-    reward::{GuidanceScene, WorldToModel},
+    guidance::reward::{GuidanceScene, WorldToModel},
+    guidance::sampler::{GuidedSampler, SamplerConfig, Start},
+    prior::{Scratch, VelocityField},
+    refine::cost::CostParams,
+    refine::mppi::{HorizonMode, ModeSelectiveMppi, MppiParams},
     rng::Gaussian,
-    sampler::{GuidedSampler, SamplerConfig, Start},
     scene::Prediction,
     select::select_diverse,
 };
@@ -248,7 +248,7 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
     }
 
     /// Floats of field scratch this planner needs with `field`: `W` must be at least this
-    /// (for a model known at compile time, [`crate::field::blob::MlpHparams::scratch_len`]
+    /// (for a model known at compile time, [`crate::prior::blob::MlpHparams::scratch_len`]
     /// gives it as a constant, e.g. `MLP_H128.scratch_len(80)`).
     pub fn scratch_needed(field: &V) -> usize {
         field.scratch_len(field.max_len().min(H))
@@ -304,10 +304,10 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         match (self.cfg.axis, self.robot.kind()) {
             (FrameAxis::World, _) => 0.0,
             (FrameAxis::Heading, RobotKind::Unicycle) => s.heading,
-            (FrameAxis::Heading, _) if crate::lanes::norm(s.vel) > 0.05 => libm::atan2f(s.vel.y, s.vel.x),
+            (FrameAxis::Heading, _) if crate::math::lanes::norm(s.vel) > 0.05 => libm::atan2f(s.vel.y, s.vel.x),
             (FrameAxis::Heading, _) => {
                 let d = self.scene.goal() - s.pos;
-                if crate::lanes::norm(d) > 1e-6 { libm::atan2f(d.y, d.x) } else { 0.0 }
+                if crate::math::lanes::norm(d) > 1e-6 { libm::atan2f(d.y, d.x) } else { 0.0 }
             }
         }
     }
@@ -352,14 +352,36 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         if v <= 0.0 {
             return h;
         }
-        let d = crate::lanes::norm(self.scene.goal() - self.scene.robot().pos);
+        let d = crate::math::lanes::norm(self.scene.goal() - self.scene.robot().pos);
         let steps = libm::ceilf(d / (v * DT));
         // `steps` is finite and ≥ 0 for a finite scene and v > 0; NaN casts to 0.
         (steps as usize).clamp(MIN_SAMPLE_STEPS.min(h), h)
     }
 
+    /// One planning step, stage by stage (the crate docs' diagram); returns the plan's cost.
+    /// The stage methods are `#[inline(always)]`: on the Cortex-M7 the step stays one function,
+    /// as before it was split (the instruction counts of memory-budget.md moved by < 0.2 %).
     fn plan_inner(&mut self, obs: &Observation<'_>, budget: &mut dyn Budget) -> Result<f32, Error> {
         self.cut = false;
+        let shape = self.observe(obs)?;
+        self.generate(&shape, budget)?;
+        self.cut = self.sampler.was_cut();
+        let state = *self.scene.robot();
+        let diverse = self.cfg.refinement == Refinement::ModeSelective && self.cfg.diversity_m > 0.0;
+        self.track_candidates(&shape, &state, diverse)?;
+        let h = shape.h;
+        let (winner, plan_cost) = match self.cfg.refinement {
+            Refinement::None | Refinement::Joint => self.refine_jointly(h),
+            Refinement::ModeSelective => self.refine_modes(h, diverse, budget)?,
+        };
+        self.remember(&shape, &state, winner)?;
+        Ok(plan_cost)
+    }
+
+    /// Stage 1, the scene: the observation checked and its humans predicted, the executed
+    /// velocity recorded, and the step's sizes.
+    #[inline(always)]
+    fn observe(&mut self, obs: &Observation<'_>) -> Result<StepShape, Error> {
         let t = self.step;
         self.step += 1;
         self.scene.update(obs)?;
@@ -376,11 +398,16 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         let nh = self.history.len().min(self.cfg.sampler.history).min(cap.saturating_sub(1));
         let h = self.cfg.horizon.horizon(t, H).min(cap - nh);
         let hs = self.sample_steps(h);
-        let len = nh + hs;
         self.horizon = h;
         let axis = self.axis();
-        let w2m = WorldToModel::new(axis, self.cfg.sampler.guidance.scale);
+        Ok(StepShape { nh, h, hs, len: nh + hs, axis, w2m: WorldToModel::new(axis, self.cfg.sampler.guidance.scale) })
+    }
 
+    /// Stages 2 and 3, prior and guidance: the history in the model frame, the guidance scene,
+    /// the warm start, and the guided samples.
+    #[inline(always)]
+    fn generate(&mut self, shape: &StepShape, budget: &mut dyn Budget) -> Result<(), Error> {
+        let StepShape { nh, hs, len, axis, w2m, .. } = *shape;
         // History, oldest first, and the sequence origin (where the robot was nh steps ago).
         let skip = self.history.len() - nh;
         let mut origin = Vec2::zeros();
@@ -412,126 +439,141 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
             &mut self.rng,
             &mut self.scratch.buf,
             budget,
-        )?;
-        self.cut = self.sampler.was_cut();
+        )
+    }
 
-        // Robot controls of every sample, tracked in closed loop from the current state; a
-        // sample shorter than the horizon holds still after it.
-        let state = *self.scene.robot();
-        let diverse = self.cfg.refinement == Refinement::ModeSelective && self.cfg.diversity_m > 0.0;
+    /// The robot's controls for every sample, tracked in closed loop from `state`; a sample
+    /// shorter than the horizon holds still after it. With `diverse`, also each sample's key
+    /// point for [`select_diverse`].
+    #[inline(always)]
+    fn track_candidates(&mut self, shape: &StepShape, state: &RobotState, diverse: bool) -> Result<(), Error> {
+        let StepShape { nh, h, hs, w2m, .. } = *shape;
         let key_steps = self.cfg.diversity_steps.min(hs);
         for b in 0..S {
             let seq = self.sampler.sequence(b).ok_or(Error::Internal)?;
             sample_world(seq, nh, &mut self.tmp[..h], &w2m);
-            self.robot.track(&state, &self.tmp[..h], &mut self.controls[b][..h])?;
+            self.robot.track(state, &self.tmp[..h], &mut self.controls[b][..h])?;
             if diverse {
                 self.keys[b] = self.tmp[..key_steps].iter().sum::<Vec2>() * DT;
             }
         }
+        Ok(())
+    }
 
+    /// Stage 4 without modes: every candidate costed, then the cheapest executed
+    /// ([`Refinement::None`]) or one MPPI-weighted mean over all of them
+    /// ([`Refinement::Joint`]). Returns the winning candidate and the plan's cost.
+    #[inline(always)]
+    fn refine_jointly(&mut self, h: usize) -> (usize, f32) {
         let cost = &self.cfg.cost;
-        let (winner, plan_cost) = match self.cfg.refinement {
-            Refinement::None | Refinement::Joint => {
-                let mut best = (0usize, f32::INFINITY);
-                let (controls, costs) = (&self.controls, &mut self.costs);
-                cost.for_each_rollout_cost(
-                    &self.robot,
-                    &self.pred,
-                    S,
-                    |b| &controls[b][..h],
-                    Vec2::zeros(),
-                    |b, c| {
-                        costs[b] = c;
-                        if c < best.1 {
-                            best = (b, c);
-                        }
-                    },
-                );
-                if self.cfg.refinement == Refinement::None || !best.1.is_finite() {
-                    self.solution[..h].copy_from_slice(&self.controls[best.0][..h]);
-                    best
-                } else {
-                    let inv_lambda = 1.0 / self.cfg.mppi.lambda;
-                    let mut wsum = 0.0f32;
-                    for u in self.solution[..h].iter_mut() {
-                        *u = Vec2::zeros();
-                    }
-                    for b in 0..S {
-                        if !self.costs[b].is_finite() {
-                            continue;
-                        }
-                        let w = libm::expf(-(self.costs[b] - best.1) * inv_lambda);
-                        wsum += w;
-                        for (u, c) in self.solution[..h].iter_mut().zip(&self.controls[b][..h]) {
-                            *u += c * w;
-                        }
-                    }
-                    let lim = self.robot.limits();
-                    for u in self.solution[..h].iter_mut() {
-                        *u = lim.clamp(*u / wsum);
-                    }
-                    (best.0, cost.rollout_cost(&self.robot, &self.pred, &self.solution[..h], Vec2::zeros()))
+        let mut best = (0usize, f32::INFINITY);
+        let (controls, costs) = (&self.controls, &mut self.costs);
+        cost.for_each_rollout_cost(
+            &self.robot,
+            &self.pred,
+            S,
+            |b| &controls[b][..h],
+            Vec2::zeros(),
+            |b, c| {
+                costs[b] = c;
+                if c < best.1 {
+                    best = (b, c);
                 }
+            },
+        );
+        if self.cfg.refinement == Refinement::None || !best.1.is_finite() {
+            self.solution[..h].copy_from_slice(&self.controls[best.0][..h]);
+            return best;
+        }
+        let inv_lambda = 1.0 / self.cfg.mppi.lambda;
+        let mut wsum = 0.0f32;
+        for u in self.solution[..h].iter_mut() {
+            *u = Vec2::zeros();
+        }
+        for b in 0..S {
+            if !self.costs[b].is_finite() {
+                continue;
             }
-            Refinement::ModeSelective => {
-                let prev_n = self.prev_opt_len.saturating_sub(1);
-                let previous = &self.prev_opt[1..1 + prev_n.min(H - 1)];
-                let choice = if diverse {
-                    let (controls, scores) = (&self.controls, &mut self.costs);
-                    cost.for_each_rollout_cost(
-                        &self.robot,
-                        &self.pred,
-                        S,
-                        |b| &controls[b][..h],
-                        Vec2::zeros(),
-                        |b, c| scores[b] = cost.selection_score_of(c, &controls[b][..h], previous),
-                    );
-                    let mut chosen = [0usize; KS];
-                    let k = self.cfg.modes.min(KS);
-                    // No finite score at all: refine the first candidate, as LowestK would.
-                    let n = select_diverse(&self.costs, &self.keys, self.cfg.diversity_m, &mut chosen[..k]).max(1);
-                    self.modes.refine_chosen_within(
-                        &self.robot,
-                        &self.pred,
-                        cost,
-                        &self.cfg.mppi,
-                        &mut self.rng,
-                        Vec2::zeros(),
-                        self.controls.as_flattened(),
-                        H,
-                        h,
-                        &chosen[..n],
-                        budget,
-                    )?
-                } else {
-                    self.modes.refine_within(
-                        &self.robot,
-                        &self.pred,
-                        cost,
-                        &self.cfg.mppi,
-                        &mut self.rng,
-                        Vec2::zeros(),
-                        previous,
-                        self.controls.as_flattened(),
-                        H,
-                        h,
-                        self.cfg.modes,
-                        budget,
-                    )?
-                };
-                self.cut |= self.modes.was_cut();
-                let refined = self.modes.refined(choice.slot).ok_or(Error::Internal)?;
-                self.solution[..h].copy_from_slice(&refined[..h]);
-                (choice.candidate, choice.cost)
+            let w = libm::expf(-(self.costs[b] - best.1) * inv_lambda);
+            wsum += w;
+            for (u, c) in self.solution[..h].iter_mut().zip(&self.controls[b][..h]) {
+                *u += c * w;
             }
-        };
+        }
+        let lim = self.robot.limits();
+        for u in self.solution[..h].iter_mut() {
+            *u = lim.clamp(*u / wsum);
+        }
+        (best.0, cost.rollout_cost(&self.robot, &self.pred, &self.solution[..h], Vec2::zeros()))
+    }
 
-        // Remember for the next step.
+    /// Stages 5 and 4 with modes: the K* modes selected (the lowest selection scores, or
+    /// diverse ones), each refined by MPPI, the cheapest executed. Returns the winning
+    /// candidate and the plan's cost.
+    #[inline(always)]
+    fn refine_modes(&mut self, h: usize, diverse: bool, budget: &mut dyn Budget) -> Result<(usize, f32), Error> {
+        let cost = &self.cfg.cost;
+        let prev_n = self.prev_opt_len.saturating_sub(1);
+        let previous = &self.prev_opt[1..1 + prev_n.min(H - 1)];
+        let choice = if diverse {
+            let (controls, scores) = (&self.controls, &mut self.costs);
+            cost.for_each_rollout_cost(
+                &self.robot,
+                &self.pred,
+                S,
+                |b| &controls[b][..h],
+                Vec2::zeros(),
+                |b, c| scores[b] = cost.selection_score_of(c, &controls[b][..h], previous),
+            );
+            let mut chosen = [0usize; KS];
+            let k = self.cfg.modes.min(KS);
+            // No finite score at all: refine the first candidate, as LowestK would.
+            let n = select_diverse(&self.costs, &self.keys, self.cfg.diversity_m, &mut chosen[..k]).max(1);
+            self.modes.refine_chosen_within(
+                &self.robot,
+                &self.pred,
+                cost,
+                &self.cfg.mppi,
+                &mut self.rng,
+                Vec2::zeros(),
+                self.controls.as_flattened(),
+                H,
+                h,
+                &chosen[..n],
+                budget,
+            )?
+        } else {
+            self.modes.refine_within(
+                &self.robot,
+                &self.pred,
+                cost,
+                &self.cfg.mppi,
+                &mut self.rng,
+                Vec2::zeros(),
+                previous,
+                self.controls.as_flattened(),
+                H,
+                h,
+                self.cfg.modes,
+                budget,
+            )?
+        };
+        self.cut |= self.modes.was_cut();
+        let refined = self.modes.refined(choice.slot).ok_or(Error::Internal)?;
+        self.solution[..h].copy_from_slice(&refined[..h]);
+        Ok((choice.candidate, choice.cost))
+    }
+
+    /// Stage 6's memory for the next step: the plan (the next selection score's reference)
+    /// and the warm start, from the refined plan or the winning sample.
+    #[inline(always)]
+    fn remember(&mut self, shape: &StepShape, state: &RobotState, winner: usize) -> Result<(), Error> {
+        let StepShape { nh, h, w2m, .. } = *shape;
         self.prev_opt[..h].copy_from_slice(&self.solution[..h]);
         self.prev_opt_len = h;
         match self.cfg.warm {
             Some(WarmSource::Refined) => {
-                let mut s = state;
+                let mut s = *state;
                 let mut p = self.robot.tracked_point(&s);
                 for k in 0..h {
                     s = self.robot.step(&s, self.solution[k]);
@@ -546,8 +588,25 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
             }
         }
         self.prev_len = h;
-        Ok(plan_cost)
+        Ok(())
     }
+}
+
+/// The sizes and model frame of one planning step.
+#[derive(Debug, Clone, Copy)]
+struct StepShape {
+    /// Executed velocities inpainted at the start of every sample.
+    nh: usize,
+    /// The plan's horizon, steps.
+    h: usize,
+    /// Planned steps of a sample (≤ `h`: fewer when it is asked to arrive early).
+    hs: usize,
+    /// `nh + hs`, a sample's length.
+    len: usize,
+    /// The model frame's +x axis, radians (world frame).
+    axis: f32,
+    /// World to model frame.
+    w2m: WorldToModel,
 }
 
 /// The world-frame velocities of model-frame sample `seq` (history `nh` long) into `out`,

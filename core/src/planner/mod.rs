@@ -100,7 +100,7 @@ pub use self::cfm::{CfmPlanner, CfmPlannerConfig, FrameAxis, MAX_HISTORY, MIN_SA
 pub use self::mppi::{MppiPlanner, MppiPlannerConfig};
 
 use crate::HORIZON;
-use crate::field::{Field, blob::MLP_H128};
+use crate::prior::{Field, blob::MLP_H128};
 
 /// Plain MPPI in the microcontroller configuration: 16 humans, the 80-step horizon (run it
 /// with [`MppiPlannerConfig::mcu`]: 160 samples).
@@ -115,7 +115,7 @@ pub type MppiPaper = MppiPlanner<32, HORIZON>;
 ///
 /// ```
 /// use core::mem::MaybeUninit;
-/// use flowmppi_core::{Observation, Planner, RobotKind, RobotState, Vec2, field::Field};
+/// use flowmppi_core::{Observation, Planner, RobotKind, RobotState, Vec2, prior::Field};
 /// use flowmppi_core::planner::{CfmMcu, CfmPlannerConfig, Refinement};
 ///
 /// let kind = RobotKind::Unicycle;
@@ -134,7 +134,7 @@ pub type MppiPaper = MppiPlanner<32, HORIZON>;
 ///
 /// ```compile_fail
 /// use core::mem::MaybeUninit;
-/// use flowmppi_core::{RobotKind, field::Field, planner::{CfmPlanner, CfmPlannerConfig, Refinement}};
+/// use flowmppi_core::{RobotKind, prior::Field, planner::{CfmPlanner, CfmPlannerConfig, Refinement}};
 /// type NoSamples<'m> = CfmPlanner<Field<'m>, 16, 0, 80, 4, 8192>;
 /// let field = Field::from_blob(flowmppi_models::MLP_H128_INT8)?;
 /// let cfg = CfmPlannerConfig::reference(RobotKind::Unicycle, Refinement::ModeSelective);

@@ -3,8 +3,8 @@
 use super::{Plan, Planner, shift_sequence};
 use crate::{
     ConfigError, Error, Observation, Robot, RobotKind, Scene, Vec2,
-    cost::CostParams,
-    mppi::{HorizonMode, Mppi, MppiParams},
+    refine::cost::CostParams,
+    refine::mppi::{HorizonMode, Mppi, MppiParams},
     rng::Gaussian,
     scene::Prediction,
 };

@@ -1,7 +1,7 @@
 //! Double integrator `(p, v)` with acceleration controls, and velocity tracking.
 
 use super::{ControlLimits, LaneStates, RobotModel, RobotState, check_track_args};
-use crate::{DT, Error, Vec2, lanes::Lanes};
+use crate::{DT, Error, Vec2, math::lanes::Lanes};
 
 /// Double integrator: `p += v·dt` with the old `v`, then `v += a·dt`.
 ///

@@ -15,7 +15,7 @@ pub use unicycle::Unicycle;
 
 use crate::{
     Error, Vec2,
-    lanes::{LANES, Lanes},
+    math::lanes::{LANES, Lanes},
 };
 
 /// The state shared by all robot models, world frame.

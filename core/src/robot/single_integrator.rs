@@ -1,7 +1,7 @@
 //! Single integrator: `p += u·dt`, the model the CFM prior speaks.
 
 use super::{ControlLimits, LaneStates, RobotModel, RobotState, check_track_args};
-use crate::{DT, Error, Vec2, lanes::Lanes};
+use crate::{DT, Error, Vec2, math::lanes::Lanes};
 
 /// Single integrator: the control is the world-frame velocity (m/s), `p += u·dt`.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

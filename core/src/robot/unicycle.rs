@@ -5,7 +5,7 @@
 use super::{ControlLimits, LaneStates, RobotModel, RobotState, check_track_args, wrap_angle};
 use crate::{
     DT, Error, Vec2,
-    lanes::{self, Lanes},
+    math::lanes::{self, Lanes},
 };
 
 /// Unicycle: `x += v cosθ dt`, `y += v sinθ dt`, `θ += ω dt` (wrapped), explicit Euler.

@@ -349,9 +349,9 @@ impl Settings {
     /// Every setting as a layer (a complete file).
     pub fn to_layer(&self) -> Layer {
         use flowmppi_core::{
-            mppi::HorizonMode,
+            guidance::sampler::GradRescale,
             planner::{FrameAxis, WarmSource},
-            sampler::GradRescale,
+            refine::mppi::HorizonMode,
         };
         use schema::*;
         let c = &self.cost;

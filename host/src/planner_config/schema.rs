@@ -6,11 +6,11 @@
 
 use flowmppi_core::{
     ConfigError, Vec2,
-    cost::CostParams,
-    mppi::{HorizonMode, MppiParams},
+    guidance::reward::TOP_K,
+    guidance::sampler::{GradRescale, MAX_BLOCKS, MAX_SCHEDULE, SamplerConfig},
     planner::{FrameAxis, WarmSource},
-    reward::TOP_K,
-    sampler::{GradRescale, MAX_BLOCKS, MAX_SCHEDULE, SamplerConfig},
+    refine::cost::CostParams,
+    refine::mppi::{HorizonMode, MppiParams},
 };
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -499,7 +499,10 @@ impl Layer {
             let p = &mut s.anytime;
             if let Some(b) = a.budget_ms {
                 if !(b.is_finite() && b >= 0.0) {
-                    return Err(KeyError::new("anytime.budget_ms", "must be a finite number of ms, ≥ 0 (0: no budget)"));
+                    return Err(KeyError::new(
+                        "anytime.budget_ms",
+                        "must be a finite number of ms, ≥ 0 (0: no budget)",
+                    ));
                 }
                 p.budget_ms = b;
             }

@@ -1,5 +1,5 @@
 use super::*;
-use flowmppi_core::{mppi::HorizonMode, planner::FrameAxis, planner::WarmSource};
+use flowmppi_core::{planner::FrameAxis, planner::WarmSource, refine::mppi::HorizonMode};
 
 const KINDS: [RobotKind; 3] = [RobotKind::Unicycle, RobotKind::DoubleIntegrator, RobotKind::SingleIntegrator];
 

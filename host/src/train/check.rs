@@ -16,7 +16,7 @@ use super::synth::windows_or_synthetic;
 use super::trainer::{mix, split};
 use crate::data::windows::TrainingWindow;
 use anyhow::{Result, bail};
-use flowmppi_core::field::{COLD_SCHEDULE, Field, SCALE, VelocityField, goal_of};
+use flowmppi_core::prior::{COLD_SCHEDULE, Field, SCALE, VelocityField, goal_of};
 use flowmppi_core::rng::Gaussian;
 use flowmppi_core::{DT, Vec2};
 use std::path::PathBuf;

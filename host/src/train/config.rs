@@ -165,13 +165,13 @@ impl Config {
     pub fn arch(&self) -> Result<Arch> {
         match (self.arch.as_str(), self.mlp, self.transformer) {
             ("mlp", Some(m), _) => {
-                if m.hidden == 0 || m.layers == 0 || m.layers > flowmppi_core::field::MAX_LAYERS || m.n_freq == 0 {
+                if m.hidden == 0 || m.layers == 0 || m.layers > flowmppi_core::prior::MAX_LAYERS || m.n_freq == 0 {
                     bail!("mlp sizes out of range");
                 }
                 Ok(Arch::Mlp(m))
             }
             ("transformer", _, Some(t)) => {
-                if t.d_model % t.heads != 0 || t.d_model % 2 != 0 || t.layers > flowmppi_core::field::MAX_LAYERS {
+                if t.d_model % t.heads != 0 || t.d_model % 2 != 0 || t.layers > flowmppi_core::prior::MAX_LAYERS {
                     bail!("d_model must be even and divisible by heads; at most 8 layers");
                 }
                 Ok(Arch::Transformer(t))
@@ -182,7 +182,7 @@ impl Config {
 
     /// Architecture tag and hyper-parameters in blob order.
     pub fn blob_hparams(&self) -> Result<(u8, Vec<u32>)> {
-        use flowmppi_core::field::blob;
+        use flowmppi_core::prior::blob;
         Ok(match self.arch()? {
             Arch::Mlp(m) => (blob::ARCH_MLP, vec![MAX_LEN as u32, m.hidden as u32, m.layers as u32, m.n_freq as u32]),
             Arch::Transformer(t) => (

@@ -1,11 +1,11 @@
-//! `flowmppi export`: a trained checkpoint → the blob format of `flowmppi_core::field::blob`.
+//! `flowmppi export`: a trained checkpoint → the blob format of `flowmppi_core::prior::blob`.
 
 use super::config::Config;
 use super::trainer::{load_net, sorted_vars};
 use anyhow::{Context, Result, bail, ensure};
 use candle_core::Device;
-use flowmppi_core::field::blob::{self, TensorSpec};
-use flowmppi_core::field::quant::quantize_row;
+use flowmppi_core::prior::blob::{self, TensorSpec};
+use flowmppi_core::prior::quant::quantize_row;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -124,7 +124,7 @@ pub fn run(a: &ExportArgs) -> Result<()> {
     }
     for (path, int8) in targets {
         let bytes = build_blob(arch, &hp, &tensors, int8)?;
-        let field = flowmppi_core::field::Field::from_blob(&bytes).map_err(|e| anyhow::anyhow!("self-check: {e}"))?;
+        let field = flowmppi_core::prior::Field::from_blob(&bytes).map_err(|e| anyhow::anyhow!("self-check: {e}"))?;
         crate::output::write_atomic(&path, &bytes)?;
         println!(
             "{}: {} {}, {} parameters, {} MACs at L=80, {:.1} KiB",

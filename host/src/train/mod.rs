@@ -1,7 +1,7 @@
 //! Training of the CFM velocity fields, export to the shipped blob format, model checks.
 //!
 //! - [`config`]: the TOML config (`models/<name>.toml`) of a model and its training run.
-//! - [`model`]: candle networks that mirror `flowmppi_core::field` tensor for tensor.
+//! - [`model`]: candle networks that mirror `flowmppi_core::prior` tensor for tensor.
 //! - [`trainer`]: the conditional flow-matching loop, validation, resume; with [`split`] (the
 //!   validation split), [`optim`] (AdamW, the schedule) and [`checkpoint`] (atomic checkpoints).
 //! - [`export`]: checkpoint → `.fmb` blob (f32 and int8 with per-channel scales).

@@ -1,11 +1,11 @@
-//! candle versions of the two velocity fields, mirroring `flowmppi_core::field` exactly (same
+//! candle versions of the two velocity fields, mirroring `flowmppi_core::prior` exactly (same
 //! tensor names, shapes, features and operation order up to summation order), so that an
 //! exported blob evaluates in the core like the trained network does here.
 
 use super::config::{Arch, MAX_LEN, MlpConfig, TransformerConfig};
 use candle_core::{D, DType, Device, Module, Result, Tensor};
 use candle_nn::{Init, Linear, VarBuilder, linear, linear_no_bias};
-use flowmppi_core::field::{positional_encoding, time_features};
+use flowmppi_core::prior::{positional_encoding, time_features};
 
 /// The conditioning inputs of a batch, built on the host with the core's feature functions.
 #[derive(Debug)]
@@ -37,7 +37,7 @@ impl Cond {
     }
 }
 
-/// The MLP velocity field (see `flowmppi_core::field` for the architecture).
+/// The MLP velocity field (see `flowmppi_core::prior` for the architecture).
 pub struct MlpNet {
     layers: Vec<(Linear, Linear, Linear)>,
     out: Linear,
@@ -105,7 +105,7 @@ struct EncLayer {
     ff2: Linear,
 }
 
-/// The small transformer velocity field (see `flowmppi_core::field`).
+/// The small transformer velocity field (see `flowmppi_core::prior`).
 pub struct TransformerNet {
     c: TransformerConfig,
     traj_in: Linear,

@@ -8,7 +8,7 @@
 //! `fnv1a(group index) % 10 == 0` (about 10 % of the tracks). See [`groups`] and [`split`].
 
 use crate::data::windows::TrainingWindow;
-use flowmppi_core::field::blob::fnv1a32;
+use flowmppi_core::prior::blob::fnv1a32;
 
 /// Longest shift (steps) between consecutive windows of one track that [`groups`] recognises.
 pub const MAX_SHIFT: usize = 16;

@@ -9,7 +9,7 @@ use anyhow::Result;
 use candle_core::{Device, Tensor};
 use candle_nn::VarMap;
 use flowmppi_core::Vec2;
-use flowmppi_core::field::blob;
+use flowmppi_core::prior::blob;
 use flowmppi_core::rng::Xoshiro128pp;
 
 /// A small MLP config for tests.

@@ -23,7 +23,7 @@ use crate::output::write_atomic_via;
 use anyhow::{Result, bail};
 use candle_core::{DType, Device, Tensor, Var};
 use candle_nn::{VarBuilder, VarMap};
-use flowmppi_core::field::SCALE;
+use flowmppi_core::prior::SCALE;
 use flowmppi_core::rng::{Gaussian, Xoshiro128pp};
 use std::path::PathBuf;
 

@@ -1,7 +1,7 @@
 //! Reward-guided CFM sampling: Algorithm 1 as the reference implements it, with warm start.
 //!
 //! All sequences here are **scaled single-integrator velocity sequences in the model frame**
-//! (see [`crate::reward`]): a sequence of length `L` starts with the `n_h` most recent
+//! (see [`crate::guidance::reward`]): a sequence of length `L` starts with the `n_h` most recent
 //! executed velocities (the inpainted history) followed by `L − n_h` planned ones, and its
 //! positions are measured from where the robot was `n_h` steps ago.
 //!
@@ -26,9 +26,9 @@
 use crate::{
     ConfigError, Error, Vec2,
     budget::{Budget, Unlimited, Work},
-    field::VelocityField,
-    lanes::LANES,
-    reward::{GuidanceParams, GuidanceScene, cbf_reward_grad_lanes, goal_reward_grad},
+    guidance::reward::{GuidanceParams, GuidanceScene, cbf_reward_grad_lanes, goal_reward_grad},
+    math::lanes::LANES,
+    prior::VelocityField,
     rng::Gaussian,
 };
 use heapless::Vec as HVec;
@@ -329,8 +329,8 @@ impl<const S: usize, const H: usize> GuidedSampler<S, H> {
             }
             let (kc, kg) = match cfg.rescale {
                 GradRescale::BatchNorm => {
-                    let vn = crate::lanes::sqrt(v2);
-                    (vn / (crate::lanes::sqrt(gc2) + 1e-8), vn / (crate::lanes::sqrt(gg2) + 1e-8))
+                    let vn = crate::math::lanes::sqrt(v2);
+                    (vn / (crate::math::lanes::sqrt(gc2) + 1e-8), vn / (crate::math::lanes::sqrt(gg2) + 1e-8))
                 }
                 GradRescale::Raw => (1.0, 1.0),
             };

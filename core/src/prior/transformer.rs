@@ -28,7 +28,7 @@ impl Norm<'_> {
             let c = v - mean;
             q += c * c;
         }
-        let inv = 1.0 / crate::lanes::sqrt(q / d + LN_EPS);
+        let inv = 1.0 / crate::math::lanes::sqrt(q / d + LN_EPS);
         for (i, (o, &v)) in y.iter_mut().zip(x).enumerate() {
             *o = (v - mean) * inv * self.g.get(i) + self.b.get(i);
         }
@@ -213,7 +213,7 @@ impl VelocityField for Transformer<'_> {
         }
 
         let dh = d / p.heads;
-        let inv_sqrt = 1.0 / crate::lanes::sqrt(dh as f32);
+        let inv_sqrt = 1.0 / crate::math::lanes::sqrt(dh as f32);
         for (zs, os) in z.chunks_exact(len).zip(out.chunks_exact_mut(len)).take(batch) {
             // Embed.
             x[..d].copy_from_slice(st);

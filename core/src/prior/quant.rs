@@ -1,7 +1,7 @@
 //! Weight matrices read in place from a model blob: `f32` or `int8` with one `f32` scale per
 //! output channel, and the dot-product kernels of both.
 //!
-//! Weights are never copied: a [`Linear`] is a view into the blob bytes (which may sit in the
+//! Weights are never copied: a `Linear` is a view into the blob bytes (which may sit in the
 //! flash of a microcontroller). `f32` values are decoded from little-endian bytes in the hot
 //! loop (an unaligned load on x86_64 and on Cortex-M7), so the blob needs no alignment.
 //!

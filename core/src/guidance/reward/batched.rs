@@ -11,8 +11,8 @@
 use super::{GuidanceScene, TOP_K, check};
 use crate::{
     Error, Vec2,
-    lanes::{LANES, Lanes},
-    lowest::LowestK,
+    math::lanes::{LANES, Lanes},
+    math::lowest::LowestK,
 };
 
 /// The CBF rewards of `u[l][..len]` for every lane `l`, and their gradients, written to
@@ -125,7 +125,8 @@ fn cbf_lanes<const N: usize>(
 mod tests {
     use super::*;
     use crate::{
-        Human, Observation, RobotState, Scene, reward::GuidanceParams, reward::cbf_reward_grad, rng::Gaussian,
+        Human, Observation, RobotState, Scene, guidance::reward::GuidanceParams, guidance::reward::cbf_reward_grad,
+        rng::Gaussian,
     };
 
     /// Lane by lane, the batched reward and gradient are the scalar ones, bit for bit: crowds

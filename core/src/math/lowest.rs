@@ -1,7 +1,7 @@
 //! [`LowestK`]: the `K` smallest keys of a stream, kept sorted in a fixed array.
 //!
-//! Used for the `K` most violated CBF constraints of a step ([`crate::reward`]) and the `K*`
-//! best-scored candidates of mode-selective MPPI ([`crate::mppi`]).
+//! Used for the `K` most violated CBF constraints of a step ([`crate::guidance::reward`]) and the `K*`
+//! best-scored candidates of mode-selective MPPI ([`crate::refine::mppi`]).
 
 /// The `K` smallest keys offered so far, ascending, each with the index it was offered with.
 ///

@@ -18,7 +18,7 @@
 
 use crate::{
     ConfigError, LaneStates, RobotModel, RobotState, Vec2,
-    lanes::{self, LANES, Lanes},
+    math::lanes::{self, LANES, Lanes},
     scene::Prediction,
 };
 
@@ -148,9 +148,9 @@ impl CostParams {
         u: Vec2,
         u_prev: Vec2,
     ) -> f32 {
-        self.goal_weight * crate::lanes::norm(pos - pred.goal())
+        self.goal_weight * crate::math::lanes::norm(pos - pred.goal())
             + self.proximity_weight * (1.0 + decay_t) * self.crowd_proximity(pred, t, pos)
-            + self.smooth_weight * crate::lanes::norm(u - u_prev)
+            + self.smooth_weight * crate::math::lanes::norm(u - u_prev)
     }
 
     /// `Σ_i min(c, exp(−β(‖p − q_i‖ − r)))` over the humans predicted at the end of control `t`.
@@ -177,7 +177,7 @@ impl CostParams {
             let (dx, dy) = (pos.x - x, pos.y - y);
             let d2 = dx * dx + dy * dy;
             if d2 < reach2 {
-                prox += proximity_capped(crate::lanes::sqrt(d2), self.beta, self.radius_m, self.proximity_cap);
+                prox += proximity_capped(crate::math::lanes::sqrt(d2), self.beta, self.radius_m, self.proximity_cap);
             }
         }
         prox
@@ -186,7 +186,7 @@ impl CostParams {
     /// The terminal cost of the final position `pos`.
     #[inline]
     pub fn terminal<const N: usize, const H: usize>(&self, pred: &Prediction<N, H>, pos: Vec2) -> f32 {
-        self.terminal_weight * crate::lanes::norm(pos - pred.goal())
+        self.terminal_weight * crate::math::lanes::norm(pos - pred.goal())
     }
 
     /// Rolls `controls` out from the prediction's robot state and returns stage + terminal
@@ -526,7 +526,7 @@ mod tests {
                             let (dx, dy) = (pos.x - x, pos.y - y);
                             let d2 = dx * dx + dy * dy;
                             if d2 < 4.0 {
-                                proximity_capped(crate::lanes::sqrt(d2), p.beta, p.radius_m, cap)
+                                proximity_capped(crate::math::lanes::sqrt(d2), p.beta, p.radius_m, cap)
                             } else {
                                 0.0
                             }

@@ -23,9 +23,9 @@
 use crate::{
     ConfigError, Error, RobotModel, Vec2,
     budget::{Budget, Unlimited, Work},
-    cost::CostParams,
-    lanes::LANES,
-    lowest::LowestK,
+    math::lanes::LANES,
+    math::lowest::LowestK,
+    refine::cost::CostParams,
     rng::Gaussian,
     scene::Prediction,
 };

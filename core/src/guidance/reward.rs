@@ -20,7 +20,7 @@
 //! The rewards are piecewise smooth (the `min` and the top-k choice switch); at a switch the
 //! gradient is the one of the branch taken.
 
-use crate::{ConfigError, Error, Scene, Vec2, lowest::LowestK, real::Real, scene::Human};
+use crate::{ConfigError, Error, Scene, Vec2, math::lowest::LowestK, math::real::Real, scene::Human};
 use nalgebra::Vector2;
 
 mod batched;
@@ -47,7 +47,7 @@ pub struct GuidanceParams {
 impl Default for GuidanceParams {
     fn default() -> Self {
         Self {
-            scale: crate::field::SCALE,
+            scale: crate::prior::SCALE,
             radius_m: crate::COLLISION_RADIUS_M,
             alpha: 1.0,
             top_weights: [5.0, 4.0, 3.0, 2.0, 1.0],
