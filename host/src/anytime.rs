@@ -151,7 +151,9 @@ impl<C: FnMut() -> f64> Budget for Predictive<'_, C> {
             }
         };
         self.last_ms = t;
-        !(t + (1.0 + self.params.margin) * rest <= self.params.budget_ms)
+        // NaN (a clock that went wrong) stops too.
+        let fits = t + (1.0 + self.params.margin) * rest <= self.params.budget_ms;
+        !fits
     }
 }
 
