@@ -1,9 +1,8 @@
 #!/usr/bin/env bash
 # The reproduction report of the built-in default configuration: `flowmppi report` over
-# CFM-MPPI* and MPPI x unicycle, double integrator x sfm, sfm-noisy, UCY, UCY-clear, SDD,
-# SDD-clear x scenarios 0..299, then the README's generated section. (The whole matrix, with
-# CFM and CFM-MPPI, is the same command without --planners: about twice the time, 2.5 h on
-# two cores; it did not fit this session.)
+# the four shipped planners (CFM, CFM-MPPI, CFM-MPPI*, MPPI) x unicycle, double integrator x
+# sfm, sfm-noisy, UCY, UCY-clear, SDD, SDD-clear x scenarios 0..299 (48 runs, about 2 h on two
+# cores), then the README's generated section. Diff-MPPI and Diff-MPPI* are not built yet.
 # Resumable: finished runs in runs/ are kept (not committed; deterministic, this script remakes
 # them). The UCY and SDD suites are built from ../shared/data into suites/ (not committed).
 # Usage: results/2026-12-16-report/run.sh [BIN] [extra report args, e.g. --shard 0/4]
