@@ -167,7 +167,7 @@ enum FmSize
  {
     /**
      * For a Cortex-M7 budget: the 16 nearest humans; MPPI with 160 samples; CFM with
-     * S = 40 guided samples, 4 cold and 3 warm flow steps, K* = 4 modes, 16 MPPI samples
+     * S = 40 guided samples, 4 cold and 3 warm flow steps, K* = 4 modes, 32 MPPI samples
      * per mode, 8 Ki floats of field scratch ("mppi-mcu", "cfm-mcu"); the tuned weights.
      */
     FM_SIZE_MCU = 0,

@@ -18,7 +18,7 @@ pub const PAPER_STEPS: usize = 2;
 
 /// "cfm-mcu": CFM-MPPI*, 16 humans, S = 40 guided samples, horizon 80, K* = 4 modes, 8 Ki
 /// floats of field scratch, in the microcontroller configuration (`CfmPlannerConfig::mcu`,
-/// `configs/mcu.toml`: the tuned weights, 4 cold and 3 warm flow steps, 16 rollouts per mode).
+/// `configs/mcu.toml`: the tuned weights, 4 cold and 3 warm flow steps, 32 rollouts per mode).
 pub type CfmMcu = CfmPlanner<Field<'static>, 16, 40, { flowmppi_core::HORIZON }, 4, 8192>;
 
 /// "cfm-paper": CFM-MPPI* as the host runs it by default (`CfmPlannerConfig::tuned`): 32

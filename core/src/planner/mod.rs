@@ -153,7 +153,7 @@ pub const MCU_COLD_SCHEDULE: [f32; 5] = [0.0, 0.5, 0.8, 0.9, 1.0];
 /// (the reference takes 7).
 pub const MCU_WARM_SCHEDULE: [f32; 4] = [0.8, 0.9, 0.95, 1.0];
 /// MPPI rollouts per refined mode of [`CfmMcu`] (the paper's 200 do not fit).
-pub const MCU_MODE_SAMPLES: usize = 16;
+pub const MCU_MODE_SAMPLES: usize = 32;
 /// Modes K* of [`CfmMcu`].
 pub const MCU_MODES: usize = 4;
 /// Rollouts per step of plain MPPI on the microcontroller ([`MppiMcu`]; the paper's 2,000
