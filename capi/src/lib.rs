@@ -116,10 +116,12 @@ impl From<Error> for FmError {
             Error::InvalidGoal => FmError::InvalidGoal,
             Error::BufferTooSmall => FmError::BufferTooSmall,
             Error::EmptySequence => FmError::EmptySequence,
-            Error::InvalidConfig => FmError::InvalidConfig,
+            Error::InvalidConfig(_) => FmError::InvalidConfig,
             Error::NonFiniteInput => FmError::NonFiniteInput,
-            Error::InvalidModel => FmError::InvalidModel,
-            Error::Internal => FmError::Internal,
+            Error::InvalidModel(_) => FmError::InvalidModel,
+            // The planners cap every sequence at the field's max_len: through this API a
+            // too-long sequence can only be a bug.
+            Error::SequenceTooLong | Error::Internal => FmError::Internal,
         }
     }
 }

@@ -14,13 +14,16 @@ pub enum Error {
     BufferTooSmall,
     /// A sequence of length zero was given where at least one step is needed.
     EmptySequence,
-    /// A configuration value is out of its documented range (e.g. a negative temperature).
-    InvalidConfig,
+    /// A configuration value is out of its documented range (e.g. a negative temperature);
+    /// the [`ConfigError`] names the field and its invariant.
+    InvalidConfig(ConfigError),
     /// An input holds a NaN or an infinity where only finite values make sense.
     NonFiniteInput,
-    /// A model blob is truncated, corrupt, of another version, or does not fit the buffers
-    /// ([`BlobError`] says which, where the blob is parsed).
-    InvalidModel,
+    /// A model blob is truncated, corrupt, of another version, or does not fit the buffers;
+    /// the [`BlobError`] says which check failed.
+    InvalidModel(BlobError),
+    /// A sequence is longer than the velocity field was built for (its `max_len`).
+    SequenceTooLong,
     /// An invariant of the planner itself failed (an index its own buffers should always
     /// hold): a bug, never the caller's input. The caller brakes as for any error.
     Internal,
@@ -33,9 +36,10 @@ impl fmt::Display for Error {
             Error::InvalidGoal => "goal is not finite",
             Error::BufferTooSmall => "buffer too small",
             Error::EmptySequence => "empty sequence",
-            Error::InvalidConfig => "invalid configuration",
+            Error::InvalidConfig(e) => return write!(f, "invalid configuration: {e}"),
             Error::NonFiniteInput => "input is not finite",
-            Error::InvalidModel => "invalid model blob",
+            Error::InvalidModel(e) => return write!(f, "invalid model blob: {e}"),
+            Error::SequenceTooLong => "sequence longer than the velocity field's max_len",
             Error::Internal => "internal planner invariant failed (a bug)",
         };
         f.write_str(s)
@@ -48,7 +52,7 @@ impl core::error::Error for Error {}
 ///
 /// Returned by the `validate` methods of the configuration types ([`crate::guidance::sampler::SamplerConfig`],
 /// [`crate::refine::mppi::MppiParams`], [`crate::refine::cost::CostParams`], the planner configurations). A
-/// planner constructor that meets one reports [`Error::InvalidConfig`]. [`ConfigError::field`]
+/// planner constructor that meets one reports it as [`Error::InvalidConfig`]. [`ConfigError::field`]
 /// names the field by its path in a planner configuration file (`sampler.cold_schedule`), so
 /// the host and the core report the same fault with the same words.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -193,8 +197,8 @@ impl fmt::Display for ConfigError {
 impl core::error::Error for ConfigError {}
 
 impl From<ConfigError> for Error {
-    fn from(_: ConfigError) -> Self {
-        Error::InvalidConfig
+    fn from(e: ConfigError) -> Self {
+        Error::InvalidConfig(e)
     }
 }
 
@@ -272,7 +276,46 @@ impl fmt::Display for BlobError {
 impl core::error::Error for BlobError {}
 
 impl From<BlobError> for Error {
-    fn from(_: BlobError) -> Self {
-        Error::InvalidModel
+    fn from(e: BlobError) -> Self {
+        Error::InvalidModel(e)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use core::fmt::Write;
+
+    /// A fixed buffer to format into (no allocation in the core's tests either).
+    struct Buf([u8; 160], usize);
+
+    impl Write for Buf {
+        fn write_str(&mut self, s: &str) -> fmt::Result {
+            let end = self.1 + s.len();
+            self.0.get_mut(self.1..end).ok_or(fmt::Error)?.copy_from_slice(s.as_bytes());
+            self.1 = end;
+            Ok(())
+        }
+    }
+
+    fn text(e: Error) -> Buf {
+        let mut b = Buf([0; 160], 0);
+        write!(b, "{e}").unwrap();
+        b
+    }
+
+    #[test]
+    fn planning_errors_carry_the_field_or_the_blob_check_that_failed() {
+        let e = Error::from(ConfigError::ColdSchedule);
+        assert_eq!(e, Error::InvalidConfig(ConfigError::ColdSchedule));
+        let b = text(e);
+        let s = core::str::from_utf8(&b.0[..b.1]).unwrap();
+        assert!(s.starts_with("invalid configuration: sampler.cold_schedule: needs at least 2"), "{s}");
+        let e = Error::from(BlobError::Checksum);
+        assert_eq!(e, Error::InvalidModel(BlobError::Checksum));
+        let b = text(e);
+        let s = core::str::from_utf8(&b.0[..b.1]).unwrap();
+        assert!(s.starts_with("invalid model blob: "), "{s}");
+        assert!(s.len() > "invalid model blob: ".len(), "{s}");
     }
 }

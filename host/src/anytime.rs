@@ -26,7 +26,10 @@
 //! shrinking horizon's cheaper steps are learned gradually.
 //!
 //! Until a duration has been measured once it counts as infinite: the planner's first step
-//! under a budget does the least work (one flow step, one mode) and measures what it did.
+//! under a budget does the least work (one flow step, one mode) and measures what it did. At a
+//! new episode ([`Planner::reset`]) every estimate goes back up to the longest measurement of
+//! its kind: an episode's first step (cold, and under the shrinking horizon the longest plan)
+//! is its costliest, and the last episode's one-step plans had pulled the estimates down.
 //!
 //! Not deterministic: which steps are cut depends on the machine and its load.
 
@@ -64,29 +67,54 @@ impl Default for AnytimeParams {
     }
 }
 
-/// The learned durations (module docs), milliseconds; `None` until first measured.
+/// One learned duration (module docs), milliseconds: the estimate in force and the longest
+/// ever measured; `None` until first measured.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct Duration {
+    now: Option<f64>,
+    peak: Option<f64>,
+}
+
+impl Duration {
+    /// A longer measurement replaces the estimate, a shorter one pulls it down by `release`
+    /// of the difference; a non-finite one is ignored.
+    fn learn(&mut self, ms: f64, release: f64) {
+        if !ms.is_finite() {
+            return;
+        }
+        self.now = Some(match self.now {
+            Some(e) if ms < e => e + release * (ms - e),
+            _ => ms,
+        });
+        self.peak = Some(self.peak.map_or(ms, |p| p.max(ms)));
+    }
+
+    /// The estimate, infinite while unknown.
+    fn get(&self) -> f64 {
+        self.now.unwrap_or(f64::INFINITY)
+    }
+}
+
+/// The learned durations (module docs).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 struct Estimates {
-    flow: Option<f64>,
-    bridge: Option<f64>,
-    mode: Option<f64>,
-    tail: Option<f64>,
+    flow: Duration,
+    bridge: Duration,
+    mode: Duration,
+    tail: Duration,
     /// Whether the planner has ever reported a refined mode (CFM has none).
     has_modes: bool,
 }
 
-fn learn(est: &mut Option<f64>, ms: f64, release: f64) {
-    if !ms.is_finite() {
-        return;
+impl Estimates {
+    /// At a new episode every estimate goes back up to its peak: an episode's first step is
+    /// its costliest (cold start, and under the shrinking horizon the longest plan), while the
+    /// last episode's final steps (one-step plans) pulled the estimates down.
+    fn restore_peaks(&mut self) {
+        for d in [&mut self.flow, &mut self.bridge, &mut self.mode, &mut self.tail] {
+            d.now = d.peak;
+        }
     }
-    *est = Some(match *est {
-        Some(e) if ms < e => e + release * (ms - e),
-        _ => ms,
-    });
-}
-
-fn known(e: Option<f64>) -> f64 {
-    e.unwrap_or(f64::INFINITY)
 }
 
 /// Where a step is, between two budget calls.
@@ -116,8 +144,8 @@ impl<'a, C: FnMut() -> f64> Predictive<'a, C> {
     fn finish(self, end_ms: f64) {
         let dt = end_ms - self.last_ms;
         match self.last {
-            Last::Flow => learn(&mut self.est.bridge, dt, self.params.release),
-            Last::Mode => learn(&mut self.est.tail, dt, self.params.release),
+            Last::Flow => self.est.bridge.learn(dt, self.params.release),
+            Last::Mode => self.est.tail.learn(dt, self.params.release),
             Last::Start => {}
         }
     }
@@ -130,24 +158,24 @@ impl<C: FnMut() -> f64> Budget for Predictive<'_, C> {
         let (r, e) = (self.params.release, &mut *self.est);
         let rest = match work {
             Work::FlowStep { .. } => {
-                learn(&mut e.flow, dt, r);
+                e.flow.learn(dt, r);
                 self.last = Last::Flow;
-                let tail = if e.has_modes { known(e.tail) } else { 0.0 };
-                known(e.flow) + known(e.bridge) + tail
+                let tail = if e.has_modes { e.tail.get() } else { 0.0 };
+                e.flow.get() + e.bridge.get() + tail
             }
             Work::Mode { .. } => {
                 e.has_modes = true;
                 if self.last == Last::Mode {
-                    learn(&mut e.mode, dt, r);
+                    e.mode.learn(dt, r);
                 } else {
-                    learn(&mut e.bridge, dt, r);
+                    e.bridge.learn(dt, r);
                     // Until one is measured alone, a mode costs at most what ran before it.
-                    if e.mode.is_none() {
+                    if e.mode.now.is_none() {
                         e.mode = e.bridge;
                     }
                 }
                 self.last = Last::Mode;
-                known(e.mode) + known(e.tail)
+                e.mode.get() + e.tail.get()
             }
         };
         self.last_ms = t;
@@ -196,7 +224,9 @@ impl<P: Planner> Planner for Anytime<P> {
         self.plan_with(obs, Some(budget))
     }
 
+    /// A new episode: the estimates go back up to their peaks (see `Estimates`).
     fn reset(&mut self, seed: u64) {
+        self.est.restore_peaks();
         self.inner.reset(seed);
     }
 
@@ -231,7 +261,13 @@ impl Budget for Both<'_, '_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::eval::baseline::StraightToGoal;
     use flowmppi_core::budget::WorkBudget;
+
+    /// A known duration of `ms`.
+    fn d(ms: f64) -> Duration {
+        Duration { now: Some(ms), peak: Some(ms) }
+    }
 
     const FLOW: Work = Work::FlowStep { evaluations: 200 };
     const MODE: Work = Work::Mode { rollouts: 200 };
@@ -255,16 +291,16 @@ mod tests {
         let mut est = Estimates::default();
         // Nothing known: stop after the first flow step and after the first mode.
         assert_eq!(step(&mut est, params(10.0), &[(FLOW, 1.0), (MODE, 3.0)], 3.5), [true, true]);
-        assert_eq!(est.flow, Some(1.0));
-        assert_eq!(est.bridge, Some(2.0));
-        assert_eq!(est.mode, Some(2.0), "a mode is bounded by the bridge until measured");
-        assert_eq!(est.tail, Some(0.5));
+        assert_eq!(est.flow.now, Some(1.0));
+        assert_eq!(est.bridge.now, Some(2.0));
+        assert_eq!(est.mode.now, Some(2.0), "a mode is bounded by the bridge until measured");
+        assert_eq!(est.tail.now, Some(0.5));
         assert!(est.has_modes);
     }
 
     #[test]
     fn a_step_goes_on_while_the_next_piece_and_what_must_follow_fit() {
-        let known = Estimates { flow: Some(1.0), bridge: Some(2.0), mode: Some(1.0), tail: Some(0.5), has_modes: true };
+        let known = Estimates { flow: d(1.0), bridge: d(2.0), mode: d(1.0), tail: d(0.5), has_modes: true };
         // Flow steps of 1 ms: after one done at t, go on while t + 1 + 2 + 0.5 ≤ 10.
         let ev: Vec<_> = (1..=7).map(|t| (FLOW, f64::from(t))).collect();
         let mut est = known;
@@ -282,25 +318,45 @@ mod tests {
         // A slow piece is learned at once and cuts the step.
         let mut est = known;
         assert_eq!(step(&mut est, params(10.0), &[(FLOW, 1.0), (FLOW, 5.0)], 7.5), [false, true]);
-        assert_eq!(est.flow, Some(4.0));
+        assert_eq!(est.flow.now, Some(4.0));
     }
 
     #[test]
     fn estimates_attack_fast_and_release_slowly() {
-        let mut e = Some(2.0);
-        learn(&mut e, 4.0, 0.25);
-        assert_eq!(e, Some(4.0), "a longer measurement replaces the estimate");
-        learn(&mut e, 0.0, 0.25);
-        assert_eq!(e, Some(3.0), "a shorter one pulls it down by `release` of the difference");
-        learn(&mut e, f64::NAN, 0.25);
-        assert_eq!(e, Some(3.0), "a non-finite one is ignored");
+        let mut e = d(2.0);
+        e.learn(4.0, 0.25);
+        assert_eq!(e.now, Some(4.0), "a longer measurement replaces the estimate");
+        e.learn(0.0, 0.25);
+        assert_eq!(e.now, Some(3.0), "a shorter one pulls it down by `release` of the difference");
+        e.learn(f64::NAN, 0.25);
+        assert_eq!(e.now, Some(3.0), "a non-finite one is ignored");
+        assert_eq!(e.peak, Some(4.0));
+    }
+
+    #[test]
+    fn a_new_episode_restores_every_estimate_to_its_peak() {
+        let mut est = Estimates::default();
+        // An episode's long first step, then short ones that pull the estimates down.
+        step(&mut est, params(100.0), &[(FLOW, 4.0), (MODE, 10.0)], 12.0);
+        for _ in 0..20 {
+            step(&mut est, params(100.0), &[(FLOW, 1.0), (MODE, 2.0)], 2.5);
+        }
+        assert!(est.flow.get() < 2.0 && est.bridge.get() < 3.0, "{est:?}");
+        est.restore_peaks();
+        assert_eq!((est.flow.now, est.bridge.now, est.tail.now), (Some(4.0), Some(6.0), Some(2.0)));
+        // The wrapper does it on reset.
+        let mut a = Anytime::new(StraightToGoal::new(flowmppi_core::RobotKind::Unicycle.model(), 1.0, 10), params(5.0));
+        a.est = est;
+        a.est.flow.now = Some(0.1);
+        a.reset(1);
+        assert_eq!(a.est.flow.now, Some(4.0));
     }
 
     #[test]
     fn a_planner_without_modes_is_predicted_by_its_flow_steps_and_bridge() {
         let mut est = Estimates::default();
         assert_eq!(step(&mut est, params(10.0), &[(FLOW, 1.0)], 2.0), [true]);
-        assert_eq!((est.flow, est.bridge, est.has_modes), (Some(1.0), Some(1.0), false));
+        assert_eq!((est.flow.now, est.bridge.now, est.has_modes), (Some(1.0), Some(1.0), false));
         // One more flow step and the bridge, 1 + 1 from t: go on while t ≤ 8.
         let ev: Vec<_> = (1..=9).map(|t| (FLOW, f64::from(t))).collect();
         assert_eq!(
@@ -320,7 +376,7 @@ mod tests {
         assert!(both.spend(Work::FlowStep { evaluations: 5 }));
         assert!(both.spend(Work::FlowStep { evaluations: 5 }));
         assert_eq!(w.spent(), (10, 0));
-        let mut est = Estimates { flow: Some(0.0), bridge: Some(0.0), ..Estimates::default() };
+        let mut est = Estimates { flow: d(0.0), bridge: d(0.0), ..Estimates::default() };
         let mut p = Predictive::new(|| 0.0, AnytimeParams { budget_ms: 1e6, ..AnytimeParams::OFF }, &mut est);
         assert!(!p.spend(Work::FlowStep { evaluations: 5 }));
     }

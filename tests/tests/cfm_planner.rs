@@ -1,7 +1,7 @@
 //! The CFM planners in closed loop with an analytic prior: determinism, bad input, history.
 
 use flowmppi_core::{
-    Error, Human, Observation, Planner, RobotKind, RobotModel, RobotState, Vec2,
+    ConfigError, Error, Human, Observation, Planner, RobotKind, RobotModel, RobotState, Vec2,
     planner::{CfmPlanner, CfmPlannerConfig, Refinement, WarmSource},
 };
 use flowmppi_tests::GaussianField;
@@ -223,7 +223,10 @@ fn a_planner_built_in_place_equals_one_built_by_value() {
     }
     cfg.sampler.history = 99;
     let mut slot = Box::new_uninit();
-    assert_eq!(Small::new_in(&mut slot, field(), kind.model(), cfg, 3).err(), Some(Error::InvalidConfig));
+    assert_eq!(
+        Small::new_in(&mut slot, field(), kind.model(), cfg, 3).err(),
+        Some(Error::InvalidConfig(ConfigError::History))
+    );
 }
 
 /// With an arrival speed the samples reach the goal early and hold still for the rest of the

@@ -152,7 +152,7 @@ fn resealed_faults_name_their_reason() {
     };
     assert_eq!(edit(&short), Some(BlobError::Truncated));
     // The core's planners see the same fault as `Error::InvalidModel`.
-    assert_eq!(Error::from(BlobError::Checksum), Error::InvalidModel);
+    assert_eq!(Error::from(BlobError::Checksum), Error::InvalidModel(BlobError::Checksum));
 }
 
 #[test]
@@ -213,7 +213,7 @@ fn bad_arguments_give_errors() {
         let long = vec![Vec2::zeros(); f.max_len() + 1];
         let mut lo = long.clone();
         let mut s2 = vec![0.0f32; f.scratch_len(f.max_len() + 1)];
-        assert_eq!(f.eval(&long, g, 0.5, &mut lo, &mut s2), Err(Error::InvalidConfig));
+        assert_eq!(f.eval(&long, g, 0.5, &mut lo, &mut s2), Err(Error::SequenceTooLong));
         assert_eq!(f.eval_batch(&z, len, g, 0.5, &mut out, &mut s), Ok(()));
     }
 }

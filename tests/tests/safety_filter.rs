@@ -105,7 +105,7 @@ fn bad_input_gets_the_brake_and_bad_settings_name_their_key() {
         (SafetyConfig { hold_steps: 20, ..on() }, ConfigError::SafetyHold),
     ] {
         assert_eq!(cfg.validate(), Err(e));
-        assert_eq!(SafetyFilter::new(RobotKind::Unicycle, cfg).err(), Some(Error::InvalidConfig));
+        assert_eq!(SafetyFilter::new(RobotKind::Unicycle, cfg).err(), Some(Error::InvalidConfig(e)));
         assert!(e.field().starts_with("safety."));
     }
 }

@@ -113,7 +113,8 @@ impl<const N: usize> GuidanceScene<N> {
     /// Expresses `scene` relative to the robot, scaled by `1/params.scale`, world axes.
     ///
     /// # Errors
-    /// [`Error::InvalidConfig`] when `params` is not valid or `origin_m` is not finite.
+    /// [`Error::InvalidConfig`] when `params` is not valid, [`Error::NonFiniteInput`] when
+    /// `origin_m` is not finite.
     pub fn new(scene: &Scene<N>, params: &GuidanceParams, origin_m: Vec2, lag: usize) -> Result<Self, Error> {
         Self::in_frame(scene, params, origin_m, lag, 0.0)
     }
@@ -122,7 +123,8 @@ impl<const N: usize> GuidanceScene<N> {
     /// world: world vectors are rotated by `−axis` before scaling. `origin_m` is in world axes.
     ///
     /// # Errors
-    /// [`Error::InvalidConfig`] when `params` is not valid or `origin_m` or `axis` is not finite.
+    /// [`Error::InvalidConfig`] when `params` is not valid, [`Error::NonFiniteInput`] when
+    /// `origin_m` or `axis` is not finite.
     pub fn in_frame(
         scene: &Scene<N>,
         params: &GuidanceParams,
@@ -130,8 +132,9 @@ impl<const N: usize> GuidanceScene<N> {
         lag: usize,
         axis: f32,
     ) -> Result<Self, Error> {
-        if !(params.is_valid() && origin_m.x.is_finite() && origin_m.y.is_finite() && axis.is_finite()) {
-            return Err(Error::InvalidConfig);
+        params.validate()?;
+        if !(origin_m.x.is_finite() && origin_m.y.is_finite() && axis.is_finite()) {
+            return Err(Error::NonFiniteInput);
         }
         let rot = WorldToModel::new(axis, params.scale);
         let robot = scene.robot().pos;
@@ -402,7 +405,12 @@ mod tests {
         assert_eq!(cbf_reward(&gs, &u), Err(Error::NonFiniteInput));
         assert_eq!(goal_reward(&gs, &u), Err(Error::NonFiniteInput));
         let p = GuidanceParams { scale: 0.0, ..Default::default() };
-        assert!(GuidanceScene::new(&s, &p, Vec2::zeros(), 0).is_err());
+        let e = GuidanceScene::new(&s, &p, Vec2::zeros(), 0).err();
+        assert_eq!(e, Some(Error::InvalidConfig(crate::ConfigError::GuidanceScale)));
+        let e = GuidanceScene::new(&s, &GuidanceParams::default(), Vec2::new(f32::NAN, 0.0), 0).err();
+        assert_eq!(e, Some(Error::NonFiniteInput));
+        let e = GuidanceScene::in_frame(&s, &GuidanceParams::default(), Vec2::zeros(), 0, f32::INFINITY).err();
+        assert_eq!(e, Some(Error::NonFiniteInput));
     }
 
     #[test]

@@ -239,9 +239,7 @@ impl<const S: usize, const H: usize> GuidedSampler<S, H> {
         scratch: &mut [f32],
         budget: &mut dyn Budget,
     ) -> Result<(), Error> {
-        if !cfg.is_valid() {
-            return Err(Error::InvalidConfig);
-        }
+        cfg.validate()?;
         if len > H || len > field.max_len() {
             return Err(Error::BufferTooSmall);
         }

@@ -80,7 +80,7 @@ pub trait VelocityField {
     ///
     /// `goal` is the scaled goal (position at step `len − 1` relative to the start, ÷ 10),
     /// `tau` the flow time. Errors: [`Error::EmptySequence`] for `len == 0`,
-    /// [`Error::InvalidConfig`] for `len > max_len()`, [`Error::BufferTooSmall`] when `z.len()`
+    /// [`Error::SequenceTooLong`] for `len > max_len()`, [`Error::BufferTooSmall`] when `z.len()`
     /// is not a multiple of `len`, `out.len() != z.len()` or scratch is short,
     /// [`Error::NonFiniteInput`] for a non-finite goal or `tau`. (Non-finite entries of `z` are
     /// not checked; they give non-finite outputs.)
@@ -170,7 +170,7 @@ pub fn check_args(
         return Err(Error::EmptySequence);
     }
     if len > max_len {
-        return Err(Error::InvalidConfig);
+        return Err(Error::SequenceTooLong);
     }
     if !z.len().is_multiple_of(len) || out.len() != z.len() || scratch < need {
         return Err(Error::BufferTooSmall);

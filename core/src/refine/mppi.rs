@@ -83,13 +83,16 @@ impl MppiParams {
         }
     }
 
-    fn is_valid(&self) -> bool {
-        self.lambda.is_finite()
-            && self.lambda > 0.0
-            && self.sigma.x.is_finite()
-            && self.sigma.y.is_finite()
-            && self.sigma.x >= 0.0
-            && self.sigma.y >= 0.0
+    /// What [`Mppi::optimize`] needs of the parameters: λ finite and positive, σ finite and
+    /// ≥ 0 (it accepts 0 samples or iterations).
+    fn check_optimizer(&self) -> Result<(), ConfigError> {
+        if !(self.lambda.is_finite() && self.lambda > 0.0) {
+            return Err(ConfigError::MppiLambda);
+        }
+        if !(self.sigma.x.is_finite() && self.sigma.y.is_finite() && self.sigma.x >= 0.0 && self.sigma.y >= 0.0) {
+            return Err(ConfigError::MppiSigma);
+        }
+        Ok(())
     }
 
     /// Checks every field: at least one sample and one iteration, λ finite and positive, σ
@@ -184,9 +187,7 @@ impl<const H: usize> Mppi<H> {
         if h > H {
             return Err(Error::BufferTooSmall);
         }
-        if !params.is_valid() {
-            return Err(Error::InvalidConfig);
-        }
+        params.check_optimizer()?;
         let limits = model.limits();
         let inv_lambda = 1.0 / params.lambda;
         let mut outcome = MppiOutcome { best_sample_cost: f32::INFINITY, finite_samples: 0 };
