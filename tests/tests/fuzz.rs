@@ -48,7 +48,7 @@ fn default_cases(target: &str) -> usize {
         "plan-cfm-paper" => 1_000,
         "plan-cfm-mcu" | "plan-mppi-paper" => 5_000,
         "plan-host-default" => 10_000,
-        "plan-mppi-mcu" => 20_000,
+        "plan-mppi-mcu" => 100_000,
         _ => 100_000,
     }
 }
