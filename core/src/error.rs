@@ -284,37 +284,18 @@ impl From<BlobError> for Error {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use core::fmt::Write;
-
-    /// A fixed buffer to format into (no allocation in the core's tests either).
-    struct Buf([u8; 160], usize);
-
-    impl Write for Buf {
-        fn write_str(&mut self, s: &str) -> fmt::Result {
-            let end = self.1 + s.len();
-            self.0.get_mut(self.1..end).ok_or(fmt::Error)?.copy_from_slice(s.as_bytes());
-            self.1 = end;
-            Ok(())
-        }
-    }
-
-    fn text(e: Error) -> Buf {
-        let mut b = Buf([0; 160], 0);
-        write!(b, "{e}").unwrap();
-        b
-    }
+    extern crate std;
+    use std::string::ToString;
 
     #[test]
     fn planning_errors_carry_the_field_or_the_blob_check_that_failed() {
         let e = Error::from(ConfigError::ColdSchedule);
         assert_eq!(e, Error::InvalidConfig(ConfigError::ColdSchedule));
-        let b = text(e);
-        let s = core::str::from_utf8(&b.0[..b.1]).unwrap();
+        let s = e.to_string();
         assert!(s.starts_with("invalid configuration: sampler.cold_schedule: needs at least 2"), "{s}");
         let e = Error::from(BlobError::Checksum);
         assert_eq!(e, Error::InvalidModel(BlobError::Checksum));
-        let b = text(e);
-        let s = core::str::from_utf8(&b.0[..b.1]).unwrap();
+        let s = e.to_string();
         assert!(s.starts_with("invalid model blob: "), "{s}");
         assert!(s.len() > "invalid model blob: ".len(), "{s}");
     }

@@ -57,11 +57,6 @@ impl Default for GuidanceParams {
 }
 
 impl GuidanceParams {
-    /// `true` when [`GuidanceParams::validate`] finds nothing wrong.
-    pub fn is_valid(&self) -> bool {
-        self.validate().is_ok()
-    }
-
     /// Checks that every value is finite, the scale and dt positive and the radius ≥ 0.
     ///
     /// # Errors

@@ -92,11 +92,6 @@ impl Default for SamplerConfig {
 }
 
 impl SamplerConfig {
-    /// `true` when [`SamplerConfig::validate`] finds nothing wrong.
-    pub fn is_valid(&self) -> bool {
-        self.validate().is_ok()
-    }
-
     /// Checks every field: both schedules increase strictly within [0, 1], have ≥ 2 entries
     /// and end at 1; there is at least one block and every weight is finite; the markup is
     /// positive; the guidance parameters are valid ([`GuidanceParams::validate`]).

@@ -400,14 +400,15 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         let hs = self.sample_steps(h);
         self.horizon = h;
         let axis = self.axis();
-        Ok(StepShape { nh, h, hs, len: nh + hs, axis, w2m: WorldToModel::new(axis, self.cfg.sampler.guidance.scale) })
+        Ok(StepShape { nh, h, hs, axis, w2m: WorldToModel::new(axis, self.cfg.sampler.guidance.scale) })
     }
 
     /// Stages 2 and 3, prior and guidance: the history in the model frame, the guidance scene,
     /// the warm start, and the guided samples.
     #[inline(always)]
     fn generate(&mut self, shape: &StepShape, budget: &mut dyn Budget) -> Result<(), Error> {
-        let StepShape { nh, hs, len, axis, w2m, .. } = *shape;
+        let StepShape { nh, hs, axis, w2m, .. } = *shape;
+        let len = shape.len();
         // History, oldest first, and the sequence origin (where the robot was nh steps ago).
         let skip = self.history.len() - nh;
         let mut origin = Vec2::zeros();
@@ -601,12 +602,17 @@ struct StepShape {
     h: usize,
     /// Planned steps of a sample (≤ `h`: fewer when it is asked to arrive early).
     hs: usize,
-    /// `nh + hs`, a sample's length.
-    len: usize,
     /// The model frame's +x axis, radians (world frame).
     axis: f32,
     /// World to model frame.
     w2m: WorldToModel,
+}
+
+impl StepShape {
+    /// A sample's length: the history, then the planned steps.
+    fn len(&self) -> usize {
+        self.nh + self.hs
+    }
 }
 
 /// The world-frame velocities of model-frame sample `seq` (history `nh` long) into `out`,

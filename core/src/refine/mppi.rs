@@ -105,12 +105,7 @@ impl MppiParams {
         if self.samples == 0 {
             return Err(ConfigError::MppiSamples);
         }
-        if !(self.lambda.is_finite() && self.lambda > 0.0) {
-            return Err(ConfigError::MppiLambda);
-        }
-        if !(self.sigma.x.is_finite() && self.sigma.y.is_finite() && self.sigma.x >= 0.0 && self.sigma.y >= 0.0) {
-            return Err(ConfigError::MppiSigma);
-        }
+        self.check_optimizer()?;
         if self.iterations == 0 {
             return Err(ConfigError::MppiIterations);
         }
