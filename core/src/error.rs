@@ -113,6 +113,11 @@ pub enum ConfigError {
     SafetyLookahead,
     /// The safety filter's escape hold must be 1 step up to the look-ahead.
     SafetyHold,
+    /// DDIM needs 1 to [`crate::guidance::sampler::MAX_DDIM_STEPS`] steps, at most all of
+    /// them guided.
+    DdimSteps,
+    /// A DDIM sampler cannot warm-start (the diffusion planners run cold).
+    DdimWarmStart,
 }
 
 impl ConfigError {
@@ -151,6 +156,8 @@ impl ConfigError {
             ConfigError::SafetyRadius => "safety.radius_m",
             ConfigError::SafetyLookahead => "safety.lookahead_steps",
             ConfigError::SafetyHold => "safety.hold_steps",
+            ConfigError::DdimSteps => "sampler.ddim_steps",
+            ConfigError::DdimWarmStart => "warm.source",
         }
     }
 
@@ -184,6 +191,8 @@ impl ConfigError {
             ConfigError::SafetyRadius => "must be finite and not negative",
             ConfigError::SafetyLookahead => "must be 1 to 50 steps",
             ConfigError::SafetyHold => "must be 1 step up to the look-ahead",
+            ConfigError::DdimSteps => "must be 1 to 1000, with sampler.ddim_guided_steps at most as many",
+            ConfigError::DdimWarmStart => "must be \"none\" with the ddim generator",
         }
     }
 }
@@ -242,6 +251,9 @@ pub enum BlobError {
     Scale,
     /// Bytes follow the last tensor record.
     Trailing,
+    /// The model was trained for another objective (flow matching or diffusion) than the
+    /// sampler's generator needs (checked when sampling, not when parsing).
+    Objective,
 }
 
 impl BlobError {
@@ -263,6 +275,7 @@ impl BlobError {
             BlobError::Padding => "non-zero padding byte",
             BlobError::Scale => "non-finite int8 scale",
             BlobError::Trailing => "bytes after the last tensor",
+            BlobError::Objective => "trained for another objective (flow or diffusion) than the sampler needs",
         }
     }
 }

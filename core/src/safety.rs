@@ -255,4 +255,8 @@ impl<P: Planner, const H: usize> Planner for SafetyFiltered<P, H> {
     fn last_step_cut(&self) -> bool {
         self.inner.last_step_cut()
     }
+
+    fn prior_work(&self) -> crate::planner::PriorWork {
+        self.inner.prior_work()
+    }
 }

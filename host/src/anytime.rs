@@ -245,6 +245,10 @@ impl<P: Planner> Planner for Anytime<P> {
     fn last_step_cut(&self) -> bool {
         self.inner.last_step_cut()
     }
+
+    fn prior_work(&self) -> flowmppi_core::planner::PriorWork {
+        self.inner.prior_work()
+    }
 }
 
 /// Spent when either is (both hear of every piece of work).

@@ -34,7 +34,7 @@ use std::time::Instant;
 #[derive(clap::Args, Debug)]
 pub struct BenchArgs {
     /// Planners to time, comma-separated.
-    #[arg(long, default_value = "mppi,cfm,cfm-mppi,cfm-mppi-star", value_delimiter = ',')]
+    #[arg(long, default_value = "mppi,cfm,cfm-mppi,cfm-mppi-star,diff-mppi,diff-mppi-star", value_delimiter = ',')]
     pub planner: Vec<String>,
     /// Robot model.
     #[arg(long, value_enum, default_value = "unicycle")]
@@ -79,6 +79,9 @@ pub struct BenchResult {
     pub p90_ms: f64,
     /// 99th percentile, ms (with fewer than 100 timed steps, interpolated toward the slowest).
     pub p99_ms: f64,
+    /// The prior's work in the timed step (the same in every replay): network evaluations
+    /// and reward-gradient evaluations ([`flowmppi_core::planner::PriorWork`]).
+    pub work: flowmppi_core::planner::PriorWork,
 }
 
 /// The steps of one closed-loop episode: what the planner observed at each step.
@@ -148,6 +151,7 @@ pub fn bench_planner(
     // real run), then the one planning step that is timed.
     let mut times = Vec::with_capacity(a.iters);
     let mut sink = Vec2::zeros();
+    let mut work = flowmppi_core::planner::PriorWork::NONE;
     for _ in 0..a.iters {
         planner.reset(a.scenario);
         for (s, h) in &recorded[..a.at_step] {
@@ -157,6 +161,7 @@ pub fn bench_planner(
         let (ms, control, _) = timed_plan(planner.as_mut(), &Observation { robot: *s, goal, humans: h })?;
         times.push(ms);
         sink += control;
+        work = planner.prior_work();
     }
     std::hint::black_box(sink);
     times.sort_by(f64::total_cmp);
@@ -167,6 +172,7 @@ pub fn bench_planner(
         p10_ms: quantile(&times, 0.1),
         p90_ms: quantile(&times, 0.9),
         p99_ms: quantile(&times, 0.99),
+        work,
     })
 }
 
@@ -262,7 +268,8 @@ pub fn run(a: BenchArgs) -> Result<()> {
     for name in &a.planner {
         let r = bench_planner(name, &a, model, &config)?;
         println!(
-            "bench planner={} dynamics={} iters={} step_ms_median={:.3} step_ms_p10={:.3} step_ms_p90={:.3} step_ms_p99={:.3} simd={} {label}",
+            "bench planner={} dynamics={} iters={} step_ms_median={:.3} step_ms_p10={:.3} step_ms_p90={:.3} step_ms_p99={:.3} \
+             net_evals={} guided_evals={} simd={} {label}",
             r.planner,
             a.dynamics.kind().name(),
             r.iters,
@@ -270,6 +277,8 @@ pub fn run(a: BenchArgs) -> Result<()> {
             r.p10_ms,
             r.p90_ms,
             r.p99_ms,
+            r.work.evaluations,
+            r.work.guided,
             simd_level()
         );
     }

@@ -39,12 +39,19 @@ pub type PaperCfmPlanner = CfmPlanner<
 /// Refined modes K* of the microcontroller configuration ([`flowmppi_core::planner::CfmMcu`]).
 pub const MCU_MODES: usize = 4;
 
-/// Planner names accepted by [`build`].
-pub const NAMES: &[&str] = &["mppi", "cfm", "cfm-mppi", "cfm-mppi-star"];
+/// Planner names accepted by [`build`]. `diff-mppi` and `diff-mppi-star` are the paper's
+/// diffusion baselines: CFM-MPPI and CFM-MPPI* with the prior swapped for an x0-predicting
+/// diffusion model sampled by DDIM (reference §7).
+pub const NAMES: &[&str] = &["mppi", "cfm", "cfm-mppi", "cfm-mppi-star", "diff-mppi", "diff-mppi-star"];
 
-/// `true` for planners that need a velocity-field model.
+/// `true` for planners that need a model (a flow field or a diffusion model).
 pub fn needs_model(name: &str) -> bool {
-    name.starts_with("cfm")
+    name.starts_with("cfm") || is_diffusion(name)
+}
+
+/// `true` for the diffusion baselines (a diffusion model, DDIM sampling).
+pub fn is_diffusion(name: &str) -> bool {
+    name.starts_with("diff-")
 }
 
 /// The model blob for `path`, or the shipped default model when `path` is `None`.
@@ -79,6 +86,17 @@ pub fn shipped_model_for(size: SizeKey) -> &'static [u8] {
     match size {
         SizeKey::Paper => flowmppi_models::default_model(),
         SizeKey::Mcu => flowmppi_models::mcu_model(),
+    }
+}
+
+/// The shipped model planner `name` of `size` takes without `--model`: the diffusion
+/// baselines take `mlp-h128-ddpm` (f32 at the paper size, int8 at `mcu`), the others
+/// [`shipped_model_for`].
+pub fn shipped_model_of(name: &str, size: SizeKey) -> &'static [u8] {
+    match (is_diffusion(name), size) {
+        (true, SizeKey::Paper) => flowmppi_models::diffusion_model(),
+        (true, SizeKey::Mcu) => flowmppi_models::diffusion_mcu_model(),
+        (false, s) => shipped_model_for(s),
     }
 }
 
@@ -175,10 +193,10 @@ fn build_planner(
             return Ok(Box::new(MppiPlanner::<HOST_MAX_HUMANS, { flowmppi_core::HORIZON }>::new(robot, cfg, seed)));
         }
         "cfm" => Refinement::None,
-        "cfm-mppi" => Refinement::Joint,
+        "cfm-mppi" | "diff-mppi" => Refinement::Joint,
         _ => Refinement::ModeSelective,
     };
-    let blob = model.unwrap_or_else(|| shipped_model_for(settings.size));
+    let blob = model.unwrap_or_else(|| shipped_model_of(name, settings.size));
     let field = Field::from_blob(blob).map_err(|e| anyhow::anyhow!("model blob: {e}"))?;
     let cfg = settings.cfm(refinement);
     if mcu {
@@ -209,5 +227,21 @@ mod tests {
             assert_eq!(p.name(), *name);
         }
         assert!(build("nope", RobotKind::Unicycle.model(), 1).is_err());
+    }
+
+    #[test]
+    fn a_model_of_the_wrong_objective_is_refused_with_its_reason() {
+        let robot = RobotKind::Unicycle.model();
+        let cfg = PlannerConfig::builtin();
+        let flow = Some(flowmppi_models::default_model());
+        let diffusion = Some(flowmppi_models::diffusion_model());
+        for (name, model) in [("diff-mppi-star", flow), ("cfm-mppi-star", diffusion), ("cfm", diffusion)] {
+            let e = build_with(name, robot, 1, model, &cfg).err().map(|e| format!("{e:#}")).unwrap_or_default();
+            assert!(e.contains("another objective"), "{name}: {e}");
+        }
+        // A warm start asked of a diffusion planner names the key.
+        let warm = cfg.with_set("planner.diff-mppi.warm.source=cfm").unwrap();
+        let e = build_with("diff-mppi", robot, 1, None, &warm).err().map(|e| format!("{e:#}")).unwrap_or_default();
+        assert!(e.contains("warm.source"), "{e}");
     }
 }

@@ -7,6 +7,8 @@
 //!
 //! - `mlp-h128`: the planner's model. 90 k parameters, 74 k multiply-adds per evaluation at
 //!   L = 80, 96 KiB as int8. Trained on ETH (eth + hotel).
+//! - `mlp-h128-ddpm`: the same MLP trained as an x0-predicting diffusion model (T = 1000,
+//!   cosine schedule): the prior of the Diff-MPPI baselines, sampled by DDIM.
 //! - `tf-d32`: a small transformer (d = 32, 2 layers, 2 heads) for comparison. 23 k
 //!   parameters but 2.2 M multiply-adds per evaluation at L = 80 (attention over 82 tokens).
 #![no_std]
@@ -20,9 +22,17 @@ pub static TF_D32_INT8: &[u8] = include_bytes!("../tf-d32.fmb");
 /// `tf-d32`, f32 weights.
 pub static TF_D32_F32: &[u8] = include_bytes!("../tf-d32.f32.fmb");
 
+/// `mlp-h128-ddpm` (the Diff-MPPI baselines' diffusion prior), int8 weights.
+pub static MLP_H128_DDPM_INT8: &[u8] = include_bytes!("../mlp-h128-ddpm.fmb");
+/// `mlp-h128-ddpm`, f32 weights.
+pub static MLP_H128_DDPM_F32: &[u8] = include_bytes!("../mlp-h128-ddpm.f32.fmb");
+
 /// Every shipped model: (name, int8 blob, f32 blob).
-pub static ALL: &[(&str, &[u8], &[u8])] =
-    &[("mlp-h128", MLP_H128_INT8, MLP_H128_F32), ("tf-d32", TF_D32_INT8, TF_D32_F32)];
+pub static ALL: &[(&str, &[u8], &[u8])] = &[
+    ("mlp-h128", MLP_H128_INT8, MLP_H128_F32),
+    ("tf-d32", TF_D32_INT8, TF_D32_F32),
+    ("mlp-h128-ddpm", MLP_H128_DDPM_INT8, MLP_H128_DDPM_F32),
+];
 
 /// The planner's default model: `mlp-h128` with f32 weights. The host (`flowmppi`, without
 /// `--model`) plans with it, and every committed result table was made with it.
@@ -35,6 +45,17 @@ pub fn default_model() -> &'static [u8] {
 /// (`results/2026-12-16-300/int8/`).
 pub fn mcu_model() -> &'static [u8] {
     MLP_H128_INT8
+}
+
+/// The diffusion baselines' model: `mlp-h128-ddpm` with f32 weights, the `mlp-h128` network
+/// trained as an x0-predicting diffusion model (T = 1000, cosine schedule) on the same data.
+pub fn diffusion_model() -> &'static [u8] {
+    MLP_H128_DDPM_F32
+}
+
+/// The same diffusion model quantized to int8.
+pub fn diffusion_mcu_model() -> &'static [u8] {
+    MLP_H128_DDPM_INT8
 }
 
 /// A shipped blob by name (`mlp-h128`, `tf-d32`) and precision.

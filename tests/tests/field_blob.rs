@@ -250,3 +250,61 @@ fn the_shipped_model_sizes_are_known_at_compile_time() {
     let Field::Transformer(tf) = &t else { panic!("tf-d32 is a transformer") };
     assert_eq!(t.scratch_len(80), tf.hparams().scratch_len(80));
 }
+
+#[test]
+fn a_diffusion_blob_declares_its_schedule_and_a_bad_one_is_rejected() {
+    use flowmppi_core::prior::{DiffusionSchedule, Objective};
+    use flowmppi_host::train::export::build_blob;
+    use flowmppi_host::train::export::varmap_tensors;
+    let arch = small_mlp();
+    let (vm, _) = random_net(&arch, 5).unwrap();
+    let tensors = varmap_tensors(&vm).unwrap();
+    let flowmppi_host::train::config::Arch::Mlp(m) = arch else { unreachable!() };
+    let base = [80, m.hidden as u32, m.layers as u32, m.n_freq as u32];
+    let with = |extra: &[u32]| {
+        let hp: Vec<u32> = base.iter().chain(extra).copied().collect();
+        build_blob(blob::ARCH_MLP, &hp, &tensors, false).unwrap()
+    };
+    // Four hyper-parameters: a flow field; then code 1: an end-point flow field; code 2 with
+    // T and s·10⁶: a diffusion model.
+    assert_eq!(Field::from_blob(&with(&[])).unwrap().objective(), Objective::Flow);
+    assert_eq!(Field::from_blob(&with(&[1])).unwrap().objective(), Objective::FlowEndpoint);
+    load_and_poke(&with(&[1])).unwrap();
+    let d = with(&[2, 1000, 8000]);
+    assert_eq!(Field::from_blob(&d).unwrap().objective(), Objective::Diffusion(DiffusionSchedule::REFERENCE));
+    load_and_poke(&d).unwrap();
+    // Each shipped model declares what it was trained for.
+    for (name, int8, f32) in flowmppi_models::ALL {
+        for b in [*int8, *f32] {
+            let o = Field::from_blob(b).unwrap().objective();
+            match *name {
+                "mlp-h128-ddpm" => assert_eq!(o, Objective::Diffusion(DiffusionSchedule::REFERENCE)),
+                "mlp-h128-endpoint" => assert_eq!(o, Objective::FlowEndpoint),
+                _ => assert_eq!(o, Objective::Flow, "{name}"),
+            }
+        }
+    }
+    // Unknown codes, codes with the wrong count, T = 0, s = 0 or s ≥ 1: not a model this core
+    // reads (the exporter refuses to write them, so they are spliced into a flow blob's
+    // header here and resealed).
+    let flow = with(&[]);
+    let bad: [&[u32]; 8] =
+        [&[0], &[3], &[1, 0], &[2, 1000], &[2, 1000, 8000, 1], &[2, 0, 8000], &[2, 1000, 0], &[2, 1000, 1_000_000]];
+    for extra in bad {
+        let mut c = flow.clone();
+        c.splice(32..32, extra.iter().flat_map(|x| x.to_le_bytes()));
+        c[12..16].copy_from_slice(&(4 + extra.len() as u32).to_le_bytes());
+        let total = c.len() as u32;
+        c[8..12].copy_from_slice(&total.to_le_bytes());
+        reseal(&mut c);
+        assert_eq!(Field::from_blob(&c).err(), Some(BlobError::Hyperparameters), "{extra:?}");
+    }
+    // The same splice with a good schedule loads: the test edits what it means to.
+    let mut c = flow.clone();
+    c.splice(32..32, [2u32, 1000, 8000].iter().flat_map(|x| x.to_le_bytes()));
+    c[12..16].copy_from_slice(&7u32.to_le_bytes());
+    let total = c.len() as u32;
+    c[8..12].copy_from_slice(&total.to_le_bytes());
+    reseal(&mut c);
+    assert_eq!(c, d);
+}

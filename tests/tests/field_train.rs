@@ -64,3 +64,52 @@ fn loss_falls_and_training_is_deterministic() {
     }
     let _ = std::fs::remove_dir_all(&base);
 }
+
+#[test]
+fn a_diffusion_objective_trains_exports_a_tagged_blob_and_denoises_toward_the_data() {
+    use flowmppi_core::prior::{DiffusionSchedule, Field, Objective, VelocityField};
+    use flowmppi_host::train::check::sample;
+    let s = format!(
+        "objective = \"ddpm-x0\"\n{}",
+        r#"name = "tiny-ddpm"
+arch = "mlp"
+seed = 3
+[diffusion]
+steps = 1000
+cosine_s = 0.008
+[mlp]
+hidden = 32
+layers = 2
+n_freq = 4
+[train]
+steps = 400
+batch = 64
+lr = 3e-3
+lr_final = 1e-3
+warmup = 10
+val_every = 50
+checkpoint_every = 400
+"#
+    );
+    let c = Config::parse(&s).unwrap();
+    assert_eq!(c.objective().unwrap(), Objective::Diffusion(DiffusionSchedule::REFERENCE));
+    let (_, hp) = c.blob_hparams().unwrap();
+    assert_eq!(&hp[4..], &[2, 1000, 8000]);
+    let ws = synthetic_windows(600, 4);
+    let dir = std::env::temp_dir().join(format!("fm-train-ddpm-{}", std::process::id()));
+    let st = run(&c, &ws, &opts(&dir, false, None)).unwrap();
+    let (first, last) = (st.history.first().unwrap().2, st.history.last().unwrap().2);
+    assert!(last < first * 0.8, "validation loss did not fall: {first} -> {last}");
+    // Exported (as `flowmppi export` does), the blob says it is a diffusion model, and DDIM
+    // from noise lands near the synthetic data's speeds (scaled ≈ 0.13), far from the noise's
+    // (|ε| ≈ 1.25).
+    let tensors = flowmppi_host::train::export::checkpoint_tensors(&c, &dir.join("model.safetensors")).unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    let tagged =
+        flowmppi_host::train::export::build_blob(flowmppi_core::prior::blob::ARCH_MLP, &hp, &tensors, false).unwrap();
+    let f = Field::from_blob(&tagged).unwrap();
+    assert!(matches!(f.objective(), Objective::Diffusion(_)));
+    let z = sample(&f, 20, flowmppi_core::Vec2::new(0.26, 0.0), 16, &[0.0; 11], 5).unwrap();
+    let mean_speed = z.iter().map(|u| u.norm()).sum::<f32>() / z.len() as f32;
+    assert!(mean_speed < 0.4, "DDIM samples still look like noise: mean |u| {mean_speed}");
+}

@@ -5,11 +5,11 @@
 use flowmppi_core::{
     DT, Human, Observation, RobotState, Scene, Vec2,
     guidance::reward::{GuidanceParams, GuidanceScene},
-    guidance::sampler::{GuidedSampler, SamplerConfig, Start},
-    prior::VelocityField,
+    guidance::sampler::{DdimConfig, DdimReward, Generator, GuidedSampler, SamplerConfig, Start},
+    prior::{DiffusionSchedule, VelocityField},
     rng::Gaussian,
 };
-use flowmppi_tests::GaussianField;
+use flowmppi_tests::{GaussianDiffusion, GaussianEndpointField, GaussianField};
 
 const S: usize = 100;
 const L: usize = 40;
@@ -154,4 +154,144 @@ fn bad_arguments_are_errors() {
     // A field that returns NaN is caught.
     let nan = GaussianField { mean: Vec2::new(f32::NAN, 0.0), ..f };
     assert!(s.sample(&nan, &gs, &cfg, &[], 10, Start::Cold, &mut rng, &mut []).is_err());
+}
+
+fn diffusion(spread: f32) -> GaussianDiffusion {
+    GaussianDiffusion { mean: Vec2::new(0.1, 0.0), spread, max_len: 80, schedule: DiffusionSchedule::REFERENCE }
+}
+
+fn ddim_config(steps: usize, guided_steps: usize, reward_on: DdimReward) -> SamplerConfig {
+    SamplerConfig { generator: Generator::Ddim(DdimConfig { steps, guided_steps, reward_on }), ..Default::default() }
+}
+
+#[test]
+fn ddim_of_an_exact_x0_model_samples_its_data_distribution() {
+    // No guidance. With the exact posterior mean of Gaussian data, DDIM (η = 0) follows the
+    // probability-flow ODE: with 1000 steps the samples have the data's mean and spread (a
+    // wrong ε̂ or mixing coefficient would not). With 50 steps the spread shrinks (0.017
+    // for 0.03, DDIM's known under-dispersion at few steps); there the sampler must equal
+    // the textbook recurrence run here on the same noise.
+    let sc = scene(&[]);
+    let gs = GuidanceScene::new(&sc, &GuidanceParams::default(), Vec2::zeros(), 0).unwrap();
+    let unguided = |steps| {
+        let mut cfg = ddim_config(steps, 10, DdimReward::Noisy);
+        cfg.w_safe.iter_mut().for_each(|w| *w = 0.0);
+        cfg.goal_weight = 0.0;
+        cfg
+    };
+    let mut s = Box::new(GuidedSampler::<S, L>::new());
+    s.sample(&diffusion(0.03), &gs, &unguided(1000), &[], L, Start::Cold, &mut Gaussian::new(4), &mut []).unwrap();
+    assert_eq!((s.flow_steps(), s.guided_steps()), (1000, 10));
+    let xs: Vec<f32> = (0..S).flat_map(|b| s.sequence(b).unwrap().iter().map(|u| u.x).collect::<Vec<_>>()).collect();
+    let n = xs.len() as f32;
+    let mean = xs.iter().sum::<f32>() / n;
+    let sd = (xs.iter().map(|x| (x - mean) * (x - mean)).sum::<f32>() / n).sqrt();
+    assert!((mean - 0.1).abs() < 0.003, "mean {mean}");
+    assert!((sd - 0.03).abs() < 0.003, "spread {sd}");
+
+    let m = diffusion(0.03);
+    s.sample(&m, &gs, &unguided(50), &[], L, Start::Cold, &mut Gaussian::new(4), &mut []).unwrap();
+    let mut rng = Gaussian::new(4);
+    let d = DiffusionSchedule::REFERENCE;
+    let mut v = vec![Vec2::zeros(); L];
+    for b in 0..S {
+        let mut x: Vec<Vec2> = (0..L).map(|_| Vec2::new(rng.standard(), rng.standard())).collect();
+        for i in 0..50 {
+            let (t, t1) = (d.ddim_level(i, 50), d.ddim_level(i + 1, 50));
+            let (a, a1) = (d.alpha_bar(t), d.alpha_bar(t1));
+            m.eval_batch(&x, L, Vec2::zeros(), d.flow_time(t), &mut v, &mut []).unwrap();
+            for (xt, x0) in x.iter_mut().zip(&v) {
+                let eps = (*xt - x0 * a.sqrt()) / (1.0 - a).sqrt();
+                *xt = x0 * a1.sqrt() + eps * (1.0 - a1).sqrt();
+            }
+        }
+        let got = s.sequence(b).unwrap();
+        for (g, want) in got.iter().zip(&x) {
+            assert!((g - want).norm() < 1e-5, "sample {b}: {g:?} against {want:?}");
+        }
+    }
+
+    // A point mass is reproduced exactly, history inpainted.
+    let hist = [Vec2::new(0.05, 0.01), Vec2::new(0.06, 0.0)];
+    s.sample(&diffusion(0.0), &gs, &unguided(50), &hist, L, Start::Cold, &mut Gaussian::new(4), &mut []).unwrap();
+    for b in 0..S {
+        let q = s.sequence(b).unwrap();
+        assert_eq!(&q[..2], &hist[..]);
+        assert!(q[2..].iter().all(|u| (u - Vec2::new(0.1, 0.0)).norm() < 1e-6), "sample {b}");
+    }
+}
+
+#[test]
+fn ddim_guidance_keeps_samples_away_from_a_human_on_either_reward() {
+    let h = Human::new(Vec2::new(2.0, 0.0), Vec2::zeros());
+    let sc = scene(&[h]);
+    let gs = GuidanceScene::new(&sc, &GuidanceParams::default(), Vec2::zeros(), 0).unwrap();
+    let mut s = Box::new(GuidedSampler::<S, L>::new());
+    let mut off = ddim_config(50, 10, DdimReward::Noisy);
+    off.w_safe.iter_mut().for_each(|w| *w = 0.0);
+    s.sample(&diffusion(0.03), &gs, &off, &[], L, Start::Cold, &mut Gaussian::new(9), &mut []).unwrap();
+    let unguided = min_clearance(&s, &h);
+    for reward in [DdimReward::Noisy, DdimReward::Predicted] {
+        let mut on = ddim_config(50, 10, reward);
+        on.w_safe.iter_mut().for_each(|w| *w = 2.0);
+        s.sample(&diffusion(0.03), &gs, &on, &[], L, Start::Cold, &mut Gaussian::new(9), &mut []).unwrap();
+        let guided = min_clearance(&s, &h);
+        assert!(guided > unguided + 0.05, "{reward:?}: clearance {guided} against {unguided} unguided");
+    }
+}
+
+#[test]
+fn ddim_refuses_a_flow_field_a_warm_start_and_bad_step_counts() {
+    use flowmppi_core::{BlobError, ConfigError, Error};
+    let sc = scene(&[]);
+    let gs = GuidanceScene::new(&sc, &GuidanceParams::default(), Vec2::zeros(), 0).unwrap();
+    let mut s = Box::new(GuidedSampler::<S, L>::new());
+    let ddim = ddim_config(50, 10, DdimReward::Noisy);
+    let mut g = Gaussian::new(1);
+    // A flow field under DDIM, and a diffusion model under the flow generator.
+    let r = s.sample(&field(), &gs, &ddim, &[], L, Start::Cold, &mut g, &mut []);
+    assert_eq!(r, Err(Error::InvalidModel(BlobError::Objective)));
+    let r = s.sample(&diffusion(0.03), &gs, &SamplerConfig::default(), &[], L, Start::Cold, &mut g, &mut []);
+    assert_eq!(r, Err(Error::InvalidModel(BlobError::Objective)));
+    let prev = [Vec2::new(0.1, 0.0); L];
+    let r = s.sample(&diffusion(0.03), &gs, &ddim, &[], L, Start::Warm(&prev), &mut g, &mut []);
+    assert_eq!(r, Err(Error::InvalidConfig(ConfigError::DdimWarmStart)));
+    for (steps, guided) in [(0, 0), (10, 11), (1001, 10)] {
+        assert_eq!(ddim_config(steps, guided, DdimReward::Noisy).validate(), Err(ConfigError::DdimSteps));
+    }
+    // After the errors the sampler still samples.
+    s.sample(&diffusion(0.03), &gs, &ddim, &[], L, Start::Cold, &mut g, &mut []).unwrap();
+}
+
+#[test]
+fn an_end_point_field_samples_the_same_flow_as_its_velocity_field() {
+    // Guided, warm and cold: the end-point model's output turned into a velocity must give
+    // the velocity model's samples (up to rounding), so both parameterizations plan alike.
+    let h = Human::new(Vec2::new(2.0, 0.3), Vec2::new(-0.5, 0.0));
+    let sc = scene(&[h]);
+    let gs = GuidanceScene::new(&sc, &GuidanceParams::default(), Vec2::zeros(), 0).unwrap();
+    let cfg = SamplerConfig::default();
+    let (mut a, mut b) = (Box::new(GuidedSampler::<S, L>::new()), Box::new(GuidedSampler::<S, L>::new()));
+    let prev = [Vec2::new(0.09, 0.01); L];
+    for start in [Start::Cold, Start::Warm(&prev)] {
+        a.sample(&field(), &gs, &cfg, &[], L, start, &mut Gaussian::new(3), &mut []).unwrap();
+        b.sample(&GaussianEndpointField(field()), &gs, &cfg, &[], L, start, &mut Gaussian::new(3), &mut []).unwrap();
+        for i in 0..S {
+            for (x, y) in a.sequence(i).unwrap().iter().zip(b.sequence(i).unwrap()) {
+                assert!((x - y).norm() < 1e-4, "sample {i}: {x:?} against {y:?}");
+            }
+        }
+    }
+    // Under DDIM it is refused: it is not a diffusion model.
+    let r = b.sample(
+        &GaussianEndpointField(field()),
+        &gs,
+        &ddim_config(50, 10, DdimReward::Noisy),
+        &[],
+        L,
+        Start::Cold,
+        &mut Gaussian::new(3),
+        &mut [],
+    );
+    assert_eq!(r, Err(flowmppi_core::Error::InvalidModel(flowmppi_core::BlobError::Objective)));
 }

@@ -22,21 +22,96 @@
 //! (0.8 in the reference, so `z = 0.8·u + 0.2·ε`).
 //!
 //! Draw order (determinism): sample by sample, step by step, x before y.
+//!
+//! ## DDIM (the Diff-MPPI baselines, reference §7)
+//! With [`Generator::Ddim`] and an x0-predicting diffusion model
+//! ([`crate::prior::diffusion`]) the same loop denoises instead of integrating: `n` DDIM
+//! steps (η = 0) over the noise levels `t_i = ⌊T·(n − i)/n⌋`, from `x = ε ~ N(0, I)`. One
+//! step from `t` to `t'` (`a = ᾱ_t`, `a' = ᾱ_{t'}`):
+//! 1. `x̂0 = f_θ(x_t, goal, τ = 1 − t/T)`;
+//! 2. only in the last `guided_steps` steps: the CBF and goal gradients, taken on the noisy
+//!    `x_t` ([`DdimReward::Noisy`], the reference: "diffusion evaluates reward gradients on
+//!    noisy trajectories") or on `x̂0` ([`DdimReward::Predicted`]), history inpainted and
+//!    zeroed as above, rescaled to the size of `x̂0 − x_t` (the displacement still to go, the
+//!    counterpart of the flow's `(1 − τ)·v`), weighted and marked up as in steps 5–6, and
+//!    added to `x̂0`;
+//! 3. `ε̂ = (x_t − √a·x̂0)/√(1 − a)` (from the unguided `x̂0`), the history inpainted into the
+//!    guided `x̃0`, and `x_{t'} = √a'·x̃0 + √(1 − a')·ε̂` (at `t' = 0`, `x̃0` itself). So the
+//!    history slots of `x_t` carry the history noised to level `t`, as in training.
+//!
+//! A budget cut jumps straight to `x̃0`. DDIM starts cold only.
+//!
+//! A flow field that predicts its end point ([`Objective::FlowEndpoint`]) runs the flow loop
+//! above with `v = (ẑ1 − z)/(1 − τ)` computed from its output after step 2.
 
 use crate::{
-    ConfigError, Error, Vec2,
+    BlobError, ConfigError, Error, Vec2,
     budget::{Budget, Unlimited, Work},
     guidance::reward::{GuidanceParams, GuidanceScene, cbf_reward_grad_lanes, goal_reward_grad},
     math::lanes::LANES,
-    prior::VelocityField,
+    prior::{Objective, VelocityField},
     rng::Gaussian,
 };
 use heapless::Vec as HVec;
 
 /// Most entries of a flow-time schedule.
 pub const MAX_SCHEDULE: usize = 16;
+/// Most DDIM steps.
+pub const MAX_DDIM_STEPS: usize = 1000;
+/// The diffusion baselines' safety weights, one per block (reference §7: lower than the
+/// flow's `[0.1, 0.3, 0.5, 0.7, 0.9]`, "since diffusion evaluates reward gradients on noisy
+/// trajectories and otherwise tends to become overly conservative").
+pub const DIFFUSION_W_SAFE: [f32; 5] = [0.1, 0.2, 0.3, 0.4, 0.5];
+
+/// What turns noise into sequences.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Generator {
+    /// Euler integration of a flow-matching velocity field over the cold or warm schedule
+    /// (Algorithm 1; the CFM planners).
+    Flow,
+    /// DDIM denoising of an x0-predicting diffusion model (the Diff-MPPI baselines).
+    Ddim(DdimConfig),
+}
+
+/// Where DDIM evaluates the guidance rewards.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DdimReward {
+    /// On the noisy intermediate sequence `x_t` (the reference's diffusion baseline).
+    Noisy,
+    /// On the network's clean prediction `x̂0` (as the flow sampler does on `ẑ1`).
+    Predicted,
+}
+
+/// DDIM settings; [`Default`] is the reference (50 steps, the last 10 guided, rewards on the
+/// noisy sequence).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DdimConfig {
+    /// DDIM steps from `t = T` to 0 (η = 0).
+    pub steps: usize,
+    /// How many of the last steps are guided (≤ `steps`).
+    pub guided_steps: usize,
+    /// Where the rewards are evaluated.
+    pub reward_on: DdimReward,
+}
+
+impl Default for DdimConfig {
+    fn default() -> Self {
+        Self { steps: 50, guided_steps: 10, reward_on: DdimReward::Noisy }
+    }
+}
 /// Most guidance blocks (distinct `w_safe` values).
 pub const MAX_BLOCKS: usize = 8;
+
+/// One DDIM step's coefficients: `√a`, `1/√(1−a)`, `√a'`, `√(1−a')`, and whether the
+/// rewards see the noisy sequence.
+#[derive(Debug, Clone, Copy)]
+struct DdimMix {
+    sa: f32,
+    inv_sn: f32,
+    sa1: f32,
+    sn1: f32,
+    noisy: bool,
+}
 
 /// How guidance gradients are scaled before they are added to the velocity.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -66,6 +141,8 @@ pub struct SamplerConfig {
     pub history: usize,
     /// Reward parameters (scale, radius, α, top-k weights).
     pub guidance: GuidanceParams,
+    /// Flow integration (the schedules above) or DDIM denoising.
+    pub generator: Generator,
 }
 
 fn hvec<const C: usize>(xs: &[f32]) -> HVec<f32, C> {
@@ -87,6 +164,7 @@ impl Default for SamplerConfig {
             rescale: GradRescale::BatchNorm,
             history: 10,
             guidance: GuidanceParams::default(),
+            generator: Generator::Flow,
         }
     }
 }
@@ -94,7 +172,8 @@ impl Default for SamplerConfig {
 impl SamplerConfig {
     /// Checks every field: both schedules increase strictly within [0, 1], have ≥ 2 entries
     /// and end at 1; there is at least one block and every weight is finite; the markup is
-    /// positive; the guidance parameters are valid ([`GuidanceParams::validate`]).
+    /// positive; DDIM has 1 to [`MAX_DDIM_STEPS`] steps, at most all guided; the guidance
+    /// parameters are valid ([`GuidanceParams::validate`]).
     ///
     /// # Errors
     /// The first field out of range, in declaration order.
@@ -120,6 +199,11 @@ impl SamplerConfig {
         if !(self.markup.is_finite() && self.markup > 0.0) {
             return Err(ConfigError::Markup);
         }
+        if let Generator::Ddim(d) = self.generator
+            && (!(1..=MAX_DDIM_STEPS).contains(&d.steps) || d.guided_steps > d.steps)
+        {
+            return Err(ConfigError::DdimSteps);
+        }
         self.guidance.validate()
     }
 }
@@ -138,6 +222,7 @@ pub struct GuidedSampler<const S: usize, const H: usize> {
     tmp2: [Vec2; H],
     len: usize,
     steps: usize,
+    guided_steps: usize,
     scheduled: usize,
 }
 
@@ -177,6 +262,7 @@ impl<const S: usize, const H: usize> GuidedSampler<S, H> {
             tmp2: z,
             len: 0,
             steps: 0,
+            guided_steps: 0,
             scheduled: 0,
         }
     };
@@ -245,14 +331,23 @@ impl<const S: usize, const H: usize> GuidedSampler<S, H> {
         if history.iter().any(|h| !(h.x.is_finite() && h.y.is_finite())) {
             return Err(Error::NonFiniteInput);
         }
-        let schedule: &[f32] = match start {
-            Start::Cold => {
+        // The DDIM schedule, when denoising (and the model must be a diffusion model).
+        // An end-point flow field's output becomes a velocity after each evaluation.
+        let endpoint = field.objective() == Objective::FlowEndpoint;
+        let ddim = match (cfg.generator, field.objective()) {
+            (Generator::Flow, Objective::Flow | Objective::FlowEndpoint) => None,
+            (Generator::Ddim(d), Objective::Diffusion(sched)) => Some((d, sched)),
+            _ => return Err(Error::InvalidModel(BlobError::Objective)),
+        };
+        let schedule: &[f32] = match (start, ddim) {
+            (Start::Cold, _) => {
                 for row in self.z.iter_mut() {
                     rng.fill_vec2(&mut row[..len]);
                 }
                 &cfg.cold_schedule
             }
-            Start::Warm(prev) => {
+            (Start::Warm(_), Some(_)) => return Err(Error::InvalidConfig(ConfigError::DdimWarmStart)),
+            (Start::Warm(prev), None) => {
                 if prev.len() < len {
                     return Err(Error::BufferTooSmall);
                 }
@@ -269,30 +364,79 @@ impl<const S: usize, const H: usize> GuidedSampler<S, H> {
                 &cfg.warm_schedule
             }
         };
+        let n_steps = match ddim {
+            Some((d, _)) => d.steps,
+            None => schedule.len() - 1,
+        };
         self.len = len;
         self.steps = 0;
-        self.scheduled = schedule.len() - 1;
+        self.guided_steps = 0;
+        self.scheduled = n_steps;
         let goal = scene.goal() - scene.origin();
         let blocks = cfg.w_safe.len();
-        for i in 0..schedule.len() - 1 {
-            let tau = schedule[i];
-            let mut dtau = schedule[i + 1] - tau;
-            for row in self.z.iter_mut() {
-                row[..nh].copy_from_slice(history);
+        for i in 0..n_steps {
+            let last = i + 1 == n_steps;
+            // This step: flow time (the network's time input), Euler step, and for DDIM the
+            // mixing coefficients of x_t and x_t' and whether it is guided.
+            let (tau, mut dtau, mix, guided) = match ddim {
+                None => (schedule[i], schedule[i + 1] - schedule[i], None, true),
+                Some((d, sched)) => {
+                    let (t, t1) = (sched.ddim_level(i, d.steps), sched.ddim_level(i + 1, d.steps));
+                    let (a, a1) = (sched.alpha_bar(t), sched.alpha_bar(t1));
+                    let m = DdimMix {
+                        sa: libm::sqrtf(a),
+                        inv_sn: 1.0 / libm::sqrtf(1.0 - a),
+                        sa1: libm::sqrtf(a1),
+                        sn1: libm::sqrtf(1.0 - a1),
+                        noisy: d.reward_on == DdimReward::Noisy,
+                    };
+                    (sched.flow_time(t), 0.0, Some(m), i + d.guided_steps >= d.steps)
+                }
+            };
+            // Flow: the clean history in z. DDIM keeps the noised history of the last update
+            // (`√a'·h + √(1−a')·ε̂`), which is what the network was trained to see.
+            if mix.is_none() {
+                for row in self.z.iter_mut() {
+                    row[..nh].copy_from_slice(history);
+                }
             }
             self.eval_field(field, goal, tau, scratch)?;
+            if endpoint {
+                // v = (ẑ1 − z)/(1 − τ); τ < 1 at every evaluation (a schedule ends at 1).
+                let k = 1.0 / (1.0 - tau);
+                for (zr, vr) in self.z.iter().zip(self.v.iter_mut()) {
+                    for (zt, vt) in zr[..len].iter().zip(vr[..len].iter_mut()) {
+                        *vt = (*vt - *zt) * k;
+                    }
+                }
+            }
             let (mut v2, mut gc2, mut gg2) = (0.0f32, 0.0f32, 0.0f32);
             // LANES one-jump estimates at a time share one CBF pass; every sum still runs
             // sample by sample. A short last group repeats its last sample into spare rows.
             for first in (0..S).step_by(LANES) {
+                if !guided {
+                    break;
+                }
                 let real = (S - first).min(LANES);
                 for (l, est) in self.est.iter_mut().enumerate() {
                     let b = first + l.min(real - 1);
                     let (z, v) = (&self.z[b][..len], &self.v[b][..len]);
-                    for t in 0..len {
-                        est[t] = z[t] + v[t] * (1.0 - tau);
-                        if l < real {
-                            v2 += v[t].norm_squared();
+                    match mix {
+                        None => {
+                            for t in 0..len {
+                                est[t] = z[t] + v[t] * (1.0 - tau);
+                                if l < real {
+                                    v2 += v[t].norm_squared();
+                                }
+                            }
+                        }
+                        Some(m) => {
+                            for t in 0..len {
+                                est[t] = if m.noisy { z[t] } else { v[t] };
+                                if l < real {
+                                    v2 += (v[t] - z[t]).norm_squared();
+                                }
+                            }
                         }
                     }
                     est[..nh].copy_from_slice(history);
@@ -315,12 +459,14 @@ impl<const S: usize, const H: usize> GuidedSampler<S, H> {
                     gg2 += (len - nh) as f32 * self.g_goal[b].norm_squared();
                 }
             }
-            // The budget hears of every step; a cut one jumps to τ = 1 and ends the schedule.
-            let cut = budget.spend(Work::FlowStep { evaluations: S as u32 }) && i + 2 < schedule.len();
+            // The budget hears of every step; a cut one jumps to τ = 1 (DDIM: to x̃0) and
+            // ends the schedule.
+            let cut = budget.spend(Work::FlowStep { evaluations: S as u32 }) && !last;
             if cut {
                 dtau = 1.0 - tau;
             }
             let (kc, kg) = match cfg.rescale {
+                _ if !guided => (0.0, 0.0),
                 GradRescale::BatchNorm => {
                     let vn = crate::math::lanes::sqrt(v2);
                     (vn / (crate::math::lanes::sqrt(gc2) + 1e-8), vn / (crate::math::lanes::sqrt(gg2) + 1e-8))
@@ -331,14 +477,37 @@ impl<const S: usize, const H: usize> GuidedSampler<S, H> {
                 let ws = cfg.w_safe[Self::block_of(b, blocks)] * kc;
                 let gg = self.g_goal[b] * (cfg.goal_weight * kg);
                 let mut markup = 1.0f32;
-                for t in (0..len).rev() {
-                    let goal_term = if t >= nh { gg } else { Vec2::zeros() };
-                    let vt = self.v[b][t] + goal_term + self.g_cbf[b][t] * (ws * markup);
-                    self.z[b][t] += vt * dtau;
-                    markup *= cfg.markup;
+                match mix {
+                    None => {
+                        for t in (0..len).rev() {
+                            let goal_term = if t >= nh { gg } else { Vec2::zeros() };
+                            let vt = self.v[b][t] + goal_term + self.g_cbf[b][t] * (ws * markup);
+                            self.z[b][t] += vt * dtau;
+                            markup *= cfg.markup;
+                        }
+                    }
+                    Some(m) => {
+                        // x̂0 in v; x_t in z. Unguided steps add nothing (kc = kg = 0 would
+                        // still multiply stale gradients: skip them).
+                        let (sa1, sn1) = if cut { (1.0, 0.0) } else { (m.sa1, m.sn1) };
+                        for t in (0..len).rev() {
+                            let x0 = self.v[b][t];
+                            let eps = (self.z[b][t] - x0 * m.sa) * m.inv_sn;
+                            let guided_x0 = if t < nh {
+                                history[t]
+                            } else if guided {
+                                x0 + gg + self.g_cbf[b][t] * (ws * markup)
+                            } else {
+                                x0
+                            };
+                            self.z[b][t] = guided_x0 * sa1 + eps * sn1;
+                            markup *= cfg.markup;
+                        }
+                    }
                 }
             }
             self.steps = i + 1;
+            self.guided_steps += guided as usize;
             if cut {
                 break;
             }
@@ -396,6 +565,12 @@ impl<const S: usize, const H: usize> GuidedSampler<S, H> {
     /// Flow steps the last batch ran (its schedule's length less one, unless a budget cut it).
     pub fn flow_steps(&self) -> usize {
         self.steps
+    }
+
+    /// Steps of the last batch whose rewards and gradients were computed (all of them for the
+    /// flow; DDIM's last `guided_steps`).
+    pub fn guided_steps(&self) -> usize {
+        self.guided_steps
     }
 
     /// Whether a budget cut the last batch's schedule short.

@@ -16,11 +16,11 @@
 
 use super::{Plan, Planner};
 use crate::{
-    ConfigError, DT, Error, Observation, Robot, RobotKind, RobotModel, RobotState, Scene, Vec2,
+    BlobError, ConfigError, DT, Error, Observation, Robot, RobotKind, RobotModel, RobotState, Scene, Vec2,
     budget::{Budget, Unlimited},
     guidance::reward::{GuidanceScene, WorldToModel},
-    guidance::sampler::{GuidedSampler, SamplerConfig, Start},
-    prior::{Scratch, VelocityField},
+    guidance::sampler::{DIFFUSION_W_SAFE, DdimConfig, Generator, GuidedSampler, SamplerConfig, Start},
+    prior::{Objective, Scratch, VelocityField},
     refine::cost::CostParams,
     refine::mppi::{HorizonMode, ModeSelectiveMppi, MppiParams},
     rng::Gaussian,
@@ -142,17 +142,44 @@ impl CfmPlannerConfig {
     /// 1 m apart, MPPI goal and terminal weights 1.2, proximity cap 10⁴, and for the double
     /// integrator a 0.6 m proximity radius ([`CostParams::tuned_for`]).
     pub fn tuned(kind: RobotKind, refinement: Refinement) -> Self {
-        let mut c = Self::reference(kind, refinement);
-        for w in c.sampler.w_safe.iter_mut() {
+        Self::reference(kind, refinement).tune(kind)
+    }
+
+    /// The tuned settings of [`CfmPlannerConfig::tuned`] written over `self`: every `w_safe`
+    /// × 2.5, and the rest replaced.
+    fn tune(mut self, kind: RobotKind) -> Self {
+        for w in self.sampler.w_safe.iter_mut() {
             *w *= 2.5;
         }
-        c.sampler.goal_weight = 0.3;
-        c.arrival_speed = 1.2;
-        c.diversity_m = 1.0;
-        c.cost = CostParams::tuned_for(kind);
-        c.cost.goal_weight = 1.2;
-        c.cost.terminal_weight = 1.2;
-        c
+        self.sampler.goal_weight = 0.3;
+        self.arrival_speed = 1.2;
+        self.diversity_m = 1.0;
+        self.cost = CostParams::tuned_for(kind);
+        self.cost.goal_weight = 1.2;
+        self.cost.terminal_weight = 1.2;
+        self
+    }
+
+    /// This configuration with the diffusion baselines' prior (reference §7): DDIM
+    /// ([`DdimConfig::default`]: 50 steps, the last 10 guided, rewards on the noisy sequence),
+    /// the safety weights [`DIFFUSION_W_SAFE`], and no warm start. Needs a diffusion model.
+    pub fn diffusion(mut self) -> Self {
+        self.sampler.generator = Generator::Ddim(DdimConfig::default());
+        self.sampler.w_safe = DIFFUSION_W_SAFE.iter().copied().collect();
+        self.warm = None;
+        self
+    }
+
+    /// Diff-MPPI in the reference configuration: [`CfmPlannerConfig::reference`] with
+    /// [`CfmPlannerConfig::diffusion`] (`configs/reference.toml`'s `[planner.diff-mppi*]`).
+    pub fn reference_diffusion(kind: RobotKind, refinement: Refinement) -> Self {
+        Self::reference(kind, refinement).diffusion()
+    }
+
+    /// Diff-MPPI in the tuned default: the diffusion reference with the tuned settings of
+    /// [`CfmPlannerConfig::tuned`] written over it (so `w_safe` = [`DIFFUSION_W_SAFE`] × 2.5).
+    pub fn tuned_diffusion(kind: RobotKind, refinement: Refinement) -> Self {
+        Self::reference_diffusion(kind, refinement).tune(kind)
     }
 
     /// Checks every field (sampler, per-mode MPPI, costs, horizon, K*).
@@ -179,6 +206,9 @@ impl CfmPlannerConfig {
         }
         if self.diversity_steps == 0 {
             return Err(ConfigError::DiversitySteps);
+        }
+        if matches!(self.sampler.generator, Generator::Ddim(_)) && self.warm.is_some() {
+            return Err(ConfigError::DdimWarmStart);
         }
         Ok(())
     }
@@ -262,6 +292,14 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         cfg.validate()?;
         if Self::scratch_needed(field) > W {
             return Err(Error::BufferTooSmall);
+        }
+        // A flow field (either output) for the flow generator, a diffusion model for DDIM.
+        let fits = matches!(
+            (cfg.sampler.generator, field.objective()),
+            (Generator::Flow, Objective::Flow | Objective::FlowEndpoint) | (Generator::Ddim(_), Objective::Diffusion(_))
+        );
+        if !fits {
+            return Err(Error::InvalidModel(BlobError::Objective));
         }
         Ok(())
     }
@@ -661,11 +699,24 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
     }
 
     fn name(&self) -> &'static str {
-        self.cfg.refinement.planner_name()
+        match (self.cfg.sampler.generator, self.cfg.refinement) {
+            (Generator::Flow, r) => r.planner_name(),
+            (Generator::Ddim(_), Refinement::None) => "diff",
+            (Generator::Ddim(_), Refinement::Joint) => "diff-mppi",
+            (Generator::Ddim(_), Refinement::ModeSelective) => "diff-mppi-star",
+        }
     }
 
     fn last_step_cut(&self) -> bool {
         self.cut
+    }
+
+    fn prior_work(&self) -> super::PriorWork {
+        let n = S as u32;
+        super::PriorWork {
+            evaluations: n * self.sampler.flow_steps() as u32,
+            guided: n * self.sampler.guided_steps() as u32,
+        }
     }
 
     fn candidates(&self, visit: &mut dyn FnMut(usize, &[Vec2])) {

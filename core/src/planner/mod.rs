@@ -65,6 +65,27 @@ pub trait Planner {
     fn last_step_intervened(&self) -> bool {
         false
     }
+
+    /// What the generative prior did in the last step ([`PriorWork`]); nothing for planners
+    /// without one.
+    fn prior_work(&self) -> PriorWork {
+        PriorWork::NONE
+    }
+}
+
+/// The generative prior's work in one planning step: how the flow and diffusion planners
+/// compare in cost (the paper's Fig. 7 argument).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct PriorWork {
+    /// Network evaluations: samples × flow (or DDIM) steps.
+    pub evaluations: u32,
+    /// Reward-gradient evaluations: samples × guided steps.
+    pub guided: u32,
+}
+
+impl PriorWork {
+    /// No prior.
+    pub const NONE: Self = Self { evaluations: 0, guided: 0 };
 }
 
 /// A boxed planner is a planner (host builds, e.g. to put a filter after any planner).
@@ -90,6 +111,9 @@ impl<P: Planner + ?Sized> Planner for std::boxed::Box<P> {
     }
     fn last_step_intervened(&self) -> bool {
         (**self).last_step_intervened()
+    }
+    fn prior_work(&self) -> PriorWork {
+        (**self).prior_work()
     }
 }
 
@@ -166,7 +190,17 @@ impl CfmPlannerConfig {
     /// [`MCU_COLD_SCHEDULE`], [`MCU_WARM_SCHEDULE`], [`MCU_MODES`] modes and
     /// [`MCU_MODE_SAMPLES`] rollouts per mode.
     pub fn mcu(kind: crate::RobotKind, refinement: Refinement) -> Self {
-        let mut c = Self::tuned(kind, refinement);
+        Self::tuned(kind, refinement).at_mcu_size()
+    }
+
+    /// Diff-MPPI at the microcontroller's size: [`CfmPlannerConfig::tuned_diffusion`] with
+    /// the settings [`CfmPlannerConfig::mcu`] changes (the flow schedules unused by DDIM).
+    pub fn mcu_diffusion(kind: crate::RobotKind, refinement: Refinement) -> Self {
+        Self::tuned_diffusion(kind, refinement).at_mcu_size()
+    }
+
+    fn at_mcu_size(self) -> Self {
+        let mut c = self;
         c.sampler.cold_schedule = MCU_COLD_SCHEDULE.iter().copied().collect();
         c.sampler.warm_schedule = MCU_WARM_SCHEDULE.iter().copied().collect();
         c.modes = MCU_MODES;

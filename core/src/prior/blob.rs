@@ -27,7 +27,10 @@
 //! Hyper-parameters and tensor order (`weight`/`bias` are a linear layer's `W` (out × in) and
 //! `b`; `M` = matrix record, `V` = vector record):
 //!
-//! - **MLP** (`arch = 1`), hyper-parameters `[max_len, hidden, layers, n_freq]`, with
+//! - **MLP** (`arch = 1`), hyper-parameters `[max_len, hidden, layers, n_freq]` for a flow
+//!   field (velocity), `[…, 1]` for a flow field that predicts the end point `z1`, or
+//!   `[…, 2, T, s·10⁶]` for an x0-predicting diffusion model with that cosine schedule
+//!   ([`super::diffusion`]); the tensors are the same for all three, with
 //!   `E = 2·n_freq + 1` conditioning features: for `i` in `0..layers`:
 //!   `layers.i.weight` M (hidden × in_i, `in_0 = 2·max_len + 2`, else hidden),
 //!   `layers.i.bias` V (hidden), `layers.i.cond.weight` M (hidden × E),
@@ -46,6 +49,7 @@
 //! [`tensor_specs`] lists the same order programmatically (the exporter uses it), so the
 //! writer and the reader cannot drift apart silently; a round-trip test checks both.
 
+use super::diffusion::{DiffusionSchedule, Objective};
 use super::quant::{F32s, Linear, Matrix, Weights};
 use crate::BlobError;
 
@@ -67,8 +71,17 @@ pub const KIND_VECTOR: u8 = 0;
 pub const KIND_F32_MATRIX: u8 = 1;
 /// Tensor record kind: `int8` matrix with per-row scales.
 pub const KIND_I8_MATRIX: u8 = 2;
-/// Number of hyper-parameters of the MLP.
+/// Number of hyper-parameters of the MLP flow field.
 pub const MLP_HPARAMS: usize = 4;
+/// Most hyper-parameters of an MLP: the flow field's four, then an objective code
+/// ([`OBJECTIVE_FLOW_ENDPOINT`], or [`OBJECTIVE_DIFFUSION`] followed by the training noise
+/// levels `T` and the cosine offset `s` in millionths; [`super::diffusion`]).
+pub const MLP_MAX_HPARAMS: usize = 7;
+/// Objective code of an MLP that predicts the flow's end point `z1` instead of its velocity
+/// (5 hyper-parameters).
+pub const OBJECTIVE_FLOW_ENDPOINT: u32 = 1;
+/// Objective code of an x0-predicting diffusion MLP (7 hyper-parameters).
+pub const OBJECTIVE_DIFFUSION: u32 = 2;
 /// Number of hyper-parameters of the transformer.
 pub const TRANSFORMER_HPARAMS: usize = 7;
 /// Largest dimension (sequence length, width) a blob may declare; guards size arithmetic.
@@ -231,9 +244,7 @@ fn dim(x: u32) -> Result<usize, BlobError> {
 }
 
 pub(crate) fn check_mlp(hp: &[u32]) -> Result<MlpHparams, BlobError> {
-    if hp.len() != MLP_HPARAMS {
-        return Err(BlobError::Hyperparameters);
-    }
+    mlp_objective(hp)?;
     let h = MlpHparams { max_len: dim(hp[0])?, hidden: dim(hp[1])?, layers: dim(hp[2])?, n_freq: dim(hp[3])? };
     if h.layers > super::MAX_LAYERS {
         return Err(BlobError::Capacity);
@@ -242,6 +253,29 @@ pub(crate) fn check_mlp(hp: &[u32]) -> Result<MlpHparams, BlobError> {
         return Err(BlobError::Hyperparameters);
     }
     Ok(h)
+}
+
+/// The training objective an MLP blob's hyper-parameters declare (see [`MLP_MAX_HPARAMS`]).
+pub(crate) fn mlp_objective(hp: &[u32]) -> Result<Objective, BlobError> {
+    match hp {
+        [_, _, _, _] => Ok(Objective::Flow),
+        [_, _, _, _, OBJECTIVE_FLOW_ENDPOINT] => Ok(Objective::FlowEndpoint),
+        [_, _, _, _, OBJECTIVE_DIFFUSION, t, s] => {
+            DiffusionSchedule::from_hparams(*t, *s).map(Objective::Diffusion).ok_or(BlobError::Hyperparameters)
+        }
+        _ => Err(BlobError::Hyperparameters),
+    }
+}
+
+/// The hyper-parameters after the MLP's four that declare `objective` (what the exporter
+/// writes).
+pub fn objective_hparams(objective: Objective) -> heapless::Vec<u32, 3> {
+    let codes: &[u32] = match objective {
+        Objective::Flow => &[],
+        Objective::FlowEndpoint => &[OBJECTIVE_FLOW_ENDPOINT],
+        Objective::Diffusion(d) => &[OBJECTIVE_DIFFUSION, d.steps, d.s_micro()],
+    };
+    codes.iter().copied().collect()
 }
 
 pub(crate) fn check_transformer(hp: &[u32]) -> Result<TransformerHparams, BlobError> {

@@ -1,6 +1,7 @@
 //! The MLP velocity field (see the [module docs](super) for the architecture).
 
 use super::blob::{self, Cursor, Header, MlpHparams};
+use super::diffusion::Objective;
 use super::intdot;
 use super::quant::{Linear, Matrix, Weights};
 use super::{MAX_LAYERS, VelocityField, check_args, time_features};
@@ -17,6 +18,7 @@ struct Layer<'a> {
 #[derive(Debug, Clone)]
 pub struct Mlp<'a> {
     hp: MlpHparams,
+    objective: Objective,
     layers: heapless::Vec<Layer<'a>, MAX_LAYERS>,
     out: Linear<'a>,
     skip: Linear<'a>,
@@ -34,15 +36,18 @@ impl<'a> Mlp<'a> {
     }
 
     pub(crate) fn from_header(h: &Header<'a>) -> Result<Self, BlobError> {
-        let mut hp = [0u32; blob::MLP_HPARAMS];
-        if h.n_hparams() != hp.len() {
+        let mut buf = [0u32; blob::MLP_MAX_HPARAMS];
+        let n = h.n_hparams();
+        if !(blob::MLP_HPARAMS..=blob::MLP_MAX_HPARAMS).contains(&n) {
             return Err(BlobError::Hyperparameters);
         }
-        for (i, v) in hp.iter_mut().enumerate() {
+        for (i, v) in buf[..n].iter_mut().enumerate() {
             *v = h.hp(i);
         }
-        let p = blob::check_mlp(&hp)?;
-        if h.n_tensors != blob::tensor_count(blob::ARCH_MLP, &hp)? {
+        let hp = &buf[..n];
+        let p = blob::check_mlp(hp)?;
+        let objective = blob::mlp_objective(hp)?;
+        if h.n_tensors != blob::tensor_count(blob::ARCH_MLP, hp)? {
             return Err(BlobError::TensorCount);
         }
         let mut c = Cursor::new(h);
@@ -58,12 +63,17 @@ impl<'a> Mlp<'a> {
         let out = c.linear(2 * p.max_len, p.hidden)?;
         let skip = c.linear(2 * p.max_len, e)?;
         c.finish(h.n_tensors)?;
-        Ok(Self { hp: p, layers, out, skip, int8: h.format == blob::FORMAT_INT8 })
+        Ok(Self { hp: p, objective, layers, out, skip, int8: h.format == blob::FORMAT_INT8 })
     }
 
     /// The hyper-parameters.
     pub fn hparams(&self) -> MlpHparams {
         self.hp
+    }
+
+    /// What the output means: a flow velocity or a diffusion model's x0 prediction.
+    pub fn objective(&self) -> Objective {
+        self.objective
     }
 
     /// `true` for int8 weights.
@@ -223,6 +233,9 @@ fn relu(x: f32) -> f32 {
 }
 
 impl VelocityField for Mlp<'_> {
+    fn objective(&self) -> Objective {
+        self.objective
+    }
     fn max_len(&self) -> usize {
         self.hp.max_len
     }

@@ -41,12 +41,14 @@
 //! multiply-add, so the host and a Cortex-M give the same bits.
 
 pub mod blob;
+pub mod diffusion;
 mod intdot;
 mod mlp;
 pub mod quant;
 mod transformer;
 
 pub use blob::{MlpHparams, TensorSpec, TransformerHparams};
+pub use diffusion::{DiffusionSchedule, Objective};
 pub use mlp::Mlp;
 pub use transformer::Transformer;
 
@@ -72,6 +74,13 @@ pub const MAX_LAYERS: usize = 8;
 pub trait VelocityField {
     /// Longest sequence the model accepts.
     fn max_len(&self) -> usize;
+
+    /// What the output means ([`Objective::Flow`] unless the model says otherwise): the
+    /// guided sampler integrates a flow field and denoises a diffusion model, and refuses a
+    /// model whose objective is not the one its configuration asks for.
+    fn objective(&self) -> Objective {
+        Objective::Flow
+    }
 
     /// `f32`s of scratch one call with sequences of length `len` needs (any batch size).
     fn scratch_len(&self, len: usize) -> usize;
@@ -231,6 +240,12 @@ impl<'a> Field<'a> {
 }
 
 impl VelocityField for Field<'_> {
+    fn objective(&self) -> Objective {
+        match self {
+            Field::Mlp(m) => m.objective(),
+            Field::Transformer(_) => Objective::Flow,
+        }
+    }
     fn max_len(&self) -> usize {
         match self {
             Field::Mlp(m) => m.max_len(),

@@ -38,6 +38,7 @@ use crate::planners;
 use anyhow::{Context, Result, anyhow, bail};
 use flowmppi_core::{
     RobotKind,
+    guidance::sampler::DdimConfig,
     planner::{CfmPlannerConfig, MppiPlannerConfig, Refinement},
 };
 use schema::{ExtendsKey, KeyError, Layer, Settings, SizeKey};
@@ -155,7 +156,21 @@ pub fn reference_settings(kind: RobotKind) -> Settings {
         anytime: crate::anytime::AnytimeParams::OFF,
         w_safe_scale: 1.0,
         warm_tau: None,
+        ddim: DdimConfig::default(),
     }
+}
+
+/// The reference values of `planner` for `kind`: [`reference_settings`], and for the
+/// diffusion baselines (`diff-mppi`, `diff-mppi-star`) the paper's DDIM sampling
+/// (`CfmPlannerConfig::diffusion`: 50 steps, the last 10 guided, `w_safe` =
+/// `[0.1, 0.2, 0.3, 0.4, 0.5]`, cold at every step).
+pub fn reference_settings_for(planner: &str, kind: RobotKind) -> Settings {
+    let mut s = reference_settings(kind);
+    if planners::is_diffusion(planner) {
+        let d = CfmPlannerConfig::reference_diffusion(kind, Refinement::ModeSelective);
+        (s.sampler, s.warm) = (d.sampler, d.warm);
+    }
+    s
 }
 
 /// Splits `KEY=VALUE` and parses the value as TOML (a bare word that is not TOML is a string:
@@ -280,7 +295,7 @@ impl PlannerConfig {
     pub fn settings(&self, planner: &str, kind: RobotKind) -> Result<Settings> {
         let robot = kind.name();
         let ctx = |e: KeyError| anyhow!("config {} ({planner}, {robot}): {e}", self.label.name);
-        let mut s = reference_settings(kind);
+        let mut s = reference_settings_for(planner, kind);
         let base = self.base.as_ref().map(|b| layers_for(b, planner, robot)).unwrap_or_default();
         let layers = base
             .into_iter()
@@ -349,13 +364,17 @@ impl Settings {
     /// Every setting as a layer (a complete file).
     pub fn to_layer(&self) -> Layer {
         use flowmppi_core::{
-            guidance::sampler::GradRescale,
+            guidance::sampler::{DdimReward, Generator, GradRescale},
             planner::{FrameAxis, WarmSource},
             refine::mppi::HorizonMode,
         };
         use schema::*;
         let c = &self.cost;
         let g = &self.sampler.guidance;
+        let ddim = match self.sampler.generator {
+            Generator::Flow => None,
+            Generator::Ddim(d) => Some(d),
+        };
         Layer {
             extends: None,
             // Only at "mcu", so that the resolved text of a paper-size configuration (and the
@@ -392,6 +411,17 @@ impl Settings {
                 }),
                 history: Some(self.sampler.history),
                 arrival_speed: Some(self.arrival_speed),
+                // Written only for DDIM, so that a flow planner's resolved text stays as it was.
+                generator: match self.sampler.generator {
+                    Generator::Flow => None,
+                    Generator::Ddim(_) => Some(GeneratorKey::Ddim),
+                },
+                ddim_steps: ddim.map(|d| d.steps),
+                ddim_guided_steps: ddim.map(|d| d.guided_steps),
+                ddim_reward: ddim.map(|d| match d.reward_on {
+                    DdimReward::Noisy => DdimRewardKey::Noisy,
+                    DdimReward::Predicted => DdimRewardKey::Predicted,
+                }),
             }),
             guidance: Some(GuidanceKeys {
                 scale: Some(g.scale),

@@ -7,7 +7,7 @@
 use flowmppi_core::{
     ConfigError, Vec2,
     guidance::reward::TOP_K,
-    guidance::sampler::{GradRescale, MAX_BLOCKS, MAX_SCHEDULE, SamplerConfig},
+    guidance::sampler::{DdimConfig, DdimReward, Generator, GradRescale, MAX_BLOCKS, MAX_SCHEDULE, SamplerConfig},
     planner::{FrameAxis, WarmSource},
     refine::cost::CostParams,
     refine::mppi::{HorizonMode, MppiParams},
@@ -154,6 +154,37 @@ pub struct SamplerKeys {
     /// Average speed, m/s, at which the samples are asked to reach the goal before holding
     /// still; 0 (the reference) asks them to arrive at the horizon's end.
     pub arrival_speed: Option<f32>,
+    /// `"flow"` (integrate a flow-matching field over the schedules above; the CFM planners)
+    /// or `"ddim"` (denoise an x0-predicting diffusion model; the Diff-MPPI planners, whose
+    /// reference this is).
+    pub generator: Option<GeneratorKey>,
+    /// DDIM steps from pure noise to data, η = 0 (50; at most 1000).
+    pub ddim_steps: Option<usize>,
+    /// How many of the last DDIM steps are guided (10).
+    pub ddim_guided_steps: Option<usize>,
+    /// Where DDIM evaluates the rewards: `"noisy"` (the intermediate sequence, the
+    /// reference's diffusion baseline) or `"predicted"` (the network's clean estimate).
+    pub ddim_reward: Option<DdimRewardKey>,
+}
+
+/// `sampler.generator`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GeneratorKey {
+    /// Flow matching, Euler steps.
+    Flow,
+    /// DDIM over a diffusion model.
+    Ddim,
+}
+
+/// `sampler.ddim_reward`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DdimRewardKey {
+    /// On `x_t`.
+    Noisy,
+    /// On `x̂0`.
+    Predicted,
 }
 
 /// `sampler.rescale`.
@@ -308,6 +339,9 @@ pub struct Settings {
     /// `warm.tau` in force, unless a later layer gave a warm schedule (applied by
     /// [`Settings::finish`]).
     pub warm_tau: Option<f32>,
+    /// The DDIM settings in force (`sampler.ddim_*`), used when `sampler.generator` is DDIM
+    /// (applied by [`Settings::finish`]).
+    pub ddim: DdimConfig,
 }
 
 impl Settings {
@@ -321,6 +355,9 @@ impl Settings {
             *w *= self.w_safe_scale;
         }
         self.w_safe_scale = 1.0;
+        if let Generator::Ddim(_) = self.sampler.generator {
+            self.sampler.generator = Generator::Ddim(self.ddim);
+        }
         if let Some(tau) = self.warm_tau.take() {
             let mut sched = heapless::Vec::new();
             let later = self.sampler.cold_schedule.iter().copied().filter(|&t| t > tau);
@@ -432,6 +469,20 @@ impl Layer {
             set(&mut c.markup, sm.markup);
             set(&mut c.history, sm.history);
             set(&mut s.arrival_speed, sm.arrival_speed);
+            set(&mut s.ddim.steps, sm.ddim_steps);
+            set(&mut s.ddim.guided_steps, sm.ddim_guided_steps);
+            if let Some(r) = sm.ddim_reward {
+                s.ddim.reward_on = match r {
+                    DdimRewardKey::Noisy => DdimReward::Noisy,
+                    DdimRewardKey::Predicted => DdimReward::Predicted,
+                };
+            }
+            if let Some(g) = sm.generator {
+                c.generator = match g {
+                    GeneratorKey::Flow => Generator::Flow,
+                    GeneratorKey::Ddim => Generator::Ddim(s.ddim),
+                };
+            }
             if let Some(r) = sm.rescale {
                 c.rescale = match r {
                     RescaleKey::BatchNorm => GradRescale::BatchNorm,

@@ -14,8 +14,13 @@ fn reference_file_is_the_cores_reference_for_every_robot_and_planner() {
         for name in planners::NAMES {
             for c in [PlannerConfig::reference(), empty.clone()] {
                 let s = c.settings(name, kind).unwrap();
+                let want = if planners::is_diffusion(name) {
+                    CfmPlannerConfig::reference_diffusion
+                } else {
+                    CfmPlannerConfig::reference
+                };
                 for r in [Refinement::None, Refinement::Joint, Refinement::ModeSelective] {
-                    assert_eq!(s.cfm(r), CfmPlannerConfig::reference(kind, r), "{name} {kind:?}");
+                    assert_eq!(s.cfm(r), want(kind, r), "{name} {kind:?}");
                 }
                 assert_eq!(s.mppi_planner(), MppiPlannerConfig::reference(kind), "{name} {kind:?}");
             }
@@ -23,12 +28,16 @@ fn reference_file_is_the_cores_reference_for_every_robot_and_planner() {
     }
 }
 
-/// Checks that `c` resolves, for every robot, to `mppi(kind)` for plain MPPI and to
-/// `cfm(kind, r)` for every CFM planner and refinement, at size `size`.
+type CfmOf = fn(RobotKind, Refinement) -> CfmPlannerConfig;
+
+/// Checks that `c` resolves, for every robot, to `mppi(kind)` for plain MPPI, to
+/// `cfm(kind, r)` for every CFM planner and refinement, and to `diff(kind, r)` for the
+/// diffusion baselines, at size `size`.
 fn assert_resolves_to(
     c: &PlannerConfig,
     size: SizeKey,
-    cfm: fn(RobotKind, Refinement) -> CfmPlannerConfig,
+    cfm: CfmOf,
+    diff: CfmOf,
     mppi: fn(RobotKind) -> MppiPlannerConfig,
 ) {
     for kind in KINDS {
@@ -39,8 +48,9 @@ fn assert_resolves_to(
                 assert_eq!(s.mppi_planner(), mppi(kind), "{kind:?}");
                 continue;
             }
+            let want = if planners::is_diffusion(name) { diff } else { cfm };
             for r in [Refinement::None, Refinement::Joint, Refinement::ModeSelective] {
-                assert_eq!(s.cfm(r), cfm(kind, r), "{name} {kind:?}");
+                assert_eq!(s.cfm(r), want(kind, r), "{name} {kind:?}");
             }
         }
     }
@@ -48,14 +58,26 @@ fn assert_resolves_to(
 
 #[test]
 fn default_file_is_the_cores_tuned_configuration_for_every_robot_and_planner() {
-    assert_resolves_to(&PlannerConfig::builtin(), SizeKey::Paper, CfmPlannerConfig::tuned, MppiPlannerConfig::tuned);
+    assert_resolves_to(
+        &PlannerConfig::builtin(),
+        SizeKey::Paper,
+        CfmPlannerConfig::tuned,
+        CfmPlannerConfig::tuned_diffusion,
+        MppiPlannerConfig::tuned,
+    );
 }
 
 #[test]
 fn mcu_file_is_the_cores_microcontroller_configuration() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/mcu.toml");
     let c = PlannerConfig::from_file(&path).unwrap();
-    assert_resolves_to(&c, SizeKey::Mcu, CfmPlannerConfig::mcu, MppiPlannerConfig::mcu);
+    assert_resolves_to(
+        &c,
+        SizeKey::Mcu,
+        CfmPlannerConfig::mcu,
+        CfmPlannerConfig::mcu_diffusion,
+        MppiPlannerConfig::mcu,
+    );
 }
 
 #[test]

@@ -16,7 +16,7 @@ use super::synth::windows_or_synthetic;
 use super::trainer::{mix, split};
 use crate::data::windows::TrainingWindow;
 use anyhow::{Result, bail};
-use flowmppi_core::prior::{COLD_SCHEDULE, Field, SCALE, VelocityField, goal_of};
+use flowmppi_core::prior::{COLD_SCHEDULE, Field, Objective, SCALE, VelocityField, goal_of};
 use flowmppi_core::rng::Gaussian;
 use flowmppi_core::{DT, Vec2};
 use std::path::PathBuf;
@@ -68,15 +68,37 @@ pub fn uniform_schedule(n: usize) -> Vec<f32> {
     (0..=n).map(|i| i as f32 / n as f32).collect()
 }
 
-/// Unguided Euler sampling of `n` sequences of length `len` toward scaled `goal`; returns
-/// the B·len scaled velocities.
+/// Unguided sampling of `n` sequences of length `len` toward scaled `goal`; returns the
+/// B·len scaled velocities. A flow field takes Euler steps over `schedule`; a diffusion
+/// model takes `schedule.len() − 1` DDIM steps (η = 0) instead, the schedule's values unused.
 pub fn sample(field: &Field, len: usize, goal: Vec2, n: usize, schedule: &[f32], seed: u64) -> Result<Vec<Vec2>> {
     let mut g = Gaussian::new(seed);
     let mut z: Vec<Vec2> = (0..n * len).map(|_| Vec2::new(g.standard(), g.standard())).collect();
     let mut v = vec![Vec2::zeros(); n * len];
     let mut scratch = vec![0.0f32; field.scratch_len(len)];
+    if let Objective::Diffusion(d) = field.objective() {
+        let steps = schedule.len().saturating_sub(1);
+        for i in 0..steps {
+            let (t, t1) = (d.ddim_level(i, steps), d.ddim_level(i + 1, steps));
+            let (a, a1) = (d.alpha_bar(t), d.alpha_bar(t1));
+            field
+                .eval_batch(&z, len, goal, d.flow_time(t), &mut v, &mut scratch)
+                .map_err(|e| anyhow::anyhow!("{e}"))?;
+            for (x, x0) in z.iter_mut().zip(&v) {
+                let eps = (*x - x0 * a.sqrt()) / (1.0 - a).sqrt();
+                *x = x0 * a1.sqrt() + eps * (1.0 - a1).sqrt();
+            }
+        }
+        return Ok(z);
+    }
+    let endpoint = field.objective() == Objective::FlowEndpoint;
     for w in schedule.windows(2) {
         field.eval_batch(&z, len, goal, w[0], &mut v, &mut scratch).map_err(|e| anyhow::anyhow!("{e}"))?;
+        if endpoint {
+            for (vi, zi) in v.iter_mut().zip(&z) {
+                *vi = (*vi - zi) / (1.0 - w[0]);
+            }
+        }
         let h = w[1] - w[0];
         for (zi, vi) in z.iter_mut().zip(&v) {
             *zi += vi * h;
@@ -271,7 +293,13 @@ pub fn run(a: &ModelCheckArgs) -> Result<()> {
             9.0 * t * 1e3
         ));
         for &len in &a.lens {
-            for (sname, sched) in [("cold9", COLD_SCHEDULE.to_vec()), ("uniform20", uniform_schedule(20))] {
+            let schedules = match field.objective() {
+                Objective::Flow | Objective::FlowEndpoint => {
+                    [("cold9", COLD_SCHEDULE.to_vec()), ("uniform20", uniform_schedule(20))]
+                }
+                Objective::Diffusion(_) => [("ddim50", uniform_schedule(50)), ("ddim10", uniform_schedule(10))],
+            };
+            for (sname, sched) in schedules {
                 let q = quality(&field, &val, &train, len, &sched, a.samples, a.max_windows, a.seed)?;
                 println!(
                     "| {} | {} | {len} | {sname} | {:.3} | {:.4} ({:.4}) | {:.3} | {:.4} ({:.4}) | {} |",

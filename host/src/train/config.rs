@@ -4,6 +4,11 @@
 //! name = "mlp-h128"
 //! arch = "mlp"            # or "transformer"
 //! seed = 1
+//! objective = "flow"      # or "flow-endpoint" (MLP only: regress z1, not z1 − z0),
+//!                         # or "ddpm-x0" (x0-predicting diffusion, MLP only)
+//! [diffusion]             # only for objective = "ddpm-x0"; these are the defaults
+//! steps = 1000            # training noise levels T
+//! cosine_s = 0.008        # offset of the cosine schedule
 //! [mlp]                   # only for arch = "mlp"
 //! hidden = 128
 //! layers = 3
@@ -27,6 +32,7 @@
 //! ```
 
 use anyhow::{Context, Result, bail};
+use flowmppi_core::prior::{DiffusionSchedule, Objective};
 use serde::Deserialize;
 use std::path::Path;
 
@@ -46,6 +52,14 @@ pub struct Config {
     /// Seed of initialisation, batches, noise and flow times.
     #[serde(default = "one")]
     pub seed: u64,
+    /// Training objective: `"flow"` (conditional flow matching, the network regresses the
+    /// velocity `z1 − z0`; the default), `"flow-endpoint"` (the same flow, the network
+    /// regresses the end point `z1`) or `"ddpm-x0"` (x0-predicting diffusion with the cosine
+    /// schedule of `[diffusion]`; the Diff-MPPI baselines' prior, reference §7).
+    #[serde(default = "flow")]
+    pub objective: String,
+    /// The diffusion schedule (`objective = "ddpm-x0"`).
+    pub diffusion: Option<DiffusionConfig>,
     /// MLP sizes.
     pub mlp: Option<MlpConfig>,
     /// Transformer sizes.
@@ -56,6 +70,28 @@ pub struct Config {
 
 fn one() -> u64 {
     1
+}
+fn flow() -> String {
+    "flow".into()
+}
+
+/// The noise schedule of a diffusion model (`flowmppi_core::prior::diffusion`).
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DiffusionConfig {
+    /// Training noise levels `T` (reference 1000).
+    #[serde(default = "d_diff_steps")]
+    pub steps: u32,
+    /// Offset `s` of the cosine schedule (reference 0.008).
+    #[serde(default = "d_cosine_s")]
+    pub cosine_s: f32,
+}
+
+fn d_diff_steps() -> u32 {
+    1000
+}
+fn d_cosine_s() -> f32 {
+    0.008
 }
 
 /// Sizes of the MLP.
@@ -151,6 +187,7 @@ impl Config {
         let s = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
         let c: Config = toml::from_str(&s).with_context(|| format!("parsing {}", path.display()))?;
         c.arch()?;
+        c.objective().with_context(|| format!("in {}", path.display()))?;
         Ok(c)
     }
 
@@ -158,7 +195,44 @@ impl Config {
     pub fn parse(s: &str) -> Result<Self> {
         let c: Config = toml::from_str(s)?;
         c.arch()?;
+        c.objective()?;
         Ok(c)
+    }
+
+    /// The training objective that `objective` (and `[diffusion]`) name.
+    pub fn objective(&self) -> Result<Objective> {
+        match (self.objective.as_str(), self.diffusion) {
+            ("flow", None) => Ok(Objective::Flow),
+            ("flow-endpoint", None) => {
+                if !matches!(self.arch.as_str(), "mlp") {
+                    bail!("objective = \"flow-endpoint\" needs arch = \"mlp\" (the blob format tags the MLP only)");
+                }
+                Ok(Objective::FlowEndpoint)
+            }
+            ("flow" | "flow-endpoint", Some(_)) => bail!("[diffusion] needs objective = \"ddpm-x0\""),
+            ("ddpm-x0", d) => {
+                if !matches!(self.arch.as_str(), "mlp") {
+                    bail!("objective = \"ddpm-x0\" needs arch = \"mlp\" (the blob format tags the MLP only)");
+                }
+                let d = d.unwrap_or(DiffusionConfig { steps: d_diff_steps(), cosine_s: d_cosine_s() });
+                let micro = (d.cosine_s * 1e6).round();
+                let s = if micro.is_finite() && micro >= 0.0 && micro < u32::MAX as f32 {
+                    DiffusionSchedule::from_hparams(d.steps, micro as u32)
+                } else {
+                    None
+                };
+                match s {
+                    Some(s) => Ok(Objective::Diffusion(s)),
+                    None => bail!(
+                        "diffusion.steps must be in 1..={} and diffusion.cosine_s in (0, 1), got {} and {}",
+                        flowmppi_core::prior::diffusion::MAX_DIFFUSION_STEPS,
+                        d.steps,
+                        d.cosine_s
+                    ),
+                }
+            }
+            (o, _) => bail!("objective {o:?} is not \"flow\", \"flow-endpoint\" or \"ddpm-x0\""),
+        }
     }
 
     /// The architecture section that `arch` names.
@@ -184,7 +258,11 @@ impl Config {
     pub fn blob_hparams(&self) -> Result<(u8, Vec<u32>)> {
         use flowmppi_core::prior::blob;
         Ok(match self.arch()? {
-            Arch::Mlp(m) => (blob::ARCH_MLP, vec![MAX_LEN as u32, m.hidden as u32, m.layers as u32, m.n_freq as u32]),
+            Arch::Mlp(m) => {
+                let mut hp = vec![MAX_LEN as u32, m.hidden as u32, m.layers as u32, m.n_freq as u32];
+                hp.extend(flowmppi_core::prior::blob::objective_hparams(self.objective()?));
+                (blob::ARCH_MLP, hp)
+            }
             Arch::Transformer(t) => (
                 blob::ARCH_TRANSFORMER,
                 vec![

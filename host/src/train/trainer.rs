@@ -1,4 +1,4 @@
-//! The training loop: conditional flow matching on training windows, AdamW, validation,
+//! The training loop: conditional flow matching (or x0-predicting diffusion) on training windows, AdamW, validation,
 //! atomic checkpoints and exact resume.
 //!
 //! ## Determinism
@@ -23,7 +23,7 @@ use crate::output::write_atomic_via;
 use anyhow::{Result, bail};
 use candle_core::{DType, Device, Tensor, Var};
 use candle_nn::{VarBuilder, VarMap};
-use flowmppi_core::prior::SCALE;
+use flowmppi_core::prior::{Objective, SCALE};
 use flowmppi_core::rng::{Gaussian, Xoshiro128pp};
 use std::path::PathBuf;
 
@@ -81,9 +81,17 @@ pub fn mix(seed: u64, a: u64, b: u64) -> u64 {
 
 /// Draws a batch: one L (from `len` or uniformly in 10..=80 among lengths some window has),
 /// `batch` windows with replacement among those at least L long, τ ~ U(0,1), z0 ~ N(0, I).
+///
+/// For a flow objective the input is `z_τ = τ·z1 + (1−τ)·z0` and the target `z1 − z0` (an
+/// end-point flow: `z1`). For a
+/// diffusion objective τ is mapped to a noise level `t = ⌈(1−τ)·T⌉ ∈ 1..=T` (uniform), the
+/// input is `x_t = √ᾱ_t·z1 + √(1−ᾱ_t)·z0`, the network's time input `1 − t/T`, and the
+/// target `z1` itself (x0 prediction).
+#[allow(clippy::too_many_arguments)]
 pub fn draw_batch(
     pool: &Pool,
     arch: &Arch,
+    objective: &Objective,
     batch: usize,
     seed: u64,
     len: Option<usize>,
@@ -108,7 +116,15 @@ pub fn draw_batch(
     let mut taus = Vec::with_capacity(batch);
     for _ in 0..batch {
         let w = pool.sorted[(u.next_word() as usize) % n];
-        let tau = u.uniform(0.0, 1.0);
+        let mut tau = u.uniform(0.0, 1.0);
+        // Diffusion: the noise level and its mixing coefficients (flow: unused).
+        let (mut ca, mut cn) = (0.0f32, 0.0f32);
+        if let Objective::Diffusion(s) = objective {
+            let t = (((1.0 - tau) * s.steps as f32).ceil() as u32).clamp(1, s.steps);
+            let a = s.alpha_bar(t);
+            (ca, cn) = (a.sqrt(), (1.0 - a).sqrt());
+            tau = s.flow_time(t);
+        }
         let mut p = [0.0f32; 2];
         for v in &w.vel[..len] {
             let z1 = [v[0] / SCALE, v[1] / SCALE];
@@ -116,8 +132,20 @@ pub fn draw_batch(
             p[1] += z1[1] * flowmppi_core::DT;
             for c in z1 {
                 let z0 = g.standard();
-                zt.push(tau * c + (1.0 - tau) * z0);
-                tg.push(c - z0);
+                match objective {
+                    Objective::Flow => {
+                        zt.push(tau * c + (1.0 - tau) * z0);
+                        tg.push(c - z0);
+                    }
+                    Objective::FlowEndpoint => {
+                        zt.push(tau * c + (1.0 - tau) * z0);
+                        tg.push(c);
+                    }
+                    Objective::Diffusion(_) => {
+                        zt.push(ca * c + cn * z0);
+                        tg.push(c);
+                    }
+                }
             }
         }
         goals.push(p);
@@ -172,15 +200,24 @@ pub fn init_net(arch: &Arch, seed: u64, dev: &Device) -> Result<(VarMap, Net)> {
 /// Lengths of the fixed validation batches.
 pub const VAL_LENS: [usize; 8] = [10, 20, 30, 40, 50, 60, 70, 80];
 
-/// Mean flow-matching loss on fixed validation batches (same draws every call).
-pub fn validate(net: &Net, pool: &Pool, arch: &Arch, seed: u64, batch: usize, dev: &Device) -> Result<f32> {
+/// Mean loss (flow matching or x0 regression) on fixed validation batches (same draws every call).
+#[allow(clippy::too_many_arguments)]
+pub fn validate(
+    net: &Net,
+    pool: &Pool,
+    arch: &Arch,
+    objective: &Objective,
+    seed: u64,
+    batch: usize,
+    dev: &Device,
+) -> Result<f32> {
     let mut s = 0.0f32;
     let mut k = 0;
     for (i, &l) in VAL_LENS.iter().enumerate() {
         if pool.count[l] == 0 {
             continue;
         }
-        let b = draw_batch(pool, arch, batch, mix(seed, 0x7A1, i as u64), Some(l), dev)?;
+        let b = draw_batch(pool, arch, objective, batch, mix(seed, 0x7A1, i as u64), Some(l), dev)?;
         s += batch_loss(net, &b)?.to_scalar::<f32>()?;
         k += 1;
     }
@@ -208,6 +245,7 @@ pub struct RunOptions {
 pub fn run(cfg: &Config, windows: &[TrainingWindow], o: &RunOptions) -> Result<RunState> {
     let dev = Device::Cpu;
     let arch = cfg.arch()?;
+    let objective = cfg.objective()?;
     let tc = cfg.train;
     let (tr, va) = split(windows);
     let (pool, vpool) = (Pool::new(&tr), Pool::new(&va));
@@ -244,7 +282,7 @@ pub fn run(cfg: &Config, windows: &[TrainingWindow], o: &RunOptions) -> Result<R
     let (mut acc, mut nacc) = (0.0f64, 0u64);
     let mut last_val = st.history.last().map(|h| h.2).unwrap_or(f32::NAN);
     while st.step < end {
-        let b = draw_batch(&pool, &arch, tc.batch, mix(cfg.seed, 0xBA7C, st.step), None, &dev)?;
+        let b = draw_batch(&pool, &arch, &objective, tc.batch, mix(cfg.seed, 0xBA7C, st.step), None, &dev)?;
         let loss = batch_loss(&net, &b)?;
         let lv = loss.to_scalar::<f32>()?;
         if !lv.is_finite() {
@@ -260,7 +298,7 @@ pub fn run(cfg: &Config, windows: &[TrainingWindow], o: &RunOptions) -> Result<R
         }
         let val_now = st.step % tc.val_every == 0 || st.step == end;
         if val_now {
-            last_val = validate(&net, &vpool, &arch, cfg.seed, tc.batch, &dev)?;
+            last_val = validate(&net, &vpool, &arch, &objective, cfg.seed, tc.batch, &dev)?;
             st.history.push((st.step, (acc / nacc.max(1) as f64) as f32, last_val));
             (acc, nacc) = (0.0, 0);
             if st.best.is_none_or(|b| last_val < b.1) {
