@@ -9,6 +9,8 @@
 //!   L = 80, 96 KiB as int8. Trained on ETH (eth + hotel).
 //! - `mlp-h128-ddpm`: the same MLP trained as an x0-predicting diffusion model (T = 1000,
 //!   cosine schedule): the prior of the Diff-MPPI baselines, sampled by DDIM.
+//! - `mlp-h128-endpoint`: the same MLP trained by flow matching with the network regressing
+//!   the flow's end point `z1` instead of its velocity: ten times smoother samples.
 //! - `tf-d32`: a small transformer (d = 32, 2 layers, 2 heads) for comparison. 23 k
 //!   parameters but 2.2 M multiply-adds per evaluation at L = 80 (attention over 82 tokens).
 #![no_std]
@@ -27,11 +29,17 @@ pub static MLP_H128_DDPM_INT8: &[u8] = include_bytes!("../mlp-h128-ddpm.fmb");
 /// `mlp-h128-ddpm`, f32 weights.
 pub static MLP_H128_DDPM_F32: &[u8] = include_bytes!("../mlp-h128-ddpm.f32.fmb");
 
+/// `mlp-h128-endpoint` (the flow model regressing its end point), int8 weights.
+pub static MLP_H128_ENDPOINT_INT8: &[u8] = include_bytes!("../mlp-h128-endpoint.fmb");
+/// `mlp-h128-endpoint`, f32 weights.
+pub static MLP_H128_ENDPOINT_F32: &[u8] = include_bytes!("../mlp-h128-endpoint.f32.fmb");
+
 /// Every shipped model: (name, int8 blob, f32 blob).
 pub static ALL: &[(&str, &[u8], &[u8])] = &[
     ("mlp-h128", MLP_H128_INT8, MLP_H128_F32),
     ("tf-d32", TF_D32_INT8, TF_D32_F32),
     ("mlp-h128-ddpm", MLP_H128_DDPM_INT8, MLP_H128_DDPM_F32),
+    ("mlp-h128-endpoint", MLP_H128_ENDPOINT_INT8, MLP_H128_ENDPOINT_F32),
 ];
 
 /// The planner's default model: `mlp-h128` with f32 weights. The host (`flowmppi`, without

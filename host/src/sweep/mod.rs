@@ -423,9 +423,17 @@ pub fn run_points(a: &SweepArgs) -> Result<Option<Vec<PointResult>>> {
                     let kind = d.kind();
                     planners::build_with(p, kind.model(), 0, model, &cfg)?;
                     let resolved = cfg.resolved_toml(p, kind)?;
-                    // The blob the planners use (the size's shipped one without --model).
+                    // The blob the planners use (the planner's shipped one without --model). Plain
+                    // MPPI uses none but records the flow model's when the sweep has a planner
+                    // that needs one, as before the diffusion planners, so that the committed
+                    // runs keep their keys.
                     let size = cfg.settings(p, kind)?.size;
-                    let used = model.or_else(|| needs.then(|| planners::shipped_model_for(size)));
+                    let shipped = if planners::is_diffusion(p) {
+                        planners::shipped_model_of(p, size)
+                    } else {
+                        planners::shipped_model_for(size)
+                    };
+                    let used = model.or_else(|| needs.then_some(shipped));
                     let model_id = used.map_or_else(|| "none".to_owned(), |m| hex(&Sha256::digest(m)));
                     let key = format!(
                         "{resolved}\nplanner={p}\ndynamics={}\nenv={}\nscenarios={}+{}\nmodel={model_id}\n",
