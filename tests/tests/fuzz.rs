@@ -226,15 +226,21 @@ fn fuzz_plan_cfm_paper() {
 fn fuzz_plan_host_default() {
     on_big_stack(|| {
         let cfg = flowmppi_host::planner_config::PlannerConfig::builtin();
-        let model = flowmppi_host::planners::load_model(None).unwrap();
         let all = cases("plan-host-default");
         for name in flowmppi_host::planners::NAMES {
             for kind in [RobotKind::Unicycle, RobotKind::DoubleIntegrator] {
-                let m = flowmppi_host::planners::needs_model(name).then_some(model);
-                let mut p = flowmppi_host::planners::build_with(name, kind.model(), 1, m, &cfg).unwrap();
+                // Each planner with its shipped model (the flow or the diffusion one).
+                let mut p = flowmppi_host::planners::build_with(name, kind.model(), 1, None, &cfg).unwrap();
                 let target = format!("plan-host-default/{name}/{}", kind.name());
-                // The paper-sized CFM planners cost milliseconds a plan: a smaller share.
-                let share = if name.starts_with("cfm") { all.len() / 40 } else { all.len() / 4 };
+                // The paper-sized CFM planners cost milliseconds a plan, the diffusion ones
+                // (50 DDIM steps) tens: smaller shares.
+                let share = if flowmppi_host::planners::is_diffusion(name) {
+                    all.len() / 400
+                } else if name.starts_with("cfm") {
+                    all.len() / 40
+                } else {
+                    all.len() / 4
+                };
                 fuzz_planner(&target, p.as_mut(), kind, all.start..all.start + share.max(1));
             }
         }
