@@ -43,8 +43,8 @@ use std::path::{Path, PathBuf};
 /// Arguments of `flowmppi report`.
 #[derive(clap::Args, Debug)]
 pub struct ReportArgs {
-    /// Planners, comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "cfm-mppi-star,cfm-mppi,cfm,mppi")]
+    /// Planners, comma-separated (default: the paper's six).
+    #[arg(long, value_delimiter = ',', default_value = "cfm-mppi-star,cfm-mppi,cfm,diff-mppi-star,diff-mppi,mppi")]
     pub planners: Vec<String>,
     /// Environments, comma-separated: `sfm`, `sfm-noisy`, `ucy`, `ucy-clear`, `sdd`,
     /// `sdd-clear` (suites built from `--data`), or `NAME=SUITE_FILE`.
