@@ -6,7 +6,11 @@ use flowmppi_host::train::synth::synthetic_windows;
 use flowmppi_host::train::trainer::{RunOptions, run};
 
 fn cfg(arch: &str) -> Config {
-    let s = format!(
+    Config::parse(&cfg_text(arch)).unwrap()
+}
+
+fn cfg_text(arch: &str) -> String {
+    format!(
         r#"
 name = "tiny-{arch}"
 arch = "{arch}"
@@ -31,8 +35,7 @@ warmup = 10
 val_every = 20
 checkpoint_every = 100
 "#
-    );
-    Config::parse(&s).unwrap()
+    )
 }
 
 fn opts(dir: &std::path::Path, resume: bool, max_steps: Option<u64>) -> RunOptions {
@@ -69,28 +72,8 @@ fn loss_falls_and_training_is_deterministic() {
 fn a_diffusion_objective_trains_exports_a_tagged_blob_and_denoises_toward_the_data() {
     use flowmppi_core::prior::{DiffusionSchedule, Field, Objective, VelocityField};
     use flowmppi_host::train::check::sample;
-    let s = format!(
-        "objective = \"ddpm-x0\"\n{}",
-        r#"name = "tiny-ddpm"
-arch = "mlp"
-seed = 3
-[diffusion]
-steps = 1000
-cosine_s = 0.008
-[mlp]
-hidden = 32
-layers = 2
-n_freq = 4
-[train]
-steps = 400
-batch = 64
-lr = 3e-3
-lr_final = 1e-3
-warmup = 10
-val_every = 50
-checkpoint_every = 400
-"#
-    );
+    // The tiny MLP of the test above, with the diffusion objective (a top-level key, so first).
+    let s = format!("objective = \"ddpm-x0\"\n{}[diffusion]\nsteps = 1000\ncosine_s = 0.008\n", cfg_text("mlp"));
     let c = Config::parse(&s).unwrap();
     assert_eq!(c.objective().unwrap(), Objective::Diffusion(DiffusionSchedule::REFERENCE));
     let (_, hp) = c.blob_hparams().unwrap();

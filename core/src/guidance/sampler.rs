@@ -56,6 +56,8 @@ use heapless::Vec as HVec;
 
 /// Most entries of a flow-time schedule.
 pub const MAX_SCHEDULE: usize = 16;
+/// Most guidance blocks (distinct `w_safe` values).
+pub const MAX_BLOCKS: usize = 8;
 /// Most DDIM steps.
 pub const MAX_DDIM_STEPS: usize = 1000;
 /// The diffusion baselines' safety weights, one per block (reference §7: lower than the
@@ -99,8 +101,6 @@ impl Default for DdimConfig {
         Self { steps: 50, guided_steps: 10, reward_on: DdimReward::Noisy }
     }
 }
-/// Most guidance blocks (distinct `w_safe` values).
-pub const MAX_BLOCKS: usize = 8;
 
 /// One DDIM step's coefficients: `√a`, `1/√(1−a)`, `√a'`, `√(1−a')`, and whether the
 /// rewards see the noisy sequence.

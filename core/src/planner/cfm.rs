@@ -296,7 +296,8 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         // A flow field (either output) for the flow generator, a diffusion model for DDIM.
         let fits = matches!(
             (cfg.sampler.generator, field.objective()),
-            (Generator::Flow, Objective::Flow | Objective::FlowEndpoint) | (Generator::Ddim(_), Objective::Diffusion(_))
+            (Generator::Flow, Objective::Flow | Objective::FlowEndpoint)
+                | (Generator::Ddim(_), Objective::Diffusion(_))
         );
         if !fits {
             return Err(Error::InvalidModel(BlobError::Objective));

@@ -313,3 +313,34 @@ fn shorthand_flags_are_overrides() {
     assert_eq!(s.sampler.warm_schedule[0], 0.5);
     assert_eq!(c.label().sets, "frame=world;warm.source=refined;warm.tau=0.5;horizon.mode=receding;refine.modes=3");
 }
+
+#[test]
+fn ddim_keys_reach_the_diffusion_planners_only() {
+    use flowmppi_core::guidance::sampler::{DdimConfig, DdimReward, Generator};
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/diffusion-fast.toml");
+    let fast = PlannerConfig::from_file(&path).unwrap();
+    let ten = Generator::Ddim(DdimConfig { steps: 10, guided_steps: 10, reward_on: DdimReward::Noisy });
+    for kind in KINDS {
+        for name in ["diff-mppi", "diff-mppi-star"] {
+            assert_eq!(fast.settings(name, kind).unwrap().sampler.generator, ten, "{name}");
+            let d = PlannerConfig::builtin().settings(name, kind).unwrap().sampler.generator;
+            assert_eq!(d, Generator::Ddim(DdimConfig::default()), "{name}");
+        }
+        assert_eq!(fast.settings("cfm-mppi-star", kind).unwrap().sampler.generator, Generator::Flow);
+        // The file changes nothing else: the flow planners resolve as under the default.
+        assert_eq!(
+            fast.resolved_toml("cfm-mppi-star", kind).unwrap(),
+            PlannerConfig::builtin().resolved_toml("cfm-mppi-star", kind).unwrap()
+        );
+    }
+    // Order of the keys does not matter: steps set after the generator still apply.
+    let c = PlannerConfig::builtin()
+        .with_set("planner.cfm.sampler.generator=ddim")
+        .unwrap()
+        .with_set("planner.cfm.sampler.ddim_steps=20")
+        .unwrap()
+        .with_set("planner.cfm.warm.source=none")
+        .unwrap();
+    let g = c.settings("cfm", RobotKind::Unicycle).unwrap().sampler.generator;
+    assert!(matches!(g, Generator::Ddim(DdimConfig { steps: 20, .. })), "{g:?}");
+}
