@@ -71,7 +71,8 @@ impl<'a> Mlp<'a> {
         self.hp
     }
 
-    /// What the output means: a flow velocity or a diffusion model's x0 prediction.
+    /// What the output means: a flow velocity, a flow end point or a diffusion model's x0
+    /// prediction (declared by the blob's hyper-parameters).
     pub fn objective(&self) -> Objective {
         self.objective
     }

@@ -8,6 +8,12 @@
 //! (`τ = 0` noise, `τ = 1` data). Training regresses the conditional OT target `z1 − z0` at
 //! `z_τ = τ z1 + (1−τ) z0`.
 //!
+//! ## Objectives
+//! The same networks can be trained for three meanings of their output ([`Objective`], which
+//! a blob declares): the flow velocity above (the shipped `mlp-h128`), the flow's end point
+//! `z1` (`mlp-h128-endpoint`; the sampler turns it into `(ẑ1 − z)/(1 − τ)`), or a diffusion
+//! model's clean sequence `x0` (`mlp-h128-ddpm`, sampled by DDIM; [`diffusion`]).
+//!
 //! ## Architectures
 //! - [`Mlp`]: one fully connected network over the whole sequence, zero-padded to `max_len`.
 //!   Input `[z_0.x, z_0.y, …, z_{L−1}.y, 0, …, 0, goal.x, goal.y]` (2·max_len + 2); every
