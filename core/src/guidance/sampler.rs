@@ -49,7 +49,7 @@ use crate::{
     budget::{Budget, Unlimited, Work},
     guidance::reward::{GuidanceParams, GuidanceScene, cbf_reward_grad_lanes, goal_reward_grad},
     math::lanes::LANES,
-    prior::{Objective, VelocityField},
+    prior::{DdimStep, Objective, VelocityField, endpoint_to_velocity},
     rng::Gaussian,
 };
 use heapless::Vec as HVec;
@@ -102,15 +102,23 @@ impl Default for DdimConfig {
     }
 }
 
-/// One DDIM step's coefficients: `√a`, `1/√(1−a)`, `√a'`, `√(1−a')`, and whether the
-/// rewards see the noisy sequence.
+/// One DDIM step's coefficients, and whether the rewards see the noisy sequence.
 #[derive(Debug, Clone, Copy)]
 struct DdimMix {
-    sa: f32,
-    inv_sn: f32,
-    sa1: f32,
-    sn1: f32,
+    step: DdimStep,
     noisy: bool,
+}
+
+impl Generator {
+    /// Whether this generator samples a model trained for `objective`: the flow either flow
+    /// parameterization, DDIM a diffusion model.
+    pub fn accepts(self, objective: Objective) -> bool {
+        matches!(
+            (self, objective),
+            (Generator::Flow, Objective::Flow | Objective::FlowEndpoint)
+                | (Generator::Ddim(_), Objective::Diffusion(_))
+        )
+    }
 }
 
 /// How guidance gradients are scaled before they are added to the velocity.
@@ -333,11 +341,14 @@ impl<const S: usize, const H: usize> GuidedSampler<S, H> {
         }
         // The DDIM schedule, when denoising (and the model must be a diffusion model).
         // An end-point flow field's output becomes a velocity after each evaluation.
-        let endpoint = field.objective() == Objective::FlowEndpoint;
-        let ddim = match (cfg.generator, field.objective()) {
-            (Generator::Flow, Objective::Flow | Objective::FlowEndpoint) => None,
+        let objective = field.objective();
+        if !cfg.generator.accepts(objective) {
+            return Err(Error::InvalidModel(BlobError::Objective));
+        }
+        let endpoint = objective == Objective::FlowEndpoint;
+        let ddim = match (cfg.generator, objective) {
             (Generator::Ddim(d), Objective::Diffusion(sched)) => Some((d, sched)),
-            _ => return Err(Error::InvalidModel(BlobError::Objective)),
+            _ => None,
         };
         let schedule: &[f32] = match (start, ddim) {
             (Start::Cold, _) => {
@@ -381,16 +392,9 @@ impl<const S: usize, const H: usize> GuidedSampler<S, H> {
             let (tau, mut dtau, mix, guided) = match ddim {
                 None => (schedule[i], schedule[i + 1] - schedule[i], None, true),
                 Some((d, sched)) => {
-                    let (t, t1) = (sched.ddim_level(i, d.steps), sched.ddim_level(i + 1, d.steps));
-                    let (a, a1) = (sched.alpha_bar(t), sched.alpha_bar(t1));
-                    let m = DdimMix {
-                        sa: libm::sqrtf(a),
-                        inv_sn: 1.0 / libm::sqrtf(1.0 - a),
-                        sa1: libm::sqrtf(a1),
-                        sn1: libm::sqrtf(1.0 - a1),
-                        noisy: d.reward_on == DdimReward::Noisy,
-                    };
-                    (sched.flow_time(t), 0.0, Some(m), i + d.guided_steps >= d.steps)
+                    let step = sched.ddim_step(i, d.steps);
+                    let m = DdimMix { step, noisy: d.reward_on == DdimReward::Noisy };
+                    (step.tau, 0.0, Some(m), i + d.guided_steps >= d.steps)
                 }
             };
             // Flow: the clean history in z. DDIM keeps the noised history of the last update
@@ -402,12 +406,8 @@ impl<const S: usize, const H: usize> GuidedSampler<S, H> {
             }
             self.eval_field(field, goal, tau, scratch)?;
             if endpoint {
-                // v = (ẑ1 − z)/(1 − τ); τ < 1 at every evaluation (a schedule ends at 1).
-                let k = 1.0 / (1.0 - tau);
                 for (zr, vr) in self.z.iter().zip(self.v.iter_mut()) {
-                    for (zt, vt) in zr[..len].iter().zip(vr[..len].iter_mut()) {
-                        *vt = (*vt - *zt) * k;
-                    }
+                    endpoint_to_velocity(&zr[..len], &mut vr[..len], tau);
                 }
             }
             let (mut v2, mut gc2, mut gg2) = (0.0f32, 0.0f32, 0.0f32);
@@ -489,10 +489,9 @@ impl<const S: usize, const H: usize> GuidedSampler<S, H> {
                     Some(m) => {
                         // x̂0 in v; x_t in z. Unguided steps add nothing (kc = kg = 0 would
                         // still multiply stale gradients: skip them).
-                        let (sa1, sn1) = if cut { (1.0, 0.0) } else { (m.sa1, m.sn1) };
+                        let step = if cut { m.step.to_clean() } else { m.step };
                         for t in (0..len).rev() {
                             let x0 = self.v[b][t];
-                            let eps = (self.z[b][t] - x0 * m.sa) * m.inv_sn;
                             let guided_x0 = if t < nh {
                                 history[t]
                             } else if guided {
@@ -500,7 +499,7 @@ impl<const S: usize, const H: usize> GuidedSampler<S, H> {
                             } else {
                                 x0
                             };
-                            self.z[b][t] = guided_x0 * sa1 + eps * sn1;
+                            self.z[b][t] = step.next(self.z[b][t], x0, guided_x0);
                             markup *= cfg.markup;
                         }
                     }

@@ -20,7 +20,7 @@ use crate::{
     budget::{Budget, Unlimited},
     guidance::reward::{GuidanceScene, WorldToModel},
     guidance::sampler::{DIFFUSION_W_SAFE, DdimConfig, Generator, GuidedSampler, SamplerConfig, Start},
-    prior::{Objective, Scratch, VelocityField},
+    prior::{Scratch, VelocityField},
     refine::cost::CostParams,
     refine::mppi::{HorizonMode, ModeSelectiveMppi, MppiParams},
     rng::Gaussian,
@@ -293,13 +293,7 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         if Self::scratch_needed(field) > W {
             return Err(Error::BufferTooSmall);
         }
-        // A flow field (either output) for the flow generator, a diffusion model for DDIM.
-        let fits = matches!(
-            (cfg.sampler.generator, field.objective()),
-            (Generator::Flow, Objective::Flow | Objective::FlowEndpoint)
-                | (Generator::Ddim(_), Objective::Diffusion(_))
-        );
-        if !fits {
+        if !cfg.sampler.generator.accepts(field.objective()) {
             return Err(Error::InvalidModel(BlobError::Objective));
         }
         Ok(())

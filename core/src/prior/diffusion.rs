@@ -21,6 +21,8 @@
 //! predicts its end point ([`Objective::FlowEndpoint`]), with 7 (code 2) a diffusion model
 //! whose last two are `T` and `s` in millionths.
 
+use crate::Vec2;
+
 /// What a model's output means; see the module docs.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Objective {
@@ -50,6 +52,39 @@ impl Default for DiffusionSchedule {
     }
 }
 
+/// The coefficients of one DDIM step (η = 0) from noise level `t` to `t'`, with `a = ᾱ_t`
+/// and `a' = ᾱ_{t'}`: what [`DdimStep::next`] needs, and the network's time input.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DdimStep {
+    /// The network's time input `τ = 1 − t/T`.
+    pub tau: f32,
+    /// `√a`.
+    pub sa: f32,
+    /// `1/√(1 − a)`.
+    pub inv_sn: f32,
+    /// `√a'`.
+    pub sa1: f32,
+    /// `√(1 − a')`.
+    pub sn1: f32,
+}
+
+impl DdimStep {
+    /// The same step ending on the clean sequence (`t' = 0`: `√a' = 1`, `√(1 − a') = 0`), for
+    /// a schedule cut short.
+    pub fn to_clean(self) -> Self {
+        Self { sa1: 1.0, sn1: 0.0, ..self }
+    }
+
+    /// One coordinate pair of `x_{t'} = √a'·target + √(1 − a')·ε̂`, with the noise estimate
+    /// `ε̂ = (x_t − √a·x0)/√(1 − a)` from the network's prediction `x0`; `target` is `x0`
+    /// itself, or `x0` changed by guidance or inpainting.
+    #[inline(always)]
+    pub fn next(&self, x_t: Vec2, x0: Vec2, target: Vec2) -> Vec2 {
+        let eps = (x_t - x0 * self.sa) * self.inv_sn;
+        target * self.sa1 + eps * self.sn1
+    }
+}
+
 /// Most training noise levels a blob may declare.
 pub const MAX_DIFFUSION_STEPS: u32 = 100_000;
 
@@ -64,6 +99,17 @@ impl DiffusionSchedule {
             return None;
         }
         Some(Self { steps, cosine_s: s_micro as f32 * 1e-6 })
+    }
+
+    /// The schedule a training configuration asks for, with `s` rounded to the millionths a
+    /// blob stores (so that training and sampling use the same `s`); `None` as
+    /// [`DiffusionSchedule::from_hparams`], or for a non-finite `s`.
+    pub fn quantized(steps: u32, cosine_s: f32) -> Option<Self> {
+        let micro = libm::roundf(cosine_s * 1e6);
+        if !(micro.is_finite() && micro >= 0.0 && micro < u32::MAX as f32) {
+            return None;
+        }
+        Self::from_hparams(steps, micro as u32)
     }
 
     /// `s`·10⁶, rounded: what a blob stores.
@@ -84,6 +130,19 @@ impl DiffusionSchedule {
     /// The network's time input at noise level `t`: `τ = 1 − t/T`.
     pub fn flow_time(&self, t: u32) -> f32 {
         1.0 - t.min(self.steps) as f32 / self.steps as f32
+    }
+
+    /// DDIM step `i` of `n` ([`DiffusionSchedule::ddim_level`] to the next level).
+    pub fn ddim_step(&self, i: usize, n: usize) -> DdimStep {
+        let (t, t1) = (self.ddim_level(i, n), self.ddim_level(i + 1, n));
+        let (a, a1) = (self.alpha_bar(t), self.alpha_bar(t1));
+        DdimStep {
+            tau: self.flow_time(t),
+            sa: libm::sqrtf(a),
+            inv_sn: 1.0 / libm::sqrtf(1.0 - a),
+            sa1: libm::sqrtf(a1),
+            sn1: libm::sqrtf(1.0 - a1),
+        }
     }
 
     /// Noise level of DDIM step `i` of `n` (`i = 0` the noisiest, `t = T`; `i = n` is `t = 0`,
@@ -135,5 +194,24 @@ mod tests {
         assert_eq!(DiffusionSchedule::from_hparams(1000, 0), None);
         assert_eq!(DiffusionSchedule::from_hparams(1000, 1_000_000), None);
         assert_eq!(DiffusionSchedule::from_hparams(MAX_DIFFUSION_STEPS + 1, 8000), None);
+        // A configuration's s is rounded to what the blob stores.
+        assert_eq!(DiffusionSchedule::quantized(1000, 0.008), Some(s));
+        assert_eq!(DiffusionSchedule::quantized(1000, 0.008_000_4), Some(s));
+        for bad in [f32::NAN, f32::INFINITY, -0.5, 0.0, 1.0, 3.0] {
+            assert_eq!(DiffusionSchedule::quantized(1000, bad), None, "{bad}");
+        }
+    }
+
+    #[test]
+    fn a_ddim_step_mixes_like_the_formula_and_a_clean_one_ends_on_its_target() {
+        let s = DiffusionSchedule::REFERENCE;
+        let step = s.ddim_step(40, 50);
+        let (a, a1) = (s.alpha_bar(200), s.alpha_bar(180));
+        assert_eq!(step.tau, 0.8);
+        let (x, x0, g) = (Vec2::new(0.3, -0.2), Vec2::new(0.1, 0.0), Vec2::new(0.12, 0.01));
+        let eps = (x - x0 * libm::sqrtf(a)) / libm::sqrtf(1.0 - a);
+        let want = g * libm::sqrtf(a1) + eps * libm::sqrtf(1.0 - a1);
+        assert!((step.next(x, x0, g) - want).norm() < 1e-6);
+        assert_eq!(step.to_clean().next(x, x0, g), g);
     }
 }

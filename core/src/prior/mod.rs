@@ -54,7 +54,7 @@ pub mod quant;
 mod transformer;
 
 pub use blob::{MlpHparams, TensorSpec, TransformerHparams};
-pub use diffusion::{DiffusionSchedule, Objective};
+pub use diffusion::{DdimStep, DiffusionSchedule, Objective};
 pub use mlp::Mlp;
 pub use transformer::Transformer;
 
@@ -132,6 +132,16 @@ impl<const N: usize> Scratch<N> {
 impl<const N: usize> Default for Scratch<N> {
     fn default() -> Self {
         Self::new()
+    }
+}
+
+/// Turns an end-point flow field's output ([`Objective::FlowEndpoint`]) into the velocity at
+/// flow time `tau`: `out ← (out − z)·(1/(1 − τ))`, entry by entry. `tau` must be below 1 (a
+/// schedule evaluates the field only before its last time, 1).
+pub fn endpoint_to_velocity(z: &[Vec2], out: &mut [Vec2], tau: f32) {
+    let k = 1.0 / (1.0 - tau);
+    for (o, x) in out.iter_mut().zip(z) {
+        *o = (*o - *x) * k;
     }
 }
 

@@ -16,7 +16,7 @@ use super::synth::windows_or_synthetic;
 use super::trainer::{mix, split};
 use crate::data::windows::TrainingWindow;
 use anyhow::{Result, bail};
-use flowmppi_core::prior::{COLD_SCHEDULE, Field, Objective, SCALE, VelocityField, goal_of};
+use flowmppi_core::prior::{COLD_SCHEDULE, Field, Objective, SCALE, VelocityField, endpoint_to_velocity, goal_of};
 use flowmppi_core::rng::Gaussian;
 use flowmppi_core::{DT, Vec2};
 use std::path::PathBuf;
@@ -79,14 +79,10 @@ pub fn sample(field: &Field, len: usize, goal: Vec2, n: usize, schedule: &[f32],
     if let Objective::Diffusion(d) = field.objective() {
         let steps = schedule.len().saturating_sub(1);
         for i in 0..steps {
-            let (t, t1) = (d.ddim_level(i, steps), d.ddim_level(i + 1, steps));
-            let (a, a1) = (d.alpha_bar(t), d.alpha_bar(t1));
-            field
-                .eval_batch(&z, len, goal, d.flow_time(t), &mut v, &mut scratch)
-                .map_err(|e| anyhow::anyhow!("{e}"))?;
+            let step = d.ddim_step(i, steps);
+            field.eval_batch(&z, len, goal, step.tau, &mut v, &mut scratch).map_err(|e| anyhow::anyhow!("{e}"))?;
             for (x, x0) in z.iter_mut().zip(&v) {
-                let eps = (*x - x0 * a.sqrt()) / (1.0 - a).sqrt();
-                *x = x0 * a1.sqrt() + eps * (1.0 - a1).sqrt();
+                *x = step.next(*x, *x0, *x0);
             }
         }
         return Ok(z);
@@ -95,9 +91,7 @@ pub fn sample(field: &Field, len: usize, goal: Vec2, n: usize, schedule: &[f32],
     for w in schedule.windows(2) {
         field.eval_batch(&z, len, goal, w[0], &mut v, &mut scratch).map_err(|e| anyhow::anyhow!("{e}"))?;
         if endpoint {
-            for (vi, zi) in v.iter_mut().zip(&z) {
-                *vi = (*vi - zi) / (1.0 - w[0]);
-            }
+            endpoint_to_velocity(&z, &mut v, w[0]);
         }
         let h = w[1] - w[0];
         for (zi, vi) in z.iter_mut().zip(&v) {

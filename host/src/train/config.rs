@@ -215,13 +215,7 @@ impl Config {
                     bail!("objective = \"ddpm-x0\" needs arch = \"mlp\" (the blob format tags the MLP only)");
                 }
                 let d = d.unwrap_or(DiffusionConfig { steps: d_diff_steps(), cosine_s: d_cosine_s() });
-                let micro = (d.cosine_s * 1e6).round();
-                let s = if micro.is_finite() && micro >= 0.0 && micro < u32::MAX as f32 {
-                    DiffusionSchedule::from_hparams(d.steps, micro as u32)
-                } else {
-                    None
-                };
-                match s {
+                match DiffusionSchedule::quantized(d.steps, d.cosine_s) {
                     Some(s) => Ok(Objective::Diffusion(s)),
                     None => bail!(
                         "diffusion.steps must be in 1..={} and diffusion.cosine_s in (0, 1), got {} and {}",

@@ -132,20 +132,13 @@ pub fn draw_batch(
             p[1] += z1[1] * flowmppi_core::DT;
             for c in z1 {
                 let z0 = g.standard();
-                match objective {
-                    Objective::Flow => {
-                        zt.push(tau * c + (1.0 - tau) * z0);
-                        tg.push(c - z0);
-                    }
-                    Objective::FlowEndpoint => {
-                        zt.push(tau * c + (1.0 - tau) * z0);
-                        tg.push(c);
-                    }
-                    Objective::Diffusion(_) => {
-                        zt.push(ca * c + cn * z0);
-                        tg.push(c);
-                    }
-                }
+                let (input, target) = match objective {
+                    Objective::Flow => (tau * c + (1.0 - tau) * z0, c - z0),
+                    Objective::FlowEndpoint => (tau * c + (1.0 - tau) * z0, c),
+                    Objective::Diffusion(_) => (ca * c + cn * z0, c),
+                };
+                zt.push(input);
+                tg.push(target);
             }
         }
         goals.push(p);
