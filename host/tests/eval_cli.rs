@@ -98,14 +98,16 @@ fn a_killed_run_resumes_to_the_same_file() {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let bin = env!("CARGO_BIN_EXE_flowmppi");
+    // Enough scenarios (a few ms each) that the signals below land before the run ends.
+    const N: usize = 60;
     let whole = dir.join("whole.csv");
-    let st = Command::new(bin).arg("eval").args(small_run(whole.to_str().unwrap(), "10")).output().unwrap();
+    let st = Command::new(bin).arg("eval").args(small_run(whole.to_str().unwrap(), &N.to_string())).output().unwrap();
     assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
     assert!(!dir.join("whole.csv.partial").exists(), "the journal is removed at the end");
 
     let out = dir.join("resumed.csv");
     let journal = dir.join("resumed.csv.partial");
-    let args = small_run(out.to_str().unwrap(), "10");
+    let args = small_run(out.to_str().unwrap(), &N.to_string());
     let mut child = Command::new(bin).arg("eval").args(&args).stderr(std::process::Stdio::null()).spawn().unwrap();
     stop_after(&mut child, &journal, 3, "-KILL");
     let _ = child.wait();
@@ -126,7 +128,7 @@ fn a_killed_run_resumes_to_the_same_file() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("interrupted") && err.contains("--resume"), "{err}");
     let kept = journal_rows(&journal);
-    assert!((6..10).contains(&kept), "{kept} rows kept");
+    assert!((6..N).contains(&kept), "{kept} rows kept");
     let mut rd = csv::Reader::from_path(&journal).unwrap();
     assert_eq!(rd.records().map(|r| r.unwrap().len()).filter(|&n| n == 18).count(), kept, "a valid CSV");
 

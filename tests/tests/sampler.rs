@@ -5,7 +5,7 @@
 use flowmppi_core::{
     DT, Human, Observation, RobotState, Scene, Vec2,
     guidance::reward::{GuidanceParams, GuidanceScene},
-    guidance::sampler::{DdimConfig, DdimReward, Generator, GuidedSampler, SamplerConfig, Start},
+    guidance::sampler::{DdimConfig, Generator, GuidedSampler, RewardOn, SamplerConfig, Start},
     prior::{DiffusionSchedule, VelocityField},
     rng::Gaussian,
 };
@@ -156,11 +156,90 @@ fn bad_arguments_are_errors() {
     assert!(s.sample(&nan, &gs, &cfg, &[], 10, Start::Cold, &mut rng, &mut []).is_err());
 }
 
+#[test]
+fn flow_guidance_on_the_noisy_sequence_or_late_still_keeps_away_from_a_human() {
+    let h = Human::new(Vec2::new(2.0, 0.1), Vec2::zeros());
+    let sc = scene(&[h]);
+    let gs = GuidanceScene::new(&sc, &GuidanceParams::default(), Vec2::zeros(), 0).unwrap();
+    let mut s = Box::new(GuidedSampler::<S, L>::new());
+    let mut off = SamplerConfig::default();
+    off.w_safe.iter_mut().for_each(|w| *w = 0.0);
+    s.sample(&field(), &gs, &off, &[], L, Start::Cold, &mut Gaussian::new(9), &mut []).unwrap();
+    let unguided = min_clearance(&s, &h);
+    let mut ends = Vec::new();
+    for (reward, late) in [
+        (RewardOn::Predicted, None),
+        (RewardOn::Noisy, None),
+        (RewardOn::Predicted, Some(3)),
+        (RewardOn::Noisy, Some(3)),
+    ] {
+        let mut on = SamplerConfig { flow_reward: reward, flow_guided_steps: late, ..SamplerConfig::default() };
+        on.w_safe.iter_mut().for_each(|w| *w = 2.0);
+        s.sample(&field(), &gs, &on, &[], L, Start::Cold, &mut Gaussian::new(9), &mut []).unwrap();
+        let guided = min_clearance(&s, &h);
+        assert!(guided > unguided + 0.03, "{reward:?}, last {late:?}: clearance {guided} against {unguided} unguided");
+        assert_eq!(s.guided_steps(), late.unwrap_or(9), "{reward:?}, last {late:?}");
+        ends.push(s.sequence(0).unwrap().to_vec());
+    }
+    // Each option changes the samples.
+    for i in 0..ends.len() {
+        for j in i + 1..ends.len() {
+            assert_ne!(ends[i], ends[j], "options {i} and {j} gave the same samples");
+        }
+    }
+}
+
+#[test]
+fn flow_guided_steps_bound_where_guidance_acts() {
+    let h = Human::new(Vec2::new(2.0, 0.1), Vec2::zeros());
+    let sc = scene(&[h]);
+    let gs = GuidanceScene::new(&sc, &GuidanceParams::default(), Vec2::zeros(), 0).unwrap();
+    let run = |cfg: &SamplerConfig| {
+        let mut s = Box::new(GuidedSampler::<S, L>::new());
+        s.sample(&field(), &gs, cfg, &[], L, Start::Cold, &mut Gaussian::new(5), &mut []).unwrap();
+        (0..S).map(|b| s.sequence(b).unwrap().to_vec()).collect::<Vec<_>>()
+    };
+    let mut off = SamplerConfig::default();
+    off.w_safe.iter_mut().for_each(|w| *w = 0.0);
+    off.goal_weight = 0.0;
+    // No guided step is the plain flow, bit for bit; as many guided steps as the schedule
+    // has (or more) is the reference.
+    assert_eq!(run(&SamplerConfig { flow_guided_steps: Some(0), ..SamplerConfig::default() }), run(&off));
+    let all = run(&SamplerConfig::default());
+    assert_eq!(run(&SamplerConfig { flow_guided_steps: Some(9), ..SamplerConfig::default() }), all);
+    assert_eq!(run(&SamplerConfig { flow_guided_steps: Some(50), ..SamplerConfig::default() }), all);
+    assert_ne!(run(&SamplerConfig { flow_guided_steps: Some(8), ..SamplerConfig::default() }), all);
+}
+
+#[test]
+fn a_budget_cut_before_the_guided_steps_still_guides() {
+    use flowmppi_core::budget::WorkBudget;
+    let h = Human::new(Vec2::new(2.0, 0.1), Vec2::zeros());
+    let sc = scene(&[h]);
+    let gs = GuidanceScene::new(&sc, &GuidanceParams::default(), Vec2::zeros(), 0).unwrap();
+    let mut s = Box::new(GuidedSampler::<S, L>::new());
+    // Guidance only in the last 3 of 9 cold steps, and a budget of two steps: the second
+    // step, unguided by the schedule, jumps to τ = 1 and must be guided.
+    let late = SamplerConfig { flow_guided_steps: Some(3), ..SamplerConfig::default() };
+    let mut off = late.clone();
+    off.w_safe.iter_mut().for_each(|w| *w = 0.0);
+    off.goal_weight = 0.0;
+    let mut clear = [0.0f32; 2];
+    for (c, cfg) in clear.iter_mut().zip([&off, &late]) {
+        let mut budget = WorkBudget::new(2 * S as u32, u32::MAX);
+        s.sample_within(&field(), &gs, cfg, &[], L, Start::Cold, &mut Gaussian::new(3), &mut [], &mut budget).unwrap();
+        assert!(s.was_cut() && s.flow_steps() == 2);
+        *c = min_clearance(&s, &h);
+    }
+    assert_eq!(s.guided_steps(), 1);
+    assert!(clear[1] > clear[0] + 0.05, "cut and guided: clearance {} against {} unguided", clear[1], clear[0]);
+}
+
 fn diffusion(spread: f32) -> GaussianDiffusion {
     GaussianDiffusion { mean: Vec2::new(0.1, 0.0), spread, max_len: 80, schedule: DiffusionSchedule::REFERENCE }
 }
 
-fn ddim_config(steps: usize, guided_steps: usize, reward_on: DdimReward) -> SamplerConfig {
+fn ddim_config(steps: usize, guided_steps: usize, reward_on: RewardOn) -> SamplerConfig {
     SamplerConfig { generator: Generator::Ddim(DdimConfig { steps, guided_steps, reward_on }), ..Default::default() }
 }
 
@@ -174,7 +253,7 @@ fn ddim_of_an_exact_x0_model_samples_its_data_distribution() {
     let sc = scene(&[]);
     let gs = GuidanceScene::new(&sc, &GuidanceParams::default(), Vec2::zeros(), 0).unwrap();
     let unguided = |steps| {
-        let mut cfg = ddim_config(steps, 10, DdimReward::Noisy);
+        let mut cfg = ddim_config(steps, 10, RewardOn::Noisy);
         cfg.w_safe.iter_mut().for_each(|w| *w = 0.0);
         cfg.goal_weight = 0.0;
         cfg
@@ -227,11 +306,11 @@ fn ddim_guidance_keeps_samples_away_from_a_human_on_either_reward() {
     let sc = scene(&[h]);
     let gs = GuidanceScene::new(&sc, &GuidanceParams::default(), Vec2::zeros(), 0).unwrap();
     let mut s = Box::new(GuidedSampler::<S, L>::new());
-    let mut off = ddim_config(50, 10, DdimReward::Noisy);
+    let mut off = ddim_config(50, 10, RewardOn::Noisy);
     off.w_safe.iter_mut().for_each(|w| *w = 0.0);
     s.sample(&diffusion(0.03), &gs, &off, &[], L, Start::Cold, &mut Gaussian::new(9), &mut []).unwrap();
     let unguided = min_clearance(&s, &h);
-    for reward in [DdimReward::Noisy, DdimReward::Predicted] {
+    for reward in [RewardOn::Noisy, RewardOn::Predicted] {
         let mut on = ddim_config(50, 10, reward);
         on.w_safe.iter_mut().for_each(|w| *w = 2.0);
         s.sample(&diffusion(0.03), &gs, &on, &[], L, Start::Cold, &mut Gaussian::new(9), &mut []).unwrap();
@@ -246,7 +325,7 @@ fn ddim_refuses_a_flow_field_a_warm_start_and_bad_step_counts() {
     let sc = scene(&[]);
     let gs = GuidanceScene::new(&sc, &GuidanceParams::default(), Vec2::zeros(), 0).unwrap();
     let mut s = Box::new(GuidedSampler::<S, L>::new());
-    let ddim = ddim_config(50, 10, DdimReward::Noisy);
+    let ddim = ddim_config(50, 10, RewardOn::Noisy);
     let mut g = Gaussian::new(1);
     // A flow field under DDIM, and a diffusion model under the flow generator.
     let r = s.sample(&field(), &gs, &ddim, &[], L, Start::Cold, &mut g, &mut []);
@@ -257,7 +336,7 @@ fn ddim_refuses_a_flow_field_a_warm_start_and_bad_step_counts() {
     let r = s.sample(&diffusion(0.03), &gs, &ddim, &[], L, Start::Warm(&prev), &mut g, &mut []);
     assert_eq!(r, Err(Error::InvalidConfig(ConfigError::DdimWarmStart)));
     for (steps, guided) in [(0, 0), (10, 11), (1001, 10)] {
-        assert_eq!(ddim_config(steps, guided, DdimReward::Noisy).validate(), Err(ConfigError::DdimSteps));
+        assert_eq!(ddim_config(steps, guided, RewardOn::Noisy).validate(), Err(ConfigError::DdimSteps));
     }
     // After the errors the sampler still samples.
     s.sample(&diffusion(0.03), &gs, &ddim, &[], L, Start::Cold, &mut g, &mut []).unwrap();
@@ -286,7 +365,7 @@ fn an_end_point_field_samples_the_same_flow_as_its_velocity_field() {
     let r = b.sample(
         &GaussianEndpointField(field()),
         &gs,
-        &ddim_config(50, 10, DdimReward::Noisy),
+        &ddim_config(50, 10, RewardOn::Noisy),
         &[],
         L,
         Start::Cold,

@@ -16,6 +16,11 @@
 //! 6. `ṽ = v + w_goal·ĝ_goal + w_safe[b]·m_t·ĝ_cbf` with the markup `m_t = μ^(L−1−t)`;
 //! 7. `z ← z + (τ_{i+1} − τ_i)·ṽ`.
 //!
+//! Two options depart from the reference: rewards on the current `z` instead of `ẑ1`
+//! ([`SamplerConfig::flow_reward`]), and guidance in the last `k` steps only
+//! ([`SamplerConfig::flow_guided_steps`]; the others are step 7 with `ṽ = v`, except a step
+//! that a budget cuts, which is always guided).
+//!
 //! Samples are split into equal blocks, block `b` guided with `w_safe[b]` (the last block
 //! takes any remainder). Cold start: `z ~ N(0, I)` over the cold schedule. Warm start from a
 //! previous sequence `u`: `z = τ_0·u + (1 − τ_0)·ε` over the warm schedule starting at `τ_0`
@@ -30,8 +35,8 @@
 //! step from `t` to `t'` (`a = ᾱ_t`, `a' = ᾱ_{t'}`):
 //! 1. `x̂0 = f_θ(x_t, goal, τ = 1 − t/T)`;
 //! 2. only in the last `guided_steps` steps: the CBF and goal gradients, taken on the noisy
-//!    `x_t` ([`DdimReward::Noisy`], the reference: "diffusion evaluates reward gradients on
-//!    noisy trajectories") or on `x̂0` ([`DdimReward::Predicted`]), history inpainted and
+//!    `x_t` ([`RewardOn::Noisy`], the reference: "diffusion evaluates reward gradients on
+//!    noisy trajectories") or on `x̂0` ([`RewardOn::Predicted`]), history inpainted and
 //!    zeroed as above, rescaled to the size of `x̂0 − x_t` (the displacement still to go, the
 //!    counterpart of the flow's `(1 − τ)·v`), weighted and marked up as in steps 5–6, and
 //!    added to `x̂0`;
@@ -39,7 +44,8 @@
 //!    guided `x̃0`, and `x_{t'} = √a'·x̃0 + √(1 − a')·ε̂` (at `t' = 0`, `x̃0` itself). So the
 //!    history slots of `x_t` carry the history noised to level `t`, as in training.
 //!
-//! A budget cut jumps straight to `x̃0`. DDIM starts cold only.
+//! A budget cut jumps straight to `x̃0`, guided even when the schedule would not guide that
+//! step. DDIM starts cold only.
 //!
 //! A flow field that predicts its end point ([`Objective::FlowEndpoint`]) runs the flow loop
 //! above with `v = (ẑ1 − z)/(1 − τ)` computed from its output after step 2.
@@ -75,12 +81,15 @@ pub enum Generator {
     Ddim(DdimConfig),
 }
 
-/// Where DDIM evaluates the guidance rewards.
+/// Where the guidance rewards and their gradients are evaluated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum DdimReward {
-    /// On the noisy intermediate sequence `x_t` (the reference's diffusion baseline).
+pub enum RewardOn {
+    /// On the current, partly noisy sequence: the flow's `z` at `τ_i`, DDIM's `x_t` (the
+    /// reference's diffusion baseline: "diffusion evaluates reward gradients on noisy
+    /// trajectories").
     Noisy,
-    /// On the network's clean prediction `x̂0` (as the flow sampler does on `ẑ1`).
+    /// On the network's clean prediction: the flow's one-jump `ẑ1` (the reference's CFM
+    /// sampler, Algorithm 1), DDIM's `x̂0`.
     Predicted,
 }
 
@@ -93,12 +102,12 @@ pub struct DdimConfig {
     /// How many of the last steps are guided (≤ `steps`).
     pub guided_steps: usize,
     /// Where the rewards are evaluated.
-    pub reward_on: DdimReward,
+    pub reward_on: RewardOn,
 }
 
 impl Default for DdimConfig {
     fn default() -> Self {
-        Self { steps: 50, guided_steps: 10, reward_on: DdimReward::Noisy }
+        Self { steps: 50, guided_steps: 10, reward_on: RewardOn::Noisy }
     }
 }
 
@@ -151,6 +160,13 @@ pub struct SamplerConfig {
     pub guidance: GuidanceParams,
     /// Flow integration (the schedules above) or DDIM denoising.
     pub generator: Generator,
+    /// Where the flow evaluates its rewards ([`RewardOn::Predicted`], the reference).
+    /// DDIM has its own ([`DdimConfig::reward_on`]).
+    pub flow_reward: RewardOn,
+    /// How many of the last flow steps are guided; `None` (the reference) guides every
+    /// step. Unguided steps follow the field alone. DDIM has its own
+    /// ([`DdimConfig::guided_steps`]).
+    pub flow_guided_steps: Option<usize>,
 }
 
 fn hvec<const C: usize>(xs: &[f32]) -> HVec<f32, C> {
@@ -173,6 +189,8 @@ impl Default for SamplerConfig {
             history: 10,
             guidance: GuidanceParams::default(),
             generator: Generator::Flow,
+            flow_reward: RewardOn::Predicted,
+            flow_guided_steps: None,
         }
     }
 }
@@ -390,10 +408,13 @@ impl<const S: usize, const H: usize> GuidedSampler<S, H> {
             // This step: flow time (the network's time input), Euler step, and for DDIM the
             // mixing coefficients of x_t and x_t' and whether it is guided.
             let (tau, mut dtau, mix, guided) = match ddim {
-                None => (schedule[i], schedule[i + 1] - schedule[i], None, true),
+                None => {
+                    let guided = cfg.flow_guided_steps.is_none_or(|k| i + k >= n_steps);
+                    (schedule[i], schedule[i + 1] - schedule[i], None, guided)
+                }
                 Some((d, sched)) => {
                     let step = sched.ddim_step(i, d.steps);
-                    let m = DdimMix { step, noisy: d.reward_on == DdimReward::Noisy };
+                    let m = DdimMix { step, noisy: d.reward_on == RewardOn::Noisy };
                     (step.tau, 0.0, Some(m), i + d.guided_steps >= d.steps)
                 }
             };
@@ -410,6 +431,14 @@ impl<const S: usize, const H: usize> GuidedSampler<S, H> {
                     endpoint_to_velocity(&zr[..len], &mut vr[..len], tau);
                 }
             }
+            // The budget hears of every step once its network evaluations are done; a cut one
+            // jumps to τ = 1 (DDIM: to x̃0) and ends the schedule. A cut step is always guided,
+            // so that a cut before the guided steps still leaves guided samples.
+            let cut = budget.spend(Work::FlowStep { evaluations: S as u32 }) && !last;
+            if cut {
+                dtau = 1.0 - tau;
+            }
+            let guided = guided || cut;
             let (mut v2, mut gc2, mut gg2) = (0.0f32, 0.0f32, 0.0f32);
             // LANES one-jump estimates at a time share one CBF pass; every sum still runs
             // sample by sample. A short last group repeats its last sample into spare rows.
@@ -423,8 +452,9 @@ impl<const S: usize, const H: usize> GuidedSampler<S, H> {
                     let (z, v) = (&self.z[b][..len], &self.v[b][..len]);
                     match mix {
                         None => {
+                            let noisy = cfg.flow_reward == RewardOn::Noisy;
                             for t in 0..len {
-                                est[t] = z[t] + v[t] * (1.0 - tau);
+                                est[t] = if noisy { z[t] } else { z[t] + v[t] * (1.0 - tau) };
                                 if l < real {
                                     v2 += v[t].norm_squared();
                                 }
@@ -459,12 +489,6 @@ impl<const S: usize, const H: usize> GuidedSampler<S, H> {
                     gg2 += (len - nh) as f32 * self.g_goal[b].norm_squared();
                 }
             }
-            // The budget hears of every step; a cut one jumps to τ = 1 (DDIM: to x̃0) and
-            // ends the schedule.
-            let cut = budget.spend(Work::FlowStep { evaluations: S as u32 }) && !last;
-            if cut {
-                dtau = 1.0 - tau;
-            }
             let (kc, kg) = match cfg.rescale {
                 _ if !guided => (0.0, 0.0),
                 GradRescale::BatchNorm => {
@@ -478,6 +502,11 @@ impl<const S: usize, const H: usize> GuidedSampler<S, H> {
                 let gg = self.g_goal[b] * (cfg.goal_weight * kg);
                 let mut markup = 1.0f32;
                 match mix {
+                    None if !guided => {
+                        for t in 0..len {
+                            self.z[b][t] += self.v[b][t] * dtau;
+                        }
+                    }
                     None => {
                         for t in (0..len).rev() {
                             let goal_term = if t >= nh { gg } else { Vec2::zeros() };

@@ -19,7 +19,7 @@ use crate::{
     BlobError, ConfigError, DT, Error, Observation, Robot, RobotKind, RobotModel, RobotState, Scene, Vec2,
     budget::{Budget, Unlimited},
     guidance::reward::{GuidanceScene, WorldToModel},
-    guidance::sampler::{DIFFUSION_W_SAFE, DdimConfig, Generator, GuidedSampler, SamplerConfig, Start},
+    guidance::sampler::{DIFFUSION_W_SAFE, DdimConfig, Generator, GuidedSampler, RewardOn, SamplerConfig, Start},
     prior::{Scratch, VelocityField},
     refine::cost::CostParams,
     refine::mppi::{HorizonMode, ModeSelectiveMppi, MppiParams},
@@ -109,6 +109,10 @@ pub struct CfmPlannerConfig {
     pub diversity_steps: usize,
 }
 
+/// How many of the last flow steps the tuned unicycle default guides
+/// ([`SamplerConfig::flow_guided_steps`]; `configs/default.toml`).
+pub const UNICYCLE_FLOW_GUIDED_STEPS: usize = 4;
+
 /// Fewest steps a sample plans when [`CfmPlannerConfig::arrival_speed`] shortens it (the
 /// training windows are at least 10 steps long).
 pub const MIN_SAMPLE_STEPS: usize = 10;
@@ -140,7 +144,9 @@ impl CfmPlannerConfig {
     /// that the two agree), written over [`CfmPlannerConfig::reference`]:
     /// every `w_safe` × 2.5, sampler goal weight 0.3, arrival speed 1.2 m/s, modes at least
     /// 1 m apart, MPPI goal and terminal weights 1.2, proximity cap 10⁴, and for the double
-    /// integrator a 0.6 m proximity radius ([`CostParams::tuned_for`]).
+    /// integrator a 0.6 m proximity radius ([`CostParams::tuned_for`]); for the unicycle, the
+    /// flow's rewards on the current sequence and only its last
+    /// [`UNICYCLE_FLOW_GUIDED_STEPS`] steps guided (no change to DDIM, which has its own).
     pub fn tuned(kind: RobotKind, refinement: Refinement) -> Self {
         Self::reference(kind, refinement).tune(kind)
     }
@@ -157,6 +163,10 @@ impl CfmPlannerConfig {
         self.cost = CostParams::tuned_for(kind);
         self.cost.goal_weight = 1.2;
         self.cost.terminal_weight = 1.2;
+        if kind == RobotKind::Unicycle && self.sampler.generator == Generator::Flow {
+            self.sampler.flow_reward = RewardOn::Noisy;
+            self.sampler.flow_guided_steps = Some(UNICYCLE_FLOW_GUIDED_STEPS);
+        }
         self
     }
 

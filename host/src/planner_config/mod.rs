@@ -364,7 +364,7 @@ impl Settings {
     /// Every setting as a layer (a complete file).
     pub fn to_layer(&self) -> Layer {
         use flowmppi_core::{
-            guidance::sampler::{DdimReward, Generator, GradRescale},
+            guidance::sampler::{Generator, GradRescale, RewardOn},
             planner::{FrameAxis, WarmSource},
             refine::mppi::HorizonMode,
         };
@@ -418,10 +418,12 @@ impl Settings {
                 },
                 ddim_steps: ddim.map(|d| d.steps),
                 ddim_guided_steps: ddim.map(|d| d.guided_steps),
-                ddim_reward: ddim.map(|d| match d.reward_on {
-                    DdimReward::Noisy => DdimRewardKey::Noisy,
-                    DdimReward::Predicted => DdimRewardKey::Predicted,
-                }),
+                ddim_reward: ddim.map(|d| d.reward_on.into()),
+                // Written only for the flow and where they depart from the reference, so that
+                // the resolved text (and run key) of the reference and of DDIM stays as it was.
+                flow_reward: (ddim.is_none() && self.sampler.flow_reward != RewardOn::Predicted)
+                    .then_some(self.sampler.flow_reward.into()),
+                flow_guided_steps: self.sampler.flow_guided_steps.filter(|_| ddim.is_none()),
             }),
             guidance: Some(GuidanceKeys {
                 scale: Some(g.scale),

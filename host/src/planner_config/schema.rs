@@ -7,7 +7,7 @@
 use flowmppi_core::{
     ConfigError, Vec2,
     guidance::reward::TOP_K,
-    guidance::sampler::{DdimConfig, DdimReward, Generator, GradRescale, MAX_BLOCKS, MAX_SCHEDULE, SamplerConfig},
+    guidance::sampler::{DdimConfig, Generator, GradRescale, MAX_BLOCKS, MAX_SCHEDULE, RewardOn, SamplerConfig},
     planner::{FrameAxis, WarmSource},
     refine::cost::CostParams,
     refine::mppi::{HorizonMode, MppiParams},
@@ -164,7 +164,12 @@ pub struct SamplerKeys {
     pub ddim_guided_steps: Option<usize>,
     /// Where DDIM evaluates the rewards: `"noisy"` (the intermediate sequence, the
     /// reference's diffusion baseline) or `"predicted"` (the network's clean estimate).
-    pub ddim_reward: Option<DdimRewardKey>,
+    pub ddim_reward: Option<RewardOnKey>,
+    /// Where the flow evaluates the rewards: `"predicted"` (the one-jump end point ẑ1, the
+    /// reference) or `"noisy"` (the current sequence z).
+    pub flow_reward: Option<RewardOnKey>,
+    /// How many of the last flow steps are guided; absent (the reference), every step.
+    pub flow_guided_steps: Option<usize>,
 }
 
 /// `sampler.generator`.
@@ -177,14 +182,32 @@ pub enum GeneratorKey {
     Ddim,
 }
 
-/// `sampler.ddim_reward`.
+/// `sampler.ddim_reward` and `sampler.flow_reward`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "kebab-case")]
-pub enum DdimRewardKey {
+pub enum RewardOnKey {
     /// On `x_t`.
     Noisy,
     /// On `x̂0`.
     Predicted,
+}
+
+impl From<RewardOnKey> for RewardOn {
+    fn from(k: RewardOnKey) -> Self {
+        match k {
+            RewardOnKey::Noisy => RewardOn::Noisy,
+            RewardOnKey::Predicted => RewardOn::Predicted,
+        }
+    }
+}
+
+impl From<RewardOn> for RewardOnKey {
+    fn from(r: RewardOn) -> Self {
+        match r {
+            RewardOn::Noisy => RewardOnKey::Noisy,
+            RewardOn::Predicted => RewardOnKey::Predicted,
+        }
+    }
 }
 
 /// `sampler.rescale`.
@@ -346,7 +369,8 @@ pub struct Settings {
 
 impl Settings {
     /// Applies the factors that depend on the final values: `w_safe × w_safe_scale`, and the
-    /// warm schedule built from `warm.tau` and the final cold schedule.
+    /// warm schedule built from `warm.tau` and the final cold schedule; under DDIM, the flow's
+    /// reward keys back at the reference.
     ///
     /// # Errors
     /// A warm schedule that would not fit.
@@ -357,6 +381,11 @@ impl Settings {
         self.w_safe_scale = 1.0;
         if let Generator::Ddim(_) = self.sampler.generator {
             self.sampler.generator = Generator::Ddim(self.ddim);
+            // DDIM has its own reward point and guided steps; the flow's are unused, and kept
+            // at the reference so that equal DDIM planners compare equal.
+            let reference = SamplerConfig::default();
+            self.sampler.flow_reward = reference.flow_reward;
+            self.sampler.flow_guided_steps = reference.flow_guided_steps;
         }
         if let Some(tau) = self.warm_tau.take() {
             let mut sched = heapless::Vec::new();
@@ -472,10 +501,13 @@ impl Layer {
             set(&mut s.ddim.steps, sm.ddim_steps);
             set(&mut s.ddim.guided_steps, sm.ddim_guided_steps);
             if let Some(r) = sm.ddim_reward {
-                s.ddim.reward_on = match r {
-                    DdimRewardKey::Noisy => DdimReward::Noisy,
-                    DdimRewardKey::Predicted => DdimReward::Predicted,
-                };
+                s.ddim.reward_on = r.into();
+            }
+            if let Some(r) = sm.flow_reward {
+                c.flow_reward = r.into();
+            }
+            if let Some(k) = sm.flow_guided_steps {
+                c.flow_guided_steps = Some(k);
             }
             if let Some(g) = sm.generator {
                 c.generator = match g {

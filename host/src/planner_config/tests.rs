@@ -316,10 +316,10 @@ fn shorthand_flags_are_overrides() {
 
 #[test]
 fn ddim_keys_reach_the_diffusion_planners_only() {
-    use flowmppi_core::guidance::sampler::{DdimConfig, DdimReward, Generator};
+    use flowmppi_core::guidance::sampler::{DdimConfig, Generator, RewardOn};
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/diffusion-fast.toml");
     let fast = PlannerConfig::from_file(&path).unwrap();
-    let ten = Generator::Ddim(DdimConfig { steps: 10, guided_steps: 10, reward_on: DdimReward::Noisy });
+    let ten = Generator::Ddim(DdimConfig { steps: 10, guided_steps: 10, reward_on: RewardOn::Noisy });
     for kind in KINDS {
         for name in ["diff-mppi", "diff-mppi-star"] {
             assert_eq!(fast.settings(name, kind).unwrap().sampler.generator, ten, "{name}");
@@ -343,4 +343,25 @@ fn ddim_keys_reach_the_diffusion_planners_only() {
         .unwrap();
     let g = c.settings("cfm", RobotKind::Unicycle).unwrap().sampler.generator;
     assert!(matches!(g, Generator::Ddim(DdimConfig { steps: 20, .. })), "{g:?}");
+}
+
+#[test]
+fn flow_guidance_keys_reach_the_flow_sampler_and_its_resolved_text() {
+    use flowmppi_core::guidance::sampler::RewardOn;
+    let base = PlannerConfig::builtin();
+    let c = base.with_set("sampler.flow_reward=noisy").unwrap().with_set("sampler.flow_guided_steps=3").unwrap();
+    for kind in KINDS {
+        let s = c.settings("cfm-mppi-star", kind).unwrap().sampler;
+        assert_eq!((s.flow_reward, s.flow_guided_steps), (RewardOn::Noisy, Some(3)));
+        let text = c.resolved_toml("cfm-mppi-star", kind).unwrap();
+        assert!(text.contains("flow_reward = \"noisy\"") && text.contains("flow_guided_steps = 3"), "{text}");
+        // The resolved text reads back to the same settings.
+        let back = PlannerConfig::parse("resolved", &text).unwrap();
+        assert_eq!(back.settings("cfm-mppi-star", kind).unwrap().sampler, s);
+        // DDIM ignores them, and its resolved text does not carry them.
+        let diff = c.resolved_toml("diff-mppi-star", kind).unwrap();
+        assert_eq!(diff, base.resolved_toml("diff-mppi-star", kind).unwrap());
+    }
+    let err = base.with_set("sampler.flow_reward=sideways").unwrap_err().to_string();
+    assert!(err.contains("flow_reward"), "{err}");
 }
