@@ -168,7 +168,9 @@ pub struct SamplerKeys {
     /// Where the flow evaluates the rewards: `"predicted"` (the one-jump end point ẑ1, the
     /// reference) or `"noisy"` (the current sequence z).
     pub flow_reward: Option<RewardOnKey>,
-    /// How many of the last flow steps are guided; absent (the reference), every step.
+    /// How many of the last flow steps are guided; absent (the reference), every step, as
+    /// is 15 or more (a schedule has at most 15 steps; so `--set sampler.flow_guided_steps=15`
+    /// undoes a file's value).
     pub flow_guided_steps: Option<usize>,
 }
 
@@ -370,7 +372,7 @@ pub struct Settings {
 impl Settings {
     /// Applies the factors that depend on the final values: `w_safe × w_safe_scale`, and the
     /// warm schedule built from `warm.tau` and the final cold schedule; under DDIM, the flow's
-    /// reward keys back at the reference.
+    /// reward keys back at the reference; 15 or more flow guided steps as absent.
     ///
     /// # Errors
     /// A warm schedule that would not fit.
@@ -386,6 +388,11 @@ impl Settings {
             let reference = SamplerConfig::default();
             self.sampler.flow_reward = reference.flow_reward;
             self.sampler.flow_guided_steps = reference.flow_guided_steps;
+        }
+        // A schedule has at most MAX_SCHEDULE − 1 steps: that many guided steps or more is
+        // every step, written as the reference writes it (absent).
+        if self.sampler.flow_guided_steps.is_some_and(|k| k >= MAX_SCHEDULE - 1) {
+            self.sampler.flow_guided_steps = None;
         }
         if let Some(tau) = self.warm_tau.take() {
             let mut sched = heapless::Vec::new();
