@@ -188,9 +188,9 @@ pub enum GeneratorKey {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum RewardOnKey {
-    /// On `x_t`.
+    /// On the current sequence (the flow's z, DDIM's x_t).
     Noisy,
-    /// On `x̂0`.
+    /// On the network's clean prediction (the flow's ẑ1, DDIM's x̂0).
     Predicted,
 }
 

@@ -363,7 +363,8 @@ fn flow_guidance_keys_reach_the_flow_sampler_and_its_resolved_text() {
         assert_eq!(diff, base.resolved_toml("diff-mppi-star", kind).unwrap());
     }
     // The unicycle default back at the reference with two sets: the same text.
-    let undo = base.with_set("sampler.flow_reward=predicted").unwrap().with_set("sampler.flow_guided_steps=15").unwrap();
+    let undo =
+        base.with_set("sampler.flow_reward=predicted").unwrap().with_set("sampler.flow_guided_steps=15").unwrap();
     let s = undo.settings("cfm-mppi-star", RobotKind::Unicycle).unwrap().sampler;
     assert_eq!((s.flow_reward, s.flow_guided_steps), (RewardOn::Predicted, None));
     assert!(!undo.resolved_toml("cfm-mppi-star", RobotKind::Unicycle).unwrap().contains("flow_"));
