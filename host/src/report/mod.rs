@@ -35,7 +35,7 @@ use crate::eval::paper;
 use crate::planner_config::{PlannerConfig, PlannerConfigArgs};
 use crate::planners;
 use crate::plot::bars::{Bar, render_bars};
-use crate::sweep::{self, PointResult, PointStats, SweepArgs};
+use crate::sweep::{self, PointResult, SweepArgs};
 use anyhow::{Context, Result, bail, ensure};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -89,6 +89,14 @@ pub struct ReportArgs {
     /// failing when one is missing.
     #[arg(long)]
     pub merge: bool,
+    /// An earlier report's (or sweep's) `points.csv` (repeatable): a run it names whose file
+    /// is not in `--out/runs/` takes that row's statistics instead of being evaluated
+    /// (`crate::sweep::reuse`). Extends a committed report, whose per-scenario runs are not
+    /// kept, after a change that leaves some cells' configurations as they were. A reused row
+    /// has `points.csv`'s precision (distances to 4 decimals), so report.md's 3-decimal
+    /// distances can differ from a fresh run's by one in the last digit.
+    #[arg(long, value_name = "POINTS_CSV")]
+    pub reuse: Vec<PathBuf>,
 }
 
 /// The first line of the generated section of a README.
@@ -202,6 +210,7 @@ pub fn run(a: ReportArgs) -> Result<()> {
         out: a.out.clone(),
         shard: a.shard.clone(),
         merge: a.merge,
+        reuse: a.reuse.clone(),
     };
     let Some(results) = sweep::run_points(&sweep_args)? else { return Ok(()) };
     let config = match &a.planner_config {
@@ -307,7 +316,7 @@ pub fn render_report(meta: &ReportMeta, results: &[PointResult], timings: &[Step
     let pos = |v: &[String], k: &str| v.iter().position(|x| x == k).unwrap_or(usize::MAX);
     order.sort_by_key(|r| (pos(&ps, &r.planner), pos(&es, &r.env), pos(&ds, r.dynamics)));
     for r in order {
-        let st = PointStats::of(&r.rows);
+        let st = r.stats;
         let time = if timings.is_empty() {
             String::new()
         } else {
@@ -389,7 +398,7 @@ pub fn readme_section(meta: &ReportMeta, results: &[PointResult], report_path: &
             .iter()
             .map(|p| {
                 results.iter().find(|r| r.planner == *p && r.env == env && r.dynamics == d).map_or("–".into(), |r| {
-                    let st = PointStats::of(&r.rows);
+                    let st = r.stats;
                     format!("{:.2} / {:.3}", st.collision_pct.0, st.reach_m.0)
                 })
             })

@@ -24,6 +24,7 @@ fn args(out: &Path, config: &Path) -> ReportArgs {
         out: out.to_path_buf(),
         shard: None,
         merge: false,
+        reuse: vec![],
     }
 }
 

@@ -86,6 +86,14 @@ pub struct SweepArgs {
     /// failing when one is missing. The result equals an unsharded run's, byte for byte.
     #[arg(long)]
     pub merge: bool,
+    /// An earlier sweep's or report's `points.csv` (repeatable): a run it names whose file is
+    /// not in `--out/runs/` takes that row's statistics instead of being evaluated
+    /// ([`reuse`]; the run file's name holds the key of what decides its result). For
+    /// extending a committed report whose per-scenario runs are not kept. A reused row has
+    /// `points.csv`'s precision: its points.csv row is the same text, a summary line's or
+    /// front's rounding of it can differ from a fresh run's in the last digit.
+    #[arg(long, value_name = "POINTS_CSV")]
+    pub reuse: Vec<PathBuf>,
 }
 
 /// Parses `--shard I/N`.
@@ -224,8 +232,8 @@ pub struct PointResult {
     pub planner: String,
     /// The run file (relative to the output directory).
     pub run: String,
-    /// Its outcomes.
-    pub rows: Vec<RowOutcome>,
+    /// The statistics of its outcomes (of the run file, or of a reused `points.csv` row).
+    pub stats: PointStats,
 }
 
 /// The statistics of a point's outcomes.
@@ -287,7 +295,7 @@ collision_hi_pct,reach_mean_m,reach_lo_m,reach_hi_m,reach_median_m,reach_over_0_
 
 /// One `points.csv` row.
 pub fn points_row(p: &PointResult) -> String {
-    let s = PointStats::of(&p.rows);
+    let s = p.stats;
     format!(
         "{},\"{}\",{},{},{},{},{},{:.2},{:.2},{:.2},{:.4},{:.4},{:.4},{:.4},{:.2},{:.2},{:.4},{:.4},{}",
         p.point,
@@ -314,7 +322,7 @@ pub fn points_row(p: &PointResult) -> String {
 
 /// The summary line of a point.
 pub fn summary_line(p: &PointResult) -> String {
-    let s = PointStats::of(&p.rows);
+    let s = p.stats;
     format!(
         "point={} env={} dynamics={} planner={} scenarios={} collision_pct={:.2} collision_ci95=[{:.2},{:.2}] \
          reach_m={:.3} reach_ci95=[{:.3},{:.3}] reach_median_m={:.3} reach_over_0.5_pct={:.1} set={}",
@@ -348,7 +356,7 @@ pub fn panels(results: &[PointResult]) -> Vec<FrontPanel> {
         .map(|(env, dynamics)| {
             let mut series: Vec<FrontSeries> = Vec::new();
             for r in results.iter().filter(|r| r.env == env && r.dynamics == dynamics) {
-                let s = PointStats::of(&r.rows);
+                let s = r.stats;
                 let point = FrontPoint {
                     label: r.point.to_string(),
                     collision_pct: s.collision_pct.0,
@@ -457,6 +465,7 @@ pub fn run_points(a: &SweepArgs) -> Result<Option<Vec<PointResult>>> {
         let next = ordinal.len();
         ordinal.entry(j.6.clone()).or_insert(next);
     }
+    let reused = reuse::read_points(&a.reuse)?;
     interrupt::install();
     let mut results: Vec<PointResult> = Vec::new();
     for (n, (point, sets, env, d, planner, cfg, run)) in jobs.into_iter().enumerate() {
@@ -467,7 +476,8 @@ pub fn run_points(a: &SweepArgs) -> Result<Option<Vec<PointResult>>> {
         {
             continue;
         }
-        if a.merge && !path.exists() {
+        let from_points = if path.exists() { None } else { reused.get(&run).copied() };
+        if a.merge && !path.exists() && from_points.is_none() {
             bail!(
                 "--merge: {} is missing (point {point} {} {} {planner}); run its shard first",
                 path.display(),
@@ -475,7 +485,9 @@ pub fn run_points(a: &SweepArgs) -> Result<Option<Vec<PointResult>>> {
                 kind.name()
             );
         }
-        if !path.exists() {
+        if from_points.is_some() {
+            eprintln!("[{}/{total}] point {point} {} {} {planner}: reused ({run})", n + 1, env.name, kind.name());
+        } else if !path.exists() {
             eprintln!("[{}/{total}] point {point} {} {} {planner}: {}", n + 1, env.name, kind.name(), sets);
             let spec = EvalSpec {
                 env: env.source.clone(),
@@ -499,8 +511,11 @@ pub fn run_points(a: &SweepArgs) -> Result<Option<Vec<PointResult>>> {
             }
             journal.finish(eps.into_iter().map(|e| e.metrics).collect())?;
         }
-        let rows = read_outcomes(&path)?;
-        let r = PointResult { point, sets, env: env.name.clone(), dynamics: kind.name(), planner, run, rows };
+        let stats = match from_points {
+            Some(s) => s,
+            None => PointStats::of(&read_outcomes(&path)?),
+        };
+        let r = PointResult { point, sets, env: env.name.clone(), dynamics: kind.name(), planner, run, stats };
         println!("{}", summary_line(&r));
         results.push(r);
     }
@@ -528,6 +543,8 @@ pub fn run_points(a: &SweepArgs) -> Result<Option<Vec<PointResult>>> {
     eprintln!("wrote {}/points.csv, summaries.txt and front.svg", a.out.display());
     Ok(Some(results))
 }
+
+pub mod reuse;
 
 #[cfg(test)]
 mod tests;

@@ -1,3 +1,4 @@
+use super::reuse::read_points;
 use super::*;
 
 #[test]
@@ -64,6 +65,7 @@ fn a_small_sweep_runs_once_resumes_and_shares_identical_points() {
         out: dir.clone(),
         shard: None,
         merge: false,
+        reuse: vec![],
     };
     run(args()).unwrap();
     let points = std::fs::read_to_string(dir.join("points.csv")).unwrap();
@@ -131,5 +133,62 @@ fn a_small_sweep_runs_once_resumes_and_shares_identical_points() {
     bad.set.push("cost.beta=1,-1".into());
     let e = format!("{:#}", run(bad).unwrap_err());
     assert!(e.contains("cost.beta"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn reused_points_stand_for_runs_that_are_not_kept() {
+    let dir = std::env::temp_dir().join(format!("flowmppi-sweep-reuse-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let args = |out: &str, w: &str| SweepArgs {
+        env: vec!["sfm".into()],
+        dynamics: vec![Dynamics::DoubleIntegrator],
+        planner: vec!["mppi".into()],
+        scenarios: 2,
+        seed_offset: 3,
+        planner_config: None,
+        set: vec!["mppi.samples=16".into(), format!("cost.goal_weight={w}")],
+        variant: vec![],
+        model: None,
+        threads: Some(1),
+        title: "t".into(),
+        out: dir.join(out),
+        shard: None,
+        merge: false,
+        reuse: vec![],
+    };
+    run(args("first", "0.1,0.6")).unwrap();
+    let first = dir.join("first/points.csv");
+    let count = |out: &str| std::fs::read_dir(dir.join(out).join("runs")).map_or(0, |d| d.count());
+    // The same points elsewhere with the first's points.csv: nothing runs, and the table is
+    // the first's, byte for byte; --merge accepts the reused runs as present.
+    run(SweepArgs { reuse: vec![first.clone()], ..args("second", "0.1,0.6") }).unwrap();
+    assert_eq!(count("second"), 0, "every run reused");
+    let table = std::fs::read_to_string(&first).unwrap();
+    assert_eq!(std::fs::read_to_string(dir.join("second/points.csv")).unwrap(), table);
+    run(SweepArgs { reuse: vec![first.clone()], merge: true, ..args("second", "0.1,0.6") }).unwrap();
+    // A point the file does not name runs; the named one is still reused.
+    run(SweepArgs { reuse: vec![first.clone()], ..args("third", "0.6,1.2") }).unwrap();
+    assert_eq!(count("third"), 1, "only the new point ran");
+    let third = std::fs::read_to_string(dir.join("third/points.csv")).unwrap();
+    let row = |t: &str, i: usize| t.lines().nth(i).unwrap().split_once(',').unwrap().1.to_owned();
+    assert_eq!(row(&third, 1), row(&table, 2), "cost.goal_weight=0.6 is the first sweep's second point");
+    // A run file that exists wins over a reused row: a doctored row changes nothing.
+    let doctored = dir.join("doctored.csv");
+    let mut lines: Vec<String> = table.lines().map(str::to_owned).collect();
+    let mut cols: Vec<String> = lines[2].split(',').map(str::to_owned).collect();
+    cols[10] = "9.9999".into(); // reach_mean_m
+    lines[2] = cols.join(",");
+    std::fs::write(&doctored, lines.join("\n") + "\n").unwrap();
+    run(SweepArgs { reuse: vec![doctored.clone()], ..args("first", "0.1,0.6") }).unwrap();
+    assert_eq!(std::fs::read_to_string(&first).unwrap(), table);
+    // Two different rows for one run, a bad field, a bad header: errors naming file and line.
+    let e = format!("{:#}", read_points(&[&first, &doctored]).unwrap_err());
+    assert!(e.contains("doctored.csv:3") && e.contains("two different rows"), "{e}");
+    std::fs::write(&doctored, table.replacen(",0.", ",x0.", 1)).unwrap();
+    let e = format!("{:#}", read_points(&[&doctored]).unwrap_err());
+    assert!(e.contains("doctored.csv:2") && e.contains("is not a number"), "{e}");
+    std::fs::write(&doctored, table.replacen("point,", "pt,", 1)).unwrap();
+    assert!(format!("{:#}", read_points(&[&doctored]).unwrap_err()).contains("doctored.csv:1"));
     let _ = std::fs::remove_dir_all(&dir);
 }
