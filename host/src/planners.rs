@@ -178,6 +178,17 @@ pub fn build_with(
     Ok(planner)
 }
 
+/// The refinement of a sampling planner of [`NAMES`] (`None`: plain MPPI, which has no
+/// sampler, or a name that is not a planner).
+pub fn refinement_of(name: &str) -> Option<Refinement> {
+    match name {
+        "cfm" => Some(Refinement::None),
+        "cfm-mppi" | "diff-mppi" => Some(Refinement::Joint),
+        "cfm-mppi-star" | "diff-mppi-star" => Some(Refinement::ModeSelective),
+        _ => None,
+    }
+}
+
 fn build_planner(
     name: &str,
     robot: Robot,
@@ -186,15 +197,12 @@ fn build_planner(
     settings: &crate::planner_config::schema::Settings,
 ) -> Result<Box<dyn Planner + Send>> {
     let mcu = settings.size == SizeKey::Mcu;
-    let refinement = match name {
-        "mppi" if mcu => return Ok(Box::new(MppiMcu::new(robot, settings.mppi_planner(), seed))),
-        "mppi" => {
-            let cfg = settings.mppi_planner();
-            return Ok(Box::new(MppiPlanner::<HOST_MAX_HUMANS, { flowmppi_core::HORIZON }>::new(robot, cfg, seed)));
+    let Some(refinement) = refinement_of(name) else {
+        if mcu {
+            return Ok(Box::new(MppiMcu::new(robot, settings.mppi_planner(), seed)));
         }
-        "cfm" => Refinement::None,
-        "cfm-mppi" | "diff-mppi" => Refinement::Joint,
-        _ => Refinement::ModeSelective,
+        let cfg = settings.mppi_planner();
+        return Ok(Box::new(MppiPlanner::<HOST_MAX_HUMANS, { flowmppi_core::HORIZON }>::new(robot, cfg, seed)));
     };
     let blob = model.unwrap_or_else(|| shipped_model_of(name, settings.size));
     let field = Field::from_blob(blob).map_err(|e| anyhow::anyhow!("model blob: {e}"))?;

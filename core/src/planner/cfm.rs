@@ -113,6 +113,18 @@ pub struct CfmPlannerConfig {
 /// ([`SamplerConfig::flow_guided_steps`]; `configs/default.toml`).
 pub const UNICYCLE_FLOW_GUIDED_STEPS: usize = 4;
 
+/// How many of the last flow steps the tuned default of CFM-MPPI\* on the double integrator
+/// guides (`[planner.cfm-mppi-star.robot.double-integrator.sampler]` of `configs/default.toml`).
+pub const DOUBLE_INTEGRATOR_MODE_SELECTIVE_GUIDED_STEPS: usize = 5;
+
+/// The `w_safe` multiplier of the tuned default ([`CfmPlannerConfig::tuned`]): every planner
+/// but CFM-MPPI\* on the double integrator, which takes
+/// [`DOUBLE_INTEGRATOR_MODE_SELECTIVE_W_SAFE_SCALE`].
+pub const TUNED_W_SAFE_SCALE: f32 = 2.5;
+
+/// The `w_safe` multiplier of CFM-MPPI\*'s tuned default on the double integrator.
+pub const DOUBLE_INTEGRATOR_MODE_SELECTIVE_W_SAFE_SCALE: f32 = 4.0;
+
 /// Fewest steps a sample plans when [`CfmPlannerConfig::arrival_speed`] shortens it (the
 /// training windows are at least 10 steps long).
 pub const MIN_SAMPLE_STEPS: usize = 10;
@@ -142,20 +154,37 @@ impl CfmPlannerConfig {
     /// The tuned default for `kind` and `refinement`: the `flowmppi` command's built-in
     /// default (`configs/default.toml`, chosen on held-out crowd scenes; a host test checks
     /// that the two agree), written over [`CfmPlannerConfig::reference`]:
-    /// every `w_safe` × 2.5, sampler goal weight 0.3, arrival speed 1.2 m/s, modes at least
-    /// 1 m apart, MPPI goal and terminal weights 1.2, proximity cap 10⁴, and for the double
-    /// integrator a 0.6 m proximity radius ([`CostParams::tuned_for`]); for the unicycle, the
-    /// flow's rewards on the current sequence and only its last
-    /// [`UNICYCLE_FLOW_GUIDED_STEPS`] steps guided (no change to DDIM, which has its own).
+    /// every `w_safe` × [`TUNED_W_SAFE_SCALE`], sampler goal weight 0.3, arrival speed
+    /// 1.2 m/s, modes at least 1 m apart, MPPI goal and terminal weights 1.2, proximity cap
+    /// 10⁴, and for the double integrator a 0.6 m proximity radius
+    /// ([`CostParams::tuned_for`]). The flow's guidance (not DDIM's, which has its own keys):
+    /// - unicycle: rewards on the current sequence, only the last
+    ///   [`UNICYCLE_FLOW_GUIDED_STEPS`] steps guided;
+    /// - double integrator, mode-selective refinement (CFM-MPPI\*): the same with the last
+    ///   [`DOUBLE_INTEGRATOR_MODE_SELECTIVE_GUIDED_STEPS`] steps and every `w_safe` ×
+    ///   [`DOUBLE_INTEGRATOR_MODE_SELECTIVE_W_SAFE_SCALE`] instead;
+    /// - double integrator, CFM and CFM-MPPI: the reference guidance.
     pub fn tuned(kind: RobotKind, refinement: Refinement) -> Self {
         Self::reference(kind, refinement).tune(kind)
     }
 
     /// The tuned settings of [`CfmPlannerConfig::tuned`] written over `self`: every `w_safe`
-    /// × 2.5, and the rest replaced.
+    /// scaled, and the rest replaced.
     fn tune(mut self, kind: RobotKind) -> Self {
+        let flow = self.sampler.generator == Generator::Flow;
+        let guidance = match kind {
+            RobotKind::Unicycle if flow => Some(UNICYCLE_FLOW_GUIDED_STEPS),
+            RobotKind::DoubleIntegrator if flow && self.refinement == Refinement::ModeSelective => {
+                Some(DOUBLE_INTEGRATOR_MODE_SELECTIVE_GUIDED_STEPS)
+            }
+            _ => None,
+        };
+        let w_scale = match guidance {
+            Some(_) if kind == RobotKind::DoubleIntegrator => DOUBLE_INTEGRATOR_MODE_SELECTIVE_W_SAFE_SCALE,
+            _ => TUNED_W_SAFE_SCALE,
+        };
         for w in self.sampler.w_safe.iter_mut() {
-            *w *= 2.5;
+            *w *= w_scale;
         }
         self.sampler.goal_weight = 0.3;
         self.arrival_speed = 1.2;
@@ -163,9 +192,9 @@ impl CfmPlannerConfig {
         self.cost = CostParams::tuned_for(kind);
         self.cost.goal_weight = 1.2;
         self.cost.terminal_weight = 1.2;
-        if kind == RobotKind::Unicycle && self.sampler.generator == Generator::Flow {
+        if let Some(steps) = guidance {
             self.sampler.flow_reward = RewardOn::Noisy;
-            self.sampler.flow_guided_steps = Some(UNICYCLE_FLOW_GUIDED_STEPS);
+            self.sampler.flow_guided_steps = Some(steps);
         }
         self
     }

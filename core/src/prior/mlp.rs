@@ -302,3 +302,43 @@ impl VelocityField for Mlp<'_> {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The `f32` kernel gives every (row, sample) the bits of a plain in-order sum from 0.0,
+    /// for row counts that use whole blocks of `ROWS` rows, single rows and both, and for part
+    /// of a row (`cols` < the matrix's columns).
+    #[test]
+    fn f32_matvec_sums_each_row_in_column_order_whatever_the_blocking() {
+        const G: usize = 8;
+        let mut seed = 0x9e37_79b9_u32;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            (seed as f32 / u32::MAX as f32 - 0.5) * 3.0
+        };
+        const MAX_ROWS: usize = 23;
+        let (stride, cols) = (11, 9);
+        let w: [f32; MAX_ROWS * 11] = core::array::from_fn(|_| next());
+        let mut bytes = [0u8; 4 * MAX_ROWS * 11];
+        for (c, v) in bytes.chunks_exact_mut(4).zip(&w) {
+            c.copy_from_slice(&v.to_le_bytes());
+        }
+        let x: [f32; 9 * G] = core::array::from_fn(|_| next());
+        for rows in [1, 3, 4, 5, 8, 13, 16, MAX_ROWS] {
+            let m = Matrix { rows, cols: stride, w: Weights::F32(&bytes[..4 * rows * stride]) };
+            let mut seen = [false; MAX_ROWS];
+            matvec_g::<G>(&m, rows, cols, &x, &mut [], |r, d| {
+                seen[r] = true;
+                for (s, &got) in d.iter().enumerate() {
+                    let want = (0..cols).fold(0.0f32, |a, i| a + w[r * stride + i] * x[i * G + s]);
+                    assert_eq!(got.to_bits(), want.to_bits(), "rows {rows}, row {r}, sample {s}");
+                }
+            });
+            assert!(seen[..rows].iter().all(|&v| v), "every row of {rows} reported");
+        }
+    }
+}

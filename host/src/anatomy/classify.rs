@@ -77,6 +77,9 @@ pub enum CollisionCause {
     Optimizer,
     /// The human was not among the humans at the planning step (a replayed agent that
     /// entered the scene, or a track that resumed), so no planner could have seen it coming.
+    /// With a plan at every step, as in `eval`, this means the human appeared (or its track
+    /// jumped by more than 0.5 m) already inside the collision radius
+    /// ([`CollisionFacts::tracked_steps`] = 0): its first instant there is a contact.
     Unseen,
 }
 

@@ -31,8 +31,8 @@ fn reference_file_is_the_cores_reference_for_every_robot_and_planner() {
 type CfmOf = fn(RobotKind, Refinement) -> CfmPlannerConfig;
 
 /// Checks that `c` resolves, for every robot, to `mppi(kind)` for plain MPPI, to
-/// `cfm(kind, r)` for every CFM planner and refinement, and to `diff(kind, r)` for the
-/// diffusion baselines, at size `size`.
+/// `cfm(kind, r)` for every CFM planner with its refinement `r`, and to `diff(kind, r)` for
+/// the diffusion baselines, at size `size`.
 fn assert_resolves_to(
     c: &PlannerConfig,
     size: SizeKey,
@@ -49,9 +49,8 @@ fn assert_resolves_to(
                 continue;
             }
             let want = if planners::is_diffusion(name) { diff } else { cfm };
-            for r in [Refinement::None, Refinement::Joint, Refinement::ModeSelective] {
-                assert_eq!(s.cfm(r), want(kind, r), "{name} {kind:?}");
-            }
+            let r = planners::refinement_of(name).unwrap();
+            assert_eq!(s.cfm(r), want(kind, r), "{name} {kind:?}");
         }
     }
 }

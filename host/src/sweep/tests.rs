@@ -46,27 +46,33 @@ fn stats_count_rates_intervals_and_the_tail() {
     assert_eq!(s.min_dist_path_m, (1.0, 8.0), "episodes without humans leave the mean alone");
 }
 
-#[test]
-fn a_small_sweep_runs_once_resumes_and_shares_identical_points() {
-    let dir = std::env::temp_dir().join(format!("flowmppi-sweep-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let args = || SweepArgs {
+/// A two-scenario plain-MPPI sweep on the double integrator (16 samples: fast) with the given
+/// `--set` axes, writing to `out`.
+fn small_mppi_sweep(out: PathBuf, set: &[&str]) -> SweepArgs {
+    SweepArgs {
         env: vec!["sfm".into()],
         dynamics: vec![Dynamics::DoubleIntegrator],
         planner: vec!["mppi".into()],
         scenarios: 2,
         seed_offset: 3,
         planner_config: None,
-        set: vec!["mppi.samples=16".into(), "sampler.w_safe_scale=1,2".into(), "cost.goal_weight=0.1,0.6".into()],
+        set: std::iter::once("mppi.samples=16").chain(set.iter().copied()).map(String::from).collect(),
         variant: vec![],
         model: None,
         threads: Some(1),
         title: "t".into(),
-        out: dir.clone(),
+        out,
         shard: None,
         merge: false,
         reuse: vec![],
-    };
+    }
+}
+
+#[test]
+fn a_small_sweep_runs_once_resumes_and_shares_identical_points() {
+    let dir = std::env::temp_dir().join(format!("flowmppi-sweep-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let args = || small_mppi_sweep(dir.clone(), &["sampler.w_safe_scale=1,2", "cost.goal_weight=0.1,0.6"]);
     run(args()).unwrap();
     let points = std::fs::read_to_string(dir.join("points.csv")).unwrap();
     assert_eq!(points.lines().count(), 1 + 4, "four points");
@@ -140,23 +146,7 @@ fn a_small_sweep_runs_once_resumes_and_shares_identical_points() {
 fn reused_points_stand_for_runs_that_are_not_kept() {
     let dir = std::env::temp_dir().join(format!("flowmppi-sweep-reuse-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let args = |out: &str, w: &str| SweepArgs {
-        env: vec!["sfm".into()],
-        dynamics: vec![Dynamics::DoubleIntegrator],
-        planner: vec!["mppi".into()],
-        scenarios: 2,
-        seed_offset: 3,
-        planner_config: None,
-        set: vec!["mppi.samples=16".into(), format!("cost.goal_weight={w}")],
-        variant: vec![],
-        model: None,
-        threads: Some(1),
-        title: "t".into(),
-        out: dir.join(out),
-        shard: None,
-        merge: false,
-        reuse: vec![],
-    };
+    let args = |out: &str, w: &str| small_mppi_sweep(dir.join(out), &[&format!("cost.goal_weight={w}")]);
     run(args("first", "0.1,0.6")).unwrap();
     let first = dir.join("first/points.csv");
     let count = |out: &str| std::fs::read_dir(dir.join(out).join("runs")).map_or(0, |d| d.count());
