@@ -316,7 +316,9 @@ fn seed_text(format: &str) -> String {
                 }
             }
             std::fs::write(&f, t).unwrap();
-            let built = suite::build_suite_from_sgan_file(&f, 12, &suite::SuiteRule::default())
+            // Three scenarios: every kind of line is there, and a case parses in a
+            // quarter of the time twelve took (this target was the fuzz run's longest).
+            let built = suite::build_suite_from_sgan_file(&f, 3, &suite::SuiteRule::default())
                 .unwrap_or_else(|e| panic!("seed suite: {e:#}"));
             s = built.to_text();
         }

@@ -172,17 +172,16 @@ impl CfmPlannerConfig {
     /// scaled, and the rest replaced.
     fn tune(mut self, kind: RobotKind) -> Self {
         let flow = self.sampler.generator == Generator::Flow;
+        // CFM-MPPI* on the double integrator: its own guided steps and safety scale.
+        let di_mode_selective =
+            kind == RobotKind::DoubleIntegrator && flow && self.refinement == Refinement::ModeSelective;
         let guidance = match kind {
             RobotKind::Unicycle if flow => Some(UNICYCLE_FLOW_GUIDED_STEPS),
-            RobotKind::DoubleIntegrator if flow && self.refinement == Refinement::ModeSelective => {
-                Some(DOUBLE_INTEGRATOR_MODE_SELECTIVE_GUIDED_STEPS)
-            }
+            RobotKind::DoubleIntegrator if di_mode_selective => Some(DOUBLE_INTEGRATOR_MODE_SELECTIVE_GUIDED_STEPS),
             _ => None,
         };
-        let w_scale = match guidance {
-            Some(_) if kind == RobotKind::DoubleIntegrator => DOUBLE_INTEGRATOR_MODE_SELECTIVE_W_SAFE_SCALE,
-            _ => TUNED_W_SAFE_SCALE,
-        };
+        let w_scale =
+            if di_mode_selective { DOUBLE_INTEGRATOR_MODE_SELECTIVE_W_SAFE_SCALE } else { TUNED_W_SAFE_SCALE };
         for w in self.sampler.w_safe.iter_mut() {
             *w *= w_scale;
         }
