@@ -97,6 +97,12 @@ pub enum ConfigError {
     CostDecay,
     /// The proximity cap must be finite and at least 1.
     CostCap,
+    /// The speed weight must be finite and ≥ 0 (1/(m/s)).
+    CostSpeedWeight,
+    /// The speed limit of the speed term must be finite and ≥ 0 (m/s).
+    CostSpeedLimit,
+    /// The speed term's zone must be ≥ 0 (m; infinite: every step).
+    CostSpeedZone,
     /// Mode-selective MPPI needs at least one mode (K* ≥ 1).
     Modes,
     /// A shrinking horizon needs an episode of at least one step.
@@ -148,6 +154,9 @@ impl ConfigError {
             ConfigError::CostRadius => "cost.radius_m",
             ConfigError::CostDecay => "cost.proximity_decay",
             ConfigError::CostCap => "cost.proximity_cap",
+            ConfigError::CostSpeedWeight => "cost.speed_weight",
+            ConfigError::CostSpeedLimit => "cost.speed_limit_mps",
+            ConfigError::CostSpeedZone => "cost.speed_zone_m",
             ConfigError::Modes => "refine.modes",
             ConfigError::EpisodeSteps => "horizon.episode_steps",
             ConfigError::ArrivalSpeed => "sampler.arrival_speed",
@@ -179,7 +188,9 @@ impl ConfigError {
             | ConfigError::MppiSigma
             | ConfigError::CostRadius
             | ConfigError::ArrivalSpeed
-            | ConfigError::Diversity => "must be finite and not negative",
+            | ConfigError::Diversity
+            | ConfigError::CostSpeedWeight
+            | ConfigError::CostSpeedLimit => "must be finite and not negative",
             ConfigError::MppiSamples
             | ConfigError::MppiIterations
             | ConfigError::Modes
@@ -188,6 +199,7 @@ impl ConfigError {
             ConfigError::CostWeight => "every weight must be finite and not negative",
             ConfigError::CostDecay => "must lie in [0, 1]",
             ConfigError::CostCap => "must be finite and at least 1",
+            ConfigError::CostSpeedZone => "must not be negative (inf: every step)",
             ConfigError::SafetyRadius => "must be finite and not negative",
             ConfigError::SafetyLookahead => "must be 1 to 50 steps",
             ConfigError::SafetyHold => "must be 1 step up to the look-ahead",

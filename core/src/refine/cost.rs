@@ -11,6 +11,13 @@
 //! `w_term·‖p_T − g‖`, `w_term = 0.1`. The selection score adds
 //! `w_sel·Σ_t ‖u_t − u*_t‖²` against the previous optimum (`w_sel = 0.1`).
 //!
+//! An optional speed term adds `w_speed·max(0, ‖v‖ − v_lim)` per step, with `v` the robot's
+//! world-frame velocity after `u_t` (m/s), at the steps where some human is predicted within
+//! `r_zone` of the robot centre (every step for `r_zone = ∞`): a robot that slows down near
+//! people. The reference has none (`w_speed = 0`, and then the term is not computed, so the
+//! costs are the reference's bit for bit): its double integrator has no speed limit, and from
+//! 2 m/s at ±2 m/s² it needs about 1 s and 1 m to stop.
+//!
 //! Controls are clamped to the robot's limits before they are rolled out, and a non-finite
 //! control component becomes 0 there ([`crate::ControlLimits::clamp`]), so a NaN control
 //! costs what a zero control does. Any other non-finite value (a NaN position, an overflowing
@@ -44,6 +51,14 @@ pub struct CostParams {
     /// Largest value of one human's proximity term (1 in the reference: flat inside the
     /// radius); at least 1.
     pub proximity_cap: f32,
+    /// Weight of the robot's speed above [`CostParams::speed_limit_mps`] at every step,
+    /// 1/(m/s); 0 (the reference) leaves the term out.
+    pub speed_weight: f32,
+    /// Speed above which [`CostParams::speed_weight`] applies, m/s (world frame).
+    pub speed_limit_mps: f32,
+    /// The speed term applies at a step only when some human is predicted within this
+    /// distance of the robot centre then, metres; `f32::INFINITY` applies it at every step.
+    pub speed_zone_m: f32,
 }
 
 impl CostParams {
@@ -84,6 +99,9 @@ impl Default for CostParams {
             terminal_weight: 0.1,
             selection_weight: 0.1,
             proximity_cap: 1.0,
+            speed_weight: 0.0,
+            speed_limit_mps: 2.0,
+            speed_zone_m: f32::INFINITY,
         }
     }
 }
@@ -111,7 +129,8 @@ pub fn proximity_capped(d: f32, beta: f32, radius: f32, cap: f32) -> f32 {
 
 impl CostParams {
     /// Checks every field: the weights finite and ≥ 0, β finite and positive, the radius
-    /// finite and ≥ 0, the decay γ in [0, 1].
+    /// finite and ≥ 0, the decay γ in [0, 1], the cap finite and ≥ 1, the speed limit finite
+    /// and ≥ 0, the speed zone ≥ 0 (infinite allowed).
     ///
     /// # Errors
     /// The first field out of range.
@@ -132,6 +151,15 @@ impl CostParams {
         }
         if !(self.proximity_cap.is_finite() && self.proximity_cap >= 1.0) {
             return Err(ConfigError::CostCap);
+        }
+        if !(self.speed_weight.is_finite() && self.speed_weight >= 0.0) {
+            return Err(ConfigError::CostSpeedWeight);
+        }
+        if !(self.speed_limit_mps.is_finite() && self.speed_limit_mps >= 0.0) {
+            return Err(ConfigError::CostSpeedLimit);
+        }
+        if !(self.speed_zone_m >= 0.0) {
+            return Err(ConfigError::CostSpeedZone);
         }
         Ok(())
     }
@@ -183,6 +211,35 @@ impl CostParams {
         prox
     }
 
+    /// The speed term of step `t`: `w_speed·max(0, ‖v‖ − v_lim)` of the world-frame velocity
+    /// `vel` (m/s) if some human is predicted within the speed zone of `pos` at the end of
+    /// control `t`, else 0. Only called when `w_speed > 0`. NaN for a NaN velocity inside the zone.
+    #[inline]
+    pub fn speed_excess<const N: usize, const H: usize>(
+        &self,
+        pred: &Prediction<N, H>,
+        t: usize,
+        pos: Vec2,
+        vel: Vec2,
+    ) -> f32 {
+        let over = crate::math::lanes::norm(vel) - self.speed_limit_mps;
+        if over <= 0.0 {
+            return 0.0;
+        }
+        if self.speed_zone_m.is_finite() {
+            let zone2 = self.speed_zone_m * self.speed_zone_m;
+            let (xs, ys) = pred.at(t);
+            let near = xs.iter().zip(ys).any(|(x, y)| {
+                let (dx, dy) = (pos.x - x, pos.y - y);
+                dx * dx + dy * dy < zone2
+            });
+            if !near {
+                return 0.0;
+            }
+        }
+        self.speed_weight * over
+    }
+
     /// The terminal cost of the final position `pos`.
     #[inline]
     pub fn terminal<const N: usize, const H: usize>(&self, pred: &Prediction<N, H>, pos: Vec2) -> f32 {
@@ -205,10 +262,15 @@ impl CostParams {
         let mut decay = 1.0f32;
         let mut total = 0.0f32;
         let limits = model.limits();
+        let speed = self.speed_weight > 0.0;
         for (t, u) in controls.iter().take(H).enumerate() {
             let u = limits.clamp(*u);
             s = model.step(&s, u);
-            total += self.stage(pred, t, decay, s.pos, u, u_prev);
+            let mut c = self.stage(pred, t, decay, s.pos, u, u_prev);
+            if speed {
+                c += self.speed_excess(pred, t, s.pos, s.vel);
+            }
+            total += c;
             u_prev = u;
             decay *= self.proximity_decay;
         }
@@ -234,6 +296,7 @@ impl CostParams {
         }
         let h = rows[0].len().min(H);
         let limits = model.limits();
+        let speed = self.speed_weight > 0.0;
         let goal = pred.goal();
         // ‖p − g‖ of every lane, as `(pos - goal).norm()` computes it.
         let goal_distance = |s: &LaneStates| {
@@ -264,8 +327,15 @@ impl CostParams {
                 dx * dx + dy * dy
             }));
             let wp = self.proximity_weight * (1.0 + decay);
+            let mut stage: Lanes =
+                core::array::from_fn(|l| self.goal_weight * dg[l] + wp * prox[l] + self.smooth_weight * du[l]);
+            if speed {
+                for l in 0..LANES {
+                    stage[l] += self.speed_excess(pred, t, Vec2::new(s.x[l], s.y[l]), Vec2::new(s.vx[l], s.vy[l]));
+                }
+            }
             for l in 0..LANES {
-                total[l] += self.goal_weight * dg[l] + wp * prox[l] + self.smooth_weight * du[l];
+                total[l] += stage[l];
             }
             (upx, upy) = (ux, uy);
             decay *= self.proximity_decay;
@@ -455,6 +525,57 @@ mod tests {
         assert!(p.rollout_cost(&m, &scene, &nan, Vec2::zeros()).is_finite());
     }
 
+    /// The speed term adds `w·max(0, ‖v‖ − v_lim)` at exactly the steps where a human is
+    /// within the zone, and nothing with weight 0 or outside the zone; bad values are refused.
+    #[test]
+    fn the_speed_term_charges_speed_above_the_limit_near_people_only() {
+        let m = RobotKind::DoubleIntegrator.model();
+        // A human standing 0.8 m beside the path, 2 m ahead; the robot accelerates at 2 m/s²
+        // along x, so after step t it is at x = 0.01·t·(t+1) m with speed 0.2·(t+1) m/s.
+        let q = Vec2::new(2.0, 0.8);
+        let humans = [Human::new(q, Vec2::zeros())];
+        let obs = Observation { robot: RobotState::AT_REST_ORIGIN, goal: Vec2::new(6.0, 0.0), humans: &humans };
+        let pred = Prediction::<4, 20>::from_scene(&crate::Scene::<4>::from_observation(&obs).unwrap());
+        let u = [Vec2::new(2.0, 0.0); 20];
+        let base = CostParams::default();
+        let c0 = base.rollout_cost(&m, &pred, &u, Vec2::zeros());
+        let off = CostParams { speed_limit_mps: 0.1, speed_zone_m: 0.7, ..base };
+        assert_eq!(off.rollout_cost(&m, &pred, &u, Vec2::zeros()).to_bits(), c0.to_bits(), "weight 0: no term");
+        // Everywhere.
+        let (w, lim) = (3.0f32, 1.0f32);
+        let every = CostParams { speed_weight: w, speed_limit_mps: lim, ..base };
+        let want: f32 = (0..20).map(|t| w * (0.2 * (t + 1) as f32 - lim).max(0.0)).sum();
+        let got = every.rollout_cost(&m, &pred, &u, Vec2::zeros()) - c0;
+        assert!((got - want).abs() < 1e-3 * want, "everywhere: {got} against {want}");
+        // Within 1 m of the human only: a middle band of steps.
+        let zone = CostParams { speed_zone_m: 1.0, ..every };
+        let mut s = RobotState::AT_REST_ORIGIN;
+        let mut want_zone = 0.0f32;
+        for uu in &u {
+            s = crate::RobotModel::step(&m, &s, *uu);
+            if (s.pos - q).norm() < 1.0 {
+                want_zone += w * (s.vel.norm() - lim).max(0.0);
+            }
+        }
+        let got_zone = zone.rollout_cost(&m, &pred, &u, Vec2::zeros()) - c0;
+        assert!(want_zone > 0.0 && want_zone < want);
+        assert!((got_zone - want_zone).abs() < 1e-3 * want_zone, "zone: {got_zone} against {want_zone}");
+        // The robot never comes within 0.7 m of the human: no term.
+        let tiny = CostParams { speed_zone_m: 0.7, ..every };
+        assert_eq!(tiny.rollout_cost(&m, &pred, &u, Vec2::zeros()).to_bits(), c0.to_bits(), "empty zone: no term");
+        for (bad, err) in [
+            (CostParams { speed_weight: -1.0, ..base }, ConfigError::CostSpeedWeight),
+            (CostParams { speed_weight: f32::NAN, ..base }, ConfigError::CostSpeedWeight),
+            (CostParams { speed_limit_mps: f32::INFINITY, ..base }, ConfigError::CostSpeedLimit),
+            (CostParams { speed_limit_mps: -0.5, ..base }, ConfigError::CostSpeedLimit),
+            (CostParams { speed_zone_m: f32::NAN, ..base }, ConfigError::CostSpeedZone),
+            (CostParams { speed_zone_m: -1.0, ..base }, ConfigError::CostSpeedZone),
+        ] {
+            assert_eq!(bad.validate(), Err(err));
+        }
+        assert_eq!(CostParams { speed_zone_m: f32::INFINITY, ..every }.validate(), Ok(()));
+    }
+
     /// The batched rollout equals the scalar one bit for bit: every robot, crowded and empty
     /// scenes, an unwrapped start heading, saturated and non-finite controls, rows of
     /// another length.
@@ -474,7 +595,15 @@ mod tests {
             let robot = RobotState { pos: Vec2::new(0.1, -0.2), heading, vel: Vec2::new(0.2, 0.1) };
             let obs = Observation { robot, goal: Vec2::new(4.0, 1.0), humans: &humans[..n] };
             let pred = Prediction::<20, 40>::from_scene(&crate::Scene::<20>::from_observation(&obs).unwrap());
-            let p = CostParams { proximity_cap: [1.0, 50.0, 1.0, 1.0, 1e4, 3.0][case], ..CostParams::default() };
+            // Cases 1, 4 and 5 switch the speed term on (everywhere, near people, in a zone
+            // no human is in).
+            let p = CostParams {
+                proximity_cap: [1.0, 50.0, 1.0, 1.0, 1e4, 3.0][case],
+                speed_weight: [0.0, 2.0, 0.0, 0.0, 5.0, 1.0][case],
+                speed_limit_mps: [2.0, 0.5, 2.0, 2.0, 1.0, 0.0][case],
+                speed_zone_m: [f32::INFINITY, f32::INFINITY, 1.0, 1.0, 1.5, 0.0][case],
+                ..CostParams::default()
+            };
             for kind in [RobotKind::Unicycle, RobotKind::DoubleIntegrator, RobotKind::SingleIntegrator] {
                 let m = kind.model();
                 let mut rows = [[Vec2::zeros(); 40]; LANES];

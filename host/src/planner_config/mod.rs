@@ -456,6 +456,11 @@ impl Settings {
                 terminal_weight: Some(c.terminal_weight),
                 selection_weight: Some(c.selection_weight),
                 proximity_cap: Some(c.proximity_cap),
+                // Only when on, as for the safety filter below: every configuration without
+                // a speed term keeps its resolved text and hash.
+                speed_weight: (c.speed_weight > 0.0).then_some(c.speed_weight),
+                speed_limit_mps: (c.speed_weight > 0.0).then_some(c.speed_limit_mps),
+                speed_zone_m: (c.speed_weight > 0.0).then_some(c.speed_zone_m),
             }),
             // Only when on, so that the resolved text (and the sweep's run keys) of every
             // configuration without a filter stays what it was before the filter existed.

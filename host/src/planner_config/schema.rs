@@ -295,6 +295,14 @@ pub struct CostKeys {
     /// Largest value of one human's proximity term: 1 (the reference) makes it flat inside
     /// the radius; above 1 it keeps growing inside, up to the cap.
     pub proximity_cap: Option<f32>,
+    /// Weight of the robot's speed above `speed_limit_mps` at every step, 1/(m/s): 0 (the
+    /// reference) leaves the term out.
+    pub speed_weight: Option<f32>,
+    /// Speed above which `speed_weight` applies, m/s, world frame (2).
+    pub speed_limit_mps: Option<f32>,
+    /// The speed term applies only at steps where a human is predicted within this distance
+    /// of the robot centre, metres (inf: every step).
+    pub speed_zone_m: Option<f32>,
 }
 
 /// `[safety]`: the last-resort safety filter ([`flowmppi_core::safety`]).
@@ -584,6 +592,9 @@ impl Layer {
             set(&mut p.terminal_weight, c.terminal_weight);
             set(&mut p.selection_weight, c.selection_weight);
             set(&mut p.proximity_cap, c.proximity_cap);
+            set(&mut p.speed_weight, c.speed_weight);
+            set(&mut p.speed_limit_mps, c.speed_limit_mps);
+            set(&mut p.speed_zone_m, c.speed_zone_m);
         }
         if let Some(a) = &self.anytime {
             let p = &mut s.anytime;
