@@ -14,9 +14,11 @@
 //! An optional speed term adds `w_speed·max(0, ‖v‖ − v_lim)` per step, with `v` the robot's
 //! world-frame velocity after `u_t` (m/s), at the steps where some human is predicted within
 //! `r_zone` of the robot centre (every step for `r_zone = ∞`): a robot that slows down near
-//! people. The reference has none (`w_speed = 0`, and then the term is not computed, so the
-//! costs are the reference's bit for bit): its double integrator has no speed limit, and from
-//! 2 m/s at ±2 m/s² it needs about 1 s and 1 m to stop.
+//! people. Optionally `‖v‖` is replaced by the robot's velocity component towards the humans
+//! in the zone, so that only driving at people costs. The reference has none (`w_speed = 0`,
+//! and then the term is not computed, so the costs are the reference's bit for bit): its
+//! double integrator has no speed limit, and from 2 m/s at ±2 m/s² it needs about 1 s and
+//! 1 m to stop.
 //!
 //! Controls are clamped to the robot's limits before they are rolled out, and a non-finite
 //! control component becomes 0 there ([`crate::ControlLimits::clamp`]), so a NaN control
@@ -59,6 +61,10 @@ pub struct CostParams {
     /// The speed term applies at a step only when some human is predicted within this
     /// distance of the robot centre then, metres; `f32::INFINITY` applies it at every step.
     pub speed_zone_m: f32,
+    /// Measure the speed towards the humans in the zone (the largest component of the
+    /// robot's velocity towards one of them) instead of the speed itself: passing or leaving
+    /// people costs nothing, driving at them does.
+    pub speed_towards_humans: bool,
 }
 
 impl CostParams {
@@ -102,6 +108,7 @@ impl Default for CostParams {
             speed_weight: 0.0,
             speed_limit_mps: 2.0,
             speed_zone_m: f32::INFINITY,
+            speed_towards_humans: false,
         }
     }
 }
@@ -158,7 +165,7 @@ impl CostParams {
         if !(self.speed_limit_mps.is_finite() && self.speed_limit_mps >= 0.0) {
             return Err(ConfigError::CostSpeedLimit);
         }
-        if !(self.speed_zone_m >= 0.0) {
+        if self.speed_zone_m.is_nan() || self.speed_zone_m < 0.0 {
             return Err(ConfigError::CostSpeedZone);
         }
         Ok(())
@@ -211,9 +218,13 @@ impl CostParams {
         prox
     }
 
-    /// The speed term of step `t`: `w_speed·max(0, ‖v‖ − v_lim)` of the world-frame velocity
-    /// `vel` (m/s) if some human is predicted within the speed zone of `pos` at the end of
-    /// control `t`, else 0. Only called when `w_speed > 0`. NaN for a NaN velocity inside the zone.
+    /// The speed term of step `t`: `w_speed·max(0, v − v_lim)` if some human is predicted
+    /// within the speed zone of `pos` at the end of control `t`, else 0. `v` is the speed
+    /// `‖vel‖` (m/s, world frame), or with [`CostParams::speed_towards_humans`] the largest
+    /// component of `vel` towards a human in the zone (`vel·(q − p)/‖q − p‖`; the full speed
+    /// for a human exactly at `pos`). Only called when `w_speed > 0`. A NaN velocity gives NaN
+    /// in the plain mode and is ignored towards humans (its position is NaN too, and the
+    /// proximity term makes that rollout `+∞`).
     #[inline]
     pub fn speed_excess<const N: usize, const H: usize>(
         &self,
@@ -222,22 +233,34 @@ impl CostParams {
         pos: Vec2,
         vel: Vec2,
     ) -> f32 {
-        let over = crate::math::lanes::norm(vel) - self.speed_limit_mps;
-        if over <= 0.0 {
+        let speed = crate::math::lanes::norm(vel);
+        // No component exceeds the speed itself.
+        if speed - self.speed_limit_mps <= 0.0 {
             return 0.0;
         }
-        if self.speed_zone_m.is_finite() {
-            let zone2 = self.speed_zone_m * self.speed_zone_m;
-            let (xs, ys) = pred.at(t);
-            let near = xs.iter().zip(ys).any(|(x, y)| {
-                let (dx, dy) = (pos.x - x, pos.y - y);
-                dx * dx + dy * dy < zone2
-            });
-            if !near {
-                return 0.0;
+        let zone2 = self.speed_zone_m * self.speed_zone_m;
+        let (xs, ys) = pred.at(t);
+        let v = if self.speed_towards_humans {
+            let mut towards = f32::NEG_INFINITY;
+            for (x, y) in xs.iter().zip(ys) {
+                let (dx, dy) = (x - pos.x, y - pos.y);
+                let d2 = dx * dx + dy * dy;
+                if d2 < zone2 {
+                    let c = if d2 > 0.0 { (vel.x * dx + vel.y * dy) / crate::math::lanes::sqrt(d2) } else { speed };
+                    towards = towards.max(c);
+                }
             }
-        }
-        self.speed_weight * over
+            towards
+        } else {
+            let near = !self.speed_zone_m.is_finite()
+                || xs.iter().zip(ys).any(|(x, y)| {
+                    let (dx, dy) = (pos.x - x, pos.y - y);
+                    dx * dx + dy * dy < zone2
+                });
+            if near { speed } else { f32::NEG_INFINITY }
+        };
+        let over = v - self.speed_limit_mps;
+        if over > 0.0 || over.is_nan() { self.speed_weight * over } else { 0.0 }
     }
 
     /// The terminal cost of the final position `pos`.
@@ -563,6 +586,27 @@ mod tests {
         // The robot never comes within 0.7 m of the human: no term.
         let tiny = CostParams { speed_zone_m: 0.7, ..every };
         assert_eq!(tiny.rollout_cost(&m, &pred, &u, Vec2::zeros()).to_bits(), c0.to_bits(), "empty zone: no term");
+        // Towards the human only: the same rollout charges the component of the velocity
+        // towards it, less than the full speed while the human is off the path, and nothing
+        // once the robot has passed it (x > 2).
+        let towards = CostParams { speed_towards_humans: true, ..zone };
+        let mut s = RobotState::AT_REST_ORIGIN;
+        let mut want_towards = 0.0f32;
+        for uu in &u {
+            s = crate::RobotModel::step(&m, &s, *uu);
+            let to = q - s.pos;
+            if to.norm() < 1.0 {
+                want_towards += w * (s.vel.dot(&to) / to.norm() - lim).max(0.0);
+            }
+        }
+        let got_towards = towards.rollout_cost(&m, &pred, &u, Vec2::zeros()) - c0;
+        assert!(want_towards > 0.0 && want_towards < want_zone, "{want_towards} against {want_zone}");
+        assert!((got_towards - want_towards).abs() < 1e-3 * want_zone, "towards: {got_towards} against {want_towards}");
+        // Driving straight away from the human costs nothing.
+        let away = [Vec2::new(-2.0, 0.0); 20];
+        let c_away = base.rollout_cost(&m, &pred, &away, Vec2::zeros());
+        let everywhere_towards = CostParams { speed_towards_humans: true, ..every };
+        assert_eq!(everywhere_towards.rollout_cost(&m, &pred, &away, Vec2::zeros()).to_bits(), c_away.to_bits());
         for (bad, err) in [
             (CostParams { speed_weight: -1.0, ..base }, ConfigError::CostSpeedWeight),
             (CostParams { speed_weight: f32::NAN, ..base }, ConfigError::CostSpeedWeight),
@@ -595,13 +639,14 @@ mod tests {
             let robot = RobotState { pos: Vec2::new(0.1, -0.2), heading, vel: Vec2::new(0.2, 0.1) };
             let obs = Observation { robot, goal: Vec2::new(4.0, 1.0), humans: &humans[..n] };
             let pred = Prediction::<20, 40>::from_scene(&crate::Scene::<20>::from_observation(&obs).unwrap());
-            // Cases 1, 4 and 5 switch the speed term on (everywhere, near people, in a zone
-            // no human is in).
+            // Cases 1, 2, 4 and 5 switch the speed term on (everywhere, towards the humans
+            // within 2 m, near people, in a zone no human is in).
             let p = CostParams {
                 proximity_cap: [1.0, 50.0, 1.0, 1.0, 1e4, 3.0][case],
-                speed_weight: [0.0, 2.0, 0.0, 0.0, 5.0, 1.0][case],
-                speed_limit_mps: [2.0, 0.5, 2.0, 2.0, 1.0, 0.0][case],
-                speed_zone_m: [f32::INFINITY, f32::INFINITY, 1.0, 1.0, 1.5, 0.0][case],
+                speed_weight: [0.0, 2.0, 3.0, 0.0, 5.0, 1.0][case],
+                speed_limit_mps: [2.0, 0.5, 0.3, 2.0, 1.0, 0.0][case],
+                speed_zone_m: [f32::INFINITY, f32::INFINITY, 2.0, 1.0, 1.5, 0.0][case],
+                speed_towards_humans: case == 2,
                 ..CostParams::default()
             };
             for kind in [RobotKind::Unicycle, RobotKind::DoubleIntegrator, RobotKind::SingleIntegrator] {

@@ -461,6 +461,7 @@ impl Settings {
                 speed_weight: (c.speed_weight > 0.0).then_some(c.speed_weight),
                 speed_limit_mps: (c.speed_weight > 0.0).then_some(c.speed_limit_mps),
                 speed_zone_m: (c.speed_weight > 0.0).then_some(c.speed_zone_m),
+                speed_towards_humans: (c.speed_weight > 0.0).then_some(c.speed_towards_humans),
             }),
             // Only when on, so that the resolved text (and the sweep's run keys) of every
             // configuration without a filter stays what it was before the filter existed.

@@ -303,6 +303,9 @@ pub struct CostKeys {
     /// The speed term applies only at steps where a human is predicted within this distance
     /// of the robot centre, metres (inf: every step).
     pub speed_zone_m: Option<f32>,
+    /// Measure the robot's velocity component towards the humans in the zone instead of its
+    /// speed: only driving at people costs (false).
+    pub speed_towards_humans: Option<bool>,
 }
 
 /// `[safety]`: the last-resort safety filter ([`flowmppi_core::safety`]).
@@ -595,6 +598,7 @@ impl Layer {
             set(&mut p.speed_weight, c.speed_weight);
             set(&mut p.speed_limit_mps, c.speed_limit_mps);
             set(&mut p.speed_zone_m, c.speed_zone_m);
+            set(&mut p.speed_towards_humans, c.speed_towards_humans);
         }
         if let Some(a) = &self.anytime {
             let p = &mut s.anytime;

@@ -373,3 +373,38 @@ fn flow_guidance_keys_reach_the_flow_sampler_and_its_resolved_text() {
     let err = base.with_set("sampler.flow_reward=sideways").unwrap_err().to_string();
     assert!(err.contains("flow_reward"), "{err}");
 }
+
+#[test]
+fn speed_keys_reach_every_planners_cost_and_the_resolved_text_only_when_on() {
+    let base = PlannerConfig::builtin();
+    let on = base
+        .with_set("cost.speed_weight=5")
+        .unwrap()
+        .with_set("cost.speed_limit_mps=0.5")
+        .unwrap()
+        .with_set("cost.speed_zone_m=1.5")
+        .unwrap()
+        .with_set("cost.speed_towards_humans=true")
+        .unwrap();
+    for planner in ["cfm-mppi-star", "cfm", "mppi"] {
+        for kind in KINDS {
+            let c = on.settings(planner, kind).unwrap().cost;
+            assert_eq!(
+                (c.speed_weight, c.speed_limit_mps, c.speed_zone_m, c.speed_towards_humans),
+                (5.0, 0.5, 1.5, true),
+                "{planner} {kind:?}"
+            );
+            let text = on.resolved_toml(planner, kind).unwrap();
+            assert!(text.contains("speed_towards_humans = true") && text.contains("speed_zone_m = 1.5"), "{text}");
+            let back = PlannerConfig::parse("resolved", &text).unwrap();
+            assert_eq!(back.settings(planner, kind).unwrap().cost, c);
+            // Off (the default): the resolved text, and so every run key and hash, is what it
+            // was before the speed term existed.
+            let off = base.resolved_toml(planner, kind).unwrap();
+            assert!(!off.contains("speed_"), "{off}");
+            assert_eq!(base.settings(planner, kind).unwrap().cost.speed_weight, 0.0);
+        }
+    }
+    let e = base.with_set("cost.speed_towards_humans=sometimes").unwrap_err().to_string();
+    assert!(e.contains("speed_towards_humans"), "{e}");
+}
