@@ -225,7 +225,8 @@ impl CostParams {
     /// for a human exactly at `pos`). Only called when `w_speed > 0`. A NaN velocity gives NaN
     /// in the plain mode and is ignored towards humans (its position is NaN too, and the
     /// proximity term makes that rollout `+∞`).
-    #[inline]
+    // Not inlined: in the rollout loops it would cost the speed-term-off path registers.
+    #[inline(never)]
     pub fn speed_excess<const N: usize, const H: usize>(
         &self,
         pred: &Prediction<N, H>,
@@ -261,6 +262,17 @@ impl CostParams {
         };
         let over = v - self.speed_limit_mps;
         if over > 0.0 || over.is_nan() { self.speed_weight * over } else { 0.0 }
+    }
+
+    /// [`CostParams::speed_excess`] of every lane of `s` at step `t`.
+    #[inline(never)]
+    fn speed_excess_lanes<const N: usize, const H: usize>(
+        &self,
+        pred: &Prediction<N, H>,
+        t: usize,
+        s: &LaneStates,
+    ) -> Lanes {
+        core::array::from_fn(|l| self.speed_excess(pred, t, Vec2::new(s.x[l], s.y[l]), Vec2::new(s.vx[l], s.vy[l])))
     }
 
     /// The terminal cost of the final position `pos`.
@@ -350,15 +362,16 @@ impl CostParams {
                 dx * dx + dy * dy
             }));
             let wp = self.proximity_weight * (1.0 + decay);
-            let mut stage: Lanes =
-                core::array::from_fn(|l| self.goal_weight * dg[l] + wp * prox[l] + self.smooth_weight * du[l]);
+            // Two loops, so that the reference's (speed term off) stays one vector sum.
             if speed {
+                let v = self.speed_excess_lanes(pred, t, &s);
                 for l in 0..LANES {
-                    stage[l] += self.speed_excess(pred, t, Vec2::new(s.x[l], s.y[l]), Vec2::new(s.vx[l], s.vy[l]));
+                    total[l] += self.goal_weight * dg[l] + wp * prox[l] + self.smooth_weight * du[l] + v[l];
                 }
-            }
-            for l in 0..LANES {
-                total[l] += stage[l];
+            } else {
+                for l in 0..LANES {
+                    total[l] += self.goal_weight * dg[l] + wp * prox[l] + self.smooth_weight * du[l];
+                }
             }
             (upx, upy) = (ux, uy);
             decay *= self.proximity_decay;
