@@ -53,7 +53,8 @@ pub struct CostParams {
     /// Largest value of one human's proximity term (1 in the reference: flat inside the
     /// radius); at least 1.
     pub proximity_cap: f32,
-    /// Weight of the robot's speed above [`CostParams::speed_limit_mps`] at every step,
+    /// Weight of the robot's speed above [`CostParams::speed_limit_mps`] at every step where
+    /// the term applies ([`CostParams::speed_zone_m`], [`CostParams::speed_towards_humans`]),
     /// 1/(m/s); 0 (the reference) leaves the term out.
     pub speed_weight: f32,
     /// Speed above which [`CostParams::speed_weight`] applies, m/s (world frame).
@@ -172,7 +173,8 @@ impl CostParams {
     }
 
     /// The stage cost of control `u` applied at plan step `t`, with `pos` the robot centre
-    /// after it and `decay_t = γ^t` (passed in so a rollout needs no `powf`).
+    /// after it and `decay_t = γ^t` (passed in so a rollout needs no `powf`); without the
+    /// speed term, which [`CostParams::speed_excess`] gives.
     #[inline]
     pub fn stage<const N: usize, const H: usize>(
         &self,
