@@ -370,6 +370,9 @@ impl Settings {
         };
         use schema::*;
         let c = &self.cost;
+        // The speed term's keys are written only when it is on, as for the safety filter
+        // below: every configuration without one keeps its resolved text and hash.
+        let speed = (c.speed_weight > 0.0).then_some(c);
         let g = &self.sampler.guidance;
         let ddim = match self.sampler.generator {
             Generator::Flow => None,
@@ -456,12 +459,10 @@ impl Settings {
                 terminal_weight: Some(c.terminal_weight),
                 selection_weight: Some(c.selection_weight),
                 proximity_cap: Some(c.proximity_cap),
-                // Only when on, as for the safety filter below: every configuration without
-                // a speed term keeps its resolved text and hash.
-                speed_weight: (c.speed_weight > 0.0).then_some(c.speed_weight),
-                speed_limit_mps: (c.speed_weight > 0.0).then_some(c.speed_limit_mps),
-                speed_zone_m: (c.speed_weight > 0.0).then_some(c.speed_zone_m),
-                speed_towards_humans: (c.speed_weight > 0.0).then_some(c.speed_towards_humans),
+                speed_weight: speed.map(|c| c.speed_weight),
+                speed_limit_mps: speed.map(|c| c.speed_limit_mps),
+                speed_zone_m: speed.map(|c| c.speed_zone_m),
+                speed_towards_humans: speed.map(|c| c.speed_towards_humans),
             }),
             // Only when on, so that the resolved text (and the sweep's run keys) of every
             // configuration without a filter stays what it was before the filter existed.
