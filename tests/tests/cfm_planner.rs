@@ -3,6 +3,7 @@
 use flowmppi_core::{
     ConfigError, Error, Human, Observation, Planner, RobotKind, RobotModel, RobotState, Vec2,
     planner::{CfmPlanner, CfmPlannerConfig, Refinement, WarmSource},
+    rng::NormalMethod,
 };
 use flowmppi_tests::GaussianField;
 
@@ -13,9 +14,20 @@ fn field() -> GaussianField {
 }
 
 fn run(r: Refinement, warm: Option<WarmSource>, kind: RobotKind, seed: u64) -> (Vec<u32>, f32) {
+    run_with(r, warm, kind, seed, NormalMethod::Polar)
+}
+
+fn run_with(
+    r: Refinement,
+    warm: Option<WarmSource>,
+    kind: RobotKind,
+    seed: u64,
+    normals: NormalMethod,
+) -> (Vec<u32>, f32) {
     let mut cfg = CfmPlannerConfig::reference(kind, r);
     cfg.mppi.samples = 30;
     cfg.warm = warm;
+    cfg.normals = normals;
     let robot = kind.model();
     let mut p = Box::new(Small::new(field(), robot, cfg, seed).unwrap());
     let hs =
@@ -47,6 +59,22 @@ fn every_cfm_planner_is_deterministic_for_a_seed() {
             assert_eq!(a, b, "{r:?} {kind:?}");
             assert_ne!(a, c, "{r:?} {kind:?}: the seed must matter");
         }
+    }
+}
+
+/// `normals` reaches the planner's draws: the ziggurat plans deterministically, differently
+/// from the polar method with the same seed, and as safely on this scene (each of the three
+/// refinements).
+#[test]
+fn the_ziggurat_draws_are_the_planners_own_and_deterministic() {
+    for r in [Refinement::None, Refinement::Joint, Refinement::ModeSelective] {
+        let kind = RobotKind::Unicycle;
+        let (a, d) = run_with(r, Some(WarmSource::CfmSample), kind, 5, NormalMethod::Ziggurat);
+        let (b, _) = run_with(r, Some(WarmSource::CfmSample), kind, 5, NormalMethod::Ziggurat);
+        let (p, dp) = run(r, Some(WarmSource::CfmSample), kind, 5);
+        assert_eq!(a, b, "{r:?}");
+        assert_ne!(a, p, "{r:?}: the method must reach the draws");
+        assert!(d > 0.5 && dp > 0.5, "{r:?}: closest approach {d} (polar {dp})");
     }
 }
 

@@ -7,7 +7,7 @@ use flowmppi_core::{
     planner::{MppiPlanner, MppiPlannerConfig},
     refine::cost::CostParams,
     refine::mppi::{HorizonMode, ModeSelectiveMppi, Mppi, MppiParams},
-    rng::Gaussian,
+    rng::{Gaussian, NormalMethod},
     scene::Prediction,
 };
 
@@ -223,4 +223,20 @@ fn planner_is_deterministic_and_survives_bad_input() {
     };
     assert_eq!(run(1), run(1));
     assert_ne!(run(1), run(2));
+    // The ziggurat's perturbations: deterministic, and not the polar method's.
+    let polar = run(1);
+    cfg.normals = NormalMethod::Ziggurat;
+    let run = |seed| {
+        let mut p = MppiPlanner::<8, 40>::new(robot, cfg, seed);
+        let mut out = Vec::new();
+        let mut s = RobotState::AT_REST_ORIGIN;
+        for _ in 0..10 {
+            let plan = p.plan(&Observation { robot: s, goal: Vec2::new(5.0, 5.0), humans: &hs }).unwrap();
+            out.extend([plan.control.x.to_bits(), plan.control.y.to_bits()]);
+            s = robot.step(&s, plan.control);
+        }
+        out
+    };
+    assert_eq!(run(1), run(1));
+    assert_ne!(run(1)[..2], polar[..2], "the method must reach the perturbations");
 }

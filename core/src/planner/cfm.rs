@@ -23,7 +23,7 @@ use crate::{
     prior::{Scratch, VelocityField},
     refine::cost::CostParams,
     refine::mppi::{HorizonMode, ModeSelectiveMppi, MppiParams},
-    rng::Gaussian,
+    rng::{Gaussian, NormalMethod},
     scene::Prediction,
     select::select_diverse,
 };
@@ -107,6 +107,10 @@ pub struct CfmPlannerConfig {
     /// The key point of a candidate for [`CfmPlannerConfig::diversity_m`]: where its sample
     /// puts the robot after this many steps (20 = 2 s, or the sample's end if sooner).
     pub diversity_steps: usize,
+    /// How the planner's Gaussian draws (the prior's initial noise, the refinement's
+    /// perturbations) are made ([`NormalMethod::Polar`] in the reference and every shipped
+    /// configuration).
+    pub normals: NormalMethod,
 }
 
 /// How many of the last flow steps the tuned unicycle default guides
@@ -148,6 +152,7 @@ impl CfmPlannerConfig {
             arrival_speed: 0.0,
             diversity_m: 0.0,
             diversity_steps: 20,
+            normals: NormalMethod::Polar,
         }
     }
 
@@ -341,6 +346,7 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
     #[inline(always)]
     fn assemble(field: V, robot: Robot, cfg: CfmPlannerConfig, seed: u64) -> Self {
         let z = [Vec2::new(0.0, 0.0); H];
+        let normals = cfg.normals;
         Self {
             field,
             robot,
@@ -353,7 +359,7 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
             keys: [Vec2::new(0.0, 0.0); S],
             modes: ModeSelectiveMppi::new(),
             scratch: Scratch::new(),
-            rng: Gaussian::new(seed),
+            rng: Gaussian::with_method(seed, normals),
             history: Deque::new(),
             hist_model: [Vec2::new(0.0, 0.0); MAX_HISTORY],
             warm: z,

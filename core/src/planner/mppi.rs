@@ -5,7 +5,7 @@ use crate::{
     ConfigError, Error, Observation, Robot, RobotKind, Scene, Vec2,
     refine::cost::CostParams,
     refine::mppi::{HorizonMode, Mppi, MppiParams},
-    rng::Gaussian,
+    rng::{Gaussian, NormalMethod},
     scene::Prediction,
 };
 
@@ -20,6 +20,9 @@ pub struct MppiPlannerConfig {
     pub cost: CostParams,
     /// Horizon rule.
     pub horizon: HorizonMode,
+    /// How the rollouts' Gaussian perturbations are drawn ([`NormalMethod::Polar`] in the
+    /// reference and every shipped configuration).
+    pub normals: NormalMethod,
 }
 
 impl MppiPlannerConfig {
@@ -29,6 +32,7 @@ impl MppiPlannerConfig {
             mppi: MppiParams { samples: 2000, sigma: MppiParams::sigma_for(kind), ..MppiParams::default() },
             cost: CostParams::default(),
             horizon: HorizonMode::Shrinking { episode_steps: crate::HORIZON },
+            normals: NormalMethod::Polar,
         }
     }
 
@@ -78,7 +82,7 @@ impl<const N: usize, const H: usize> MppiPlanner<N, H> {
             scene: Scene::empty(),
             pred: Prediction::new(),
             mppi: Mppi::new(),
-            rng: Gaussian::new(seed),
+            rng: Gaussian::with_method(seed, config.normals),
             solution: [Vec2::new(0.0, 0.0); H],
             len: 0,
             step: 0,

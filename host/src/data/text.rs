@@ -55,12 +55,42 @@ pub(crate) fn tokens<'a>(path: &Path, line_no: usize, line: &'a str, n: usize, a
     Ok(t)
 }
 
-/// Test helper: writes `content` to a fresh file `name` in a per-test temporary directory.
+/// Test helper: writes `content` to a fresh file `name` in a per-test temporary directory,
+/// which is removed with the returned guard.
 #[cfg(test)]
-pub(crate) fn temp_file(test: &str, name: &str, content: &[u8]) -> std::path::PathBuf {
+pub(crate) fn temp_file(test: &str, name: &str, content: &[u8]) -> TempFile {
     let dir = std::env::temp_dir().join(format!("flowmppi-data-{}-{test}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
-    let p = dir.join(name);
-    std::fs::write(&p, content).expect("temp file");
-    p
+    let path = dir.join(name);
+    std::fs::write(&path, content).expect("temp file");
+    TempFile { path, dir }
+}
+
+/// A file of [`temp_file`]: dereferences to its path; its directory goes when it drops.
+#[cfg(test)]
+pub(crate) struct TempFile {
+    path: std::path::PathBuf,
+    dir: std::path::PathBuf,
+}
+
+#[cfg(test)]
+impl std::ops::Deref for TempFile {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.path
+    }
+}
+
+#[cfg(test)]
+impl AsRef<Path> for TempFile {
+    fn as_ref(&self) -> &Path {
+        &self.path
+    }
+}
+
+#[cfg(test)]
+impl Drop for TempFile {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.dir);
+    }
 }

@@ -142,6 +142,7 @@ pub fn reference_settings(kind: RobotKind) -> Settings {
     Settings {
         size: SizeKey::Paper,
         frame: c.axis,
+        normals: c.normals,
         horizon: c.horizon,
         warm: c.warm,
         sampler: c.sampler,
@@ -353,12 +354,13 @@ impl Settings {
             arrival_speed: self.arrival_speed,
             diversity_m: self.diversity_m,
             diversity_steps: self.diversity_steps,
+            normals: self.normals,
         }
     }
 
     /// The plain MPPI planner's configuration.
     pub fn mppi_planner(&self) -> MppiPlannerConfig {
-        MppiPlannerConfig { mppi: self.mppi, cost: self.cost, horizon: self.horizon }
+        MppiPlannerConfig { mppi: self.mppi, cost: self.cost, horizon: self.horizon, normals: self.normals }
     }
 
     /// Every setting as a layer (a complete file).
@@ -367,6 +369,7 @@ impl Settings {
             guidance::sampler::{Generator, GradRescale, RewardOn},
             planner::{FrameAxis, WarmSource},
             refine::mppi::HorizonMode,
+            rng::NormalMethod,
         };
         use schema::*;
         let c = &self.cost;
@@ -383,6 +386,8 @@ impl Settings {
             // Only at "mcu", so that the resolved text of a paper-size configuration (and the
             // sweep's run keys) stays what it was before sizes existed.
             size: (self.size == SizeKey::Mcu).then_some(SizeKey::Mcu),
+            // Only for the ziggurat, so that every configuration before it keeps its text.
+            normals: (self.normals == NormalMethod::Ziggurat).then_some(NormalsKey::Ziggurat),
             frame: Some(match self.frame {
                 FrameAxis::Heading => FrameKey::Heading,
                 FrameAxis::World => FrameKey::World,

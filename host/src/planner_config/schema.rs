@@ -11,6 +11,7 @@ use flowmppi_core::{
     planner::{FrameAxis, WarmSource},
     refine::cost::CostParams,
     refine::mppi::{HorizonMode, MppiParams},
+    rng::NormalMethod,
 };
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -29,6 +30,10 @@ pub struct Layer {
     pub size: Option<SizeKey>,
     /// Model-frame axis of the CFM planners: `"heading"` or `"world"`.
     pub frame: Option<FrameKey>,
+    /// How every planner draws its Gaussian numbers: `"polar"` (the reference, and every
+    /// shipped configuration) or `"ziggurat"` (cheaper; a different stream, so different
+    /// results from the same seed).
+    pub normals: Option<NormalsKey>,
     /// The horizon rule.
     pub horizon: Option<HorizonKeys>,
     /// The CFM planners' warm start.
@@ -84,6 +89,25 @@ pub enum FrameKey {
     Heading,
     /// World axes, positions only translated (the reference code).
     World,
+}
+
+/// `normals = "polar" | "ziggurat"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum NormalsKey {
+    /// Marsaglia's polar method (`flowmppi_core::rng::NormalMethod::Polar`).
+    Polar,
+    /// The 128-layer ziggurat (`flowmppi_core::rng::NormalMethod::Ziggurat`).
+    Ziggurat,
+}
+
+impl From<NormalsKey> for NormalMethod {
+    fn from(k: NormalsKey) -> Self {
+        match k {
+            NormalsKey::Polar => NormalMethod::Polar,
+            NormalsKey::Ziggurat => NormalMethod::Ziggurat,
+        }
+    }
 }
 
 /// `[horizon]`.
@@ -346,6 +370,8 @@ pub struct Settings {
     pub size: SizeKey,
     /// Model-frame axis.
     pub frame: FrameAxis,
+    /// How the planners draw Gaussian numbers.
+    pub normals: NormalMethod,
     /// Horizon rule.
     pub horizon: HorizonMode,
     /// Warm-start source (`None`: cold every step).
@@ -477,6 +503,9 @@ impl Layer {
     /// [0, 1), or `warm.tau` together with `sampler.warm_schedule` in the same layer.
     pub fn apply(&self, s: &mut Settings) -> Result<(), KeyError> {
         set(&mut s.size, self.size);
+        if let Some(n) = self.normals {
+            s.normals = n.into();
+        }
         if let Some(f) = self.frame {
             s.frame = match f {
                 FrameKey::Heading => FrameAxis::Heading,

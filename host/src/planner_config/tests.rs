@@ -408,3 +408,36 @@ fn speed_keys_reach_every_planners_cost_and_the_resolved_text_only_when_on() {
     let e = base.with_set("cost.speed_towards_humans=sometimes").unwrap_err().to_string();
     assert!(e.contains("speed_towards_humans"), "{e}");
 }
+
+#[test]
+fn normals_reach_every_planner_and_the_resolved_text_only_for_the_ziggurat() {
+    use flowmppi_core::{planner::Refinement, rng::NormalMethod};
+    let base = PlannerConfig::builtin();
+    let zig = base.with_set("normals=ziggurat").unwrap();
+    for planner in ["cfm-mppi-star", "cfm", "diff-mppi-star", "mppi"] {
+        for kind in KINDS {
+            let s = zig.settings(planner, kind).unwrap();
+            assert_eq!(s.normals, NormalMethod::Ziggurat, "{planner} {kind:?}");
+            assert_eq!(s.cfm(Refinement::ModeSelective).normals, NormalMethod::Ziggurat);
+            assert_eq!(s.mppi_planner().normals, NormalMethod::Ziggurat);
+            let text = zig.resolved_toml(planner, kind).unwrap();
+            assert!(text.contains("normals = \"ziggurat\""), "{text}");
+            // The text reads back to the same planner (plain MPPI's text has only its keys).
+            let back = PlannerConfig::parse("resolved", &text).unwrap().settings(planner, kind).unwrap();
+            if planner == "mppi" {
+                assert_eq!(back.mppi_planner(), s.mppi_planner());
+            } else {
+                assert_eq!(back.cfm(Refinement::ModeSelective), s.cfm(Refinement::ModeSelective), "{planner}");
+            }
+            // The polar method (the default, and `normals = "polar"` said out loud) keeps the
+            // resolved text, and so every run key and hash, as it was before the key existed.
+            let off = base.resolved_toml(planner, kind).unwrap();
+            assert!(!off.contains("normals"), "{off}");
+            let said = base.with_set("normals=polar").unwrap().resolved_toml(planner, kind).unwrap();
+            assert_eq!(said, off);
+            assert_eq!(base.settings(planner, kind).unwrap().normals, NormalMethod::Polar);
+        }
+    }
+    let e = base.with_set("normals=box-muller").unwrap_err().to_string();
+    assert!(e.contains("normals"), "{e}");
+}
