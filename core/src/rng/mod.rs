@@ -42,16 +42,8 @@ impl Xoshiro128pp {
     /// The next 32 random bits.
     #[inline]
     pub fn next_word(&mut self) -> u32 {
-        let s = &mut self.s;
-        let result = s[0].wrapping_add(s[3]).rotate_left(7).wrapping_add(s[0]);
-        let t = s[1] << 9;
-        s[2] ^= s[0];
-        s[3] ^= s[1];
-        s[1] ^= s[2];
-        s[0] ^= s[3];
-        s[2] ^= t;
-        s[3] = s[3].rotate_left(11);
-        result
+        let [s0, s1, s2, s3] = &mut self.s;
+        xoshiro_step(s0, s1, s2, s3)
     }
 
     /// A uniform `f32` in the open-closed interval (0, 1], with 24 bits of resolution.
@@ -73,6 +65,20 @@ impl Xoshiro128pp {
 #[inline(always)]
 fn polar_accepts(s: f32) -> bool {
     s < 1.0 && s > 1.0 / 70_368_744_177_664.0
+}
+
+/// One xoshiro128++ step of the state `(s0, s1, s2, s3)`: its output word.
+#[inline(always)]
+fn xoshiro_step(s0: &mut u32, s1: &mut u32, s2: &mut u32, s3: &mut u32) -> u32 {
+    let result = s0.wrapping_add(*s3).rotate_left(7).wrapping_add(*s0);
+    let t = *s1 << 9;
+    *s2 ^= *s0;
+    *s3 ^= *s1;
+    *s1 ^= *s2;
+    *s0 ^= *s3;
+    *s2 ^= t;
+    *s3 = s3.rotate_left(11);
+    result
 }
 
 fn splitmix64(state: &mut u64) -> u64 {

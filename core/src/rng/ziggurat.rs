@@ -20,7 +20,7 @@
 //! give the same bits on every target. The tables are literals (1.5 KiB of flash), checked
 //! against their definition by `tables_follow_their_definition`.
 
-use super::splitmix64;
+use super::{splitmix64, xoshiro_step};
 
 /// Number of layers (including the base strip).
 const LAYERS: usize = 128;
@@ -66,14 +66,7 @@ impl Streams {
         let [s0, s1, s2, s3] = &mut self.s;
         let mut out = [0u32; STREAMS];
         for l in 0..STREAMS {
-            out[l] = s0[l].wrapping_add(s3[l]).rotate_left(7).wrapping_add(s0[l]);
-            let t = s1[l] << 9;
-            s2[l] ^= s0[l];
-            s3[l] ^= s1[l];
-            s1[l] ^= s2[l];
-            s0[l] ^= s3[l];
-            s2[l] ^= t;
-            s3[l] = s3[l].rotate_left(11);
+            out[l] = xoshiro_step(&mut s0[l], &mut s1[l], &mut s2[l], &mut s3[l]);
         }
         out
     }
@@ -81,15 +74,7 @@ impl Streams {
     /// The next word of stream `l` alone (`l < STREAMS`).
     fn next_word(&mut self, l: usize) -> u32 {
         let [s0, s1, s2, s3] = &mut self.s;
-        let result = s0[l].wrapping_add(s3[l]).rotate_left(7).wrapping_add(s0[l]);
-        let t = s1[l] << 9;
-        s2[l] ^= s0[l];
-        s3[l] ^= s1[l];
-        s1[l] ^= s2[l];
-        s0[l] ^= s3[l];
-        s2[l] ^= t;
-        s3[l] = s3[l].rotate_left(11);
-        result
+        xoshiro_step(&mut s0[l], &mut s1[l], &mut s2[l], &mut s3[l])
     }
 
     /// A uniform in (0, 1] with 24 bits from stream `l`.
