@@ -203,8 +203,8 @@ fn planner_is_deterministic_and_survives_bad_input() {
     cfg.mppi.samples = 100;
     cfg.horizon = HorizonMode::Receding;
     let hs = [Human::new(Vec2::new(2.0, 1.0), Vec2::new(-0.5, 0.0))];
-    let run = |seed| {
-        let mut p = MppiPlanner::<8, 40>::new(robot, cfg, seed);
+    let run = |normals, seed| {
+        let mut p = MppiPlanner::<8, 40>::new(robot, MppiPlannerConfig { normals, ..cfg }, seed);
         let mut out = Vec::new();
         let mut s = RobotState::AT_REST_ORIGIN;
         for t in 0..10 {
@@ -221,22 +221,10 @@ fn planner_is_deterministic_and_survives_bad_input() {
         }
         out
     };
-    assert_eq!(run(1), run(1));
-    assert_ne!(run(1), run(2));
+    let (polar, zig) = (NormalMethod::Polar, NormalMethod::Ziggurat);
+    assert_eq!(run(polar, 1), run(polar, 1));
+    assert_ne!(run(polar, 1), run(polar, 2));
     // The ziggurat's perturbations: deterministic, and not the polar method's.
-    let polar = run(1);
-    cfg.normals = NormalMethod::Ziggurat;
-    let run = |seed| {
-        let mut p = MppiPlanner::<8, 40>::new(robot, cfg, seed);
-        let mut out = Vec::new();
-        let mut s = RobotState::AT_REST_ORIGIN;
-        for _ in 0..10 {
-            let plan = p.plan(&Observation { robot: s, goal: Vec2::new(5.0, 5.0), humans: &hs }).unwrap();
-            out.extend([plan.control.x.to_bits(), plan.control.y.to_bits()]);
-            s = robot.step(&s, plan.control);
-        }
-        out
-    };
-    assert_eq!(run(1), run(1));
-    assert_ne!(run(1)[..2], polar[..2], "the method must reach the perturbations");
+    assert_eq!(run(zig, 1), run(zig, 1));
+    assert_ne!(run(zig, 1)[..2], run(polar, 1)[..2], "the method must reach the perturbations");
 }

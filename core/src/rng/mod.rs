@@ -49,13 +49,13 @@ impl Xoshiro128pp {
     /// A uniform `f32` in the open-closed interval (0, 1], with 24 bits of resolution.
     #[inline]
     pub fn uniform_open0(&mut self) -> f32 {
-        ((self.next_word() >> 8) + 1) as f32 * (1.0 / 16_777_216.0)
+        unit_open0(self.next_word())
     }
 
     /// A uniform `f32` in [lo, hi).
     #[inline]
     pub fn uniform(&mut self, lo: f32, hi: f32) -> f32 {
-        let u = (self.next_word() >> 8) as f32 * (1.0 / 16_777_216.0);
+        let u = unit(self.next_word());
         lo + (hi - lo) * u
     }
 }
@@ -65,6 +65,18 @@ impl Xoshiro128pp {
 #[inline(always)]
 fn polar_accepts(s: f32) -> bool {
     s < 1.0 && s > 1.0 / 70_368_744_177_664.0
+}
+
+/// The top 24 bits of a word as a uniform `f32` in [0, 1).
+#[inline(always)]
+fn unit(w: u32) -> f32 {
+    (w >> 8) as f32 * (1.0 / 16_777_216.0)
+}
+
+/// The top 24 bits of a word as a uniform `f32` in (0, 1].
+#[inline(always)]
+fn unit_open0(w: u32) -> f32 {
+    ((w >> 8) + 1) as f32 * (1.0 / 16_777_216.0)
 }
 
 /// One xoshiro128++ step of the state `(s0, s1, s2, s3)`: its output word.

@@ -20,7 +20,7 @@
 //! give the same bits on every target. The tables are literals (1.5 KiB of flash), checked
 //! against their definition by `tables_follow_their_definition`.
 
-use super::{splitmix64, xoshiro_step};
+use super::{splitmix64, unit, unit_open0, xoshiro_step};
 
 /// Number of layers (including the base strip).
 const LAYERS: usize = 128;
@@ -79,7 +79,7 @@ impl Streams {
 
     /// A uniform in (0, 1] with 24 bits from stream `l`.
     fn uniform_open0(&mut self, l: usize) -> f32 {
-        ((self.next_word(l) >> 8) + 1) as f32 * (1.0 / 16_777_216.0)
+        unit_open0(self.next_word(l))
     }
 
     /// The next draw of every stream: [`STREAMS`] draws from N(0, 1), each finite with
@@ -132,7 +132,7 @@ impl Streams {
             }
             // Wedge between f(x_i) and f(x_{i−1}); layer 1's upper edge is f(0) = 1 (F[0]).
             let (lo, hi) = (F[i], F[i - 1]);
-            let v = (self.next_word(l) >> 8) as f32 * (1.0 / 16_777_216.0);
+            let v = unit(self.next_word(l));
             if lo + v * (hi - lo) < libm::expf(-0.5 * x * x) {
                 return with_sign(x, w);
             }
