@@ -17,6 +17,7 @@ pub mod planner_config;
 pub mod planners;
 pub mod plot;
 pub mod report;
+pub mod scratch;
 pub mod sweep;
 #[cfg(feature = "train")]
 pub mod train;

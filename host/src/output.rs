@@ -125,8 +125,7 @@ mod tests {
 
     #[test]
     fn bad_paths_fail_before_work_and_good_ones_are_left_alone() {
-        let dir = std::env::temp_dir().join(format!("flowmppi-output-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let dir = crate::scratch::ScratchDir::new("output").unwrap();
         assert!(check_writable(&dir.join("missing/x.csv")).is_err());
         let e = check_writable(&dir).unwrap_err().to_string();
         assert!(e.contains("is a directory"), "{e}");
@@ -147,6 +146,5 @@ mod tests {
         assert_eq!(std::fs::read_to_string(&p).unwrap(), "new");
         check_dir_writable(&dir.join("a/b")).unwrap();
         assert!(dir.join("a/b").is_dir());
-        let _ = std::fs::remove_dir_all(&dir);
     }
 }

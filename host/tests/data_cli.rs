@@ -1,14 +1,8 @@
 //! `flowmppi data …` end to end: build-suite from a Social-GAN file, suite-info, errors, and
 //! build-train on the real data when it is present.
 
-use std::path::PathBuf;
+use flowmppi_host::scratch::ScratchDir;
 use std::process::Command;
-
-fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("flowmppi-data-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
-}
 
 fn flowmppi(args: &[&str]) -> (bool, String) {
     let o = Command::new(env!("CARGO_BIN_EXE_flowmppi")).args(args).output().expect("runs");
@@ -17,6 +11,7 @@ fn flowmppi(args: &[&str]) -> (bool, String) {
 
 #[test]
 fn build_suite_replay_and_info() {
+    let dir = ScratchDir::new("data-cli").unwrap();
     let mut body = String::new();
     for f in (0..=300).step_by(10) {
         let t = f as f64 * 0.04;
@@ -24,9 +19,9 @@ fn build_suite_replay_and_info() {
             body.push_str(&format!("{f}\t{id}\t{x:.3}\t{y:.3}\n"));
         }
     }
-    let src = tmp("synthetic.txt");
+    let src = dir.join("synthetic.txt");
     std::fs::write(&src, body).unwrap();
-    let out = tmp("synthetic.suite");
+    let out = dir.join("synthetic.suite");
     let (ok, text) = flowmppi(&[
         "data",
         "build-suite",
@@ -59,7 +54,8 @@ fn build_suite_replay_and_info() {
 #[test]
 fn build_train_on_real_data() {
     let Some(d) = flowmppi_host::test_data_dir() else { return };
-    let out = tmp("train.bin");
+    let dir = ScratchDir::new("data-cli-train").unwrap();
+    let out = dir.join("train.bin");
     let (ok, text) = flowmppi(&["data", "build-train", "--data", d.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert!(ok, "{text}");
     println!("{text}");

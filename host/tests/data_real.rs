@@ -112,8 +112,7 @@ fn suites_are_deterministic() {
     let Some(d) = data_dir() else { return };
     let a = suite::build_ucy_suite(&d, suite::SUITE_SIZE, &suite::SuiteRule::default()).unwrap();
     let b = suite::build_ucy_suite(&d, suite::SUITE_SIZE, &suite::SuiteRule::default()).unwrap();
-    let dir = std::env::temp_dir().join(format!("flowmppi-data-real-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = flowmppi_host::scratch::ScratchDir::new("data-real").unwrap();
     let (pa, pb) = (dir.join("a.suite"), dir.join("b.suite"));
     a.write(&pa).unwrap();
     b.write(&pb).unwrap();
@@ -151,5 +150,4 @@ fn suites_are_deterministic() {
     println!("biwi_hotel.txt: {}", h.counts());
     assert_eq!(h.len(), 20);
     assert!(h.candidates >= 20);
-    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -4,12 +4,7 @@
 use flowmppi_host::data::AgentLabel;
 use flowmppi_host::data::suite::{self, ReplayAgent, STEPS, Scenario, Suite};
 use flowmppi_host::env::Environment;
-
-fn tmp(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("flowmppi-data-replay-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
-}
+use flowmppi_host::scratch::ScratchDir;
 
 /// A robot standing at the origin; agent 1 walks along y = 0.2 from x = −4 to x = 4 at 1 m/s;
 /// agent 2 passes 1 m away; agent 3 stands 0.3 m from the robot but is tracked only at steps
@@ -43,7 +38,8 @@ fn synthetic_suite() -> Suite {
 
 #[test]
 fn collision_exactly_when_an_agent_walks_through_the_robot() {
-    let p = tmp("synthetic.suite");
+    let dir = ScratchDir::new("data-replay").unwrap();
+    let p = dir.join("synthetic.suite");
     synthetic_suite().write(&p).unwrap();
     let s = suite::read_suite(&p).unwrap();
     assert_eq!(s.to_text(), synthetic_suite().to_text(), "read back = written (to 0.1 mm)");
@@ -91,7 +87,8 @@ fn suite_from_a_social_gan_file_is_deterministic() {
         rows.push((f, 5, 50.0, 50.0 + t));
     }
     let body: String = rows.iter().map(|(f, id, x, y)| format!("{f}.0\t{id}.0\t{x}\t{y}\r\n")).collect();
-    let p = tmp("crowds_synthetic.txt");
+    let dir = ScratchDir::new("data-replay-sgan").unwrap();
+    let p = dir.join("crowds_synthetic.txt");
     std::fs::write(&p, body.trim_end()).unwrap();
     let a = suite::build_suite_from_sgan_file(&p, 300, &suite::SuiteRule::default()).unwrap();
     let b = suite::build_suite_from_sgan_file(&p, 300, &suite::SuiteRule::default()).unwrap();
@@ -102,7 +99,7 @@ fn suite_from_a_social_gan_file_is_deterministic() {
     let env = flowmppi_host::env::replay::ReplayEnv::of_suite(&a, 0).unwrap();
     assert_eq!(env.humans().len(), a.scenarios[0].agents.iter().filter(|ag| ag.pos[0].is_some()).count());
     // A file in which nobody interacts has no scenario: an error, not an empty suite.
-    let q = tmp("lonely.txt");
+    let q = dir.join("lonely.txt");
     std::fs::write(&q, "0\t1\t0\t0\n10\t1\t1\t0\n").unwrap();
     assert!(suite::build_suite_from_sgan_file(&q, 300, &suite::SuiteRule::default()).is_err());
 }

@@ -1,5 +1,6 @@
 //! `flowmppi eval` rejects bad input with an error message and a non-zero exit, no panic.
 
+use flowmppi_host::scratch::ScratchDir;
 use std::process::Command;
 
 fn eval(args: &[&str]) -> (bool, String) {
@@ -9,8 +10,7 @@ fn eval(args: &[&str]) -> (bool, String) {
 
 #[test]
 fn bad_arguments_are_errors() {
-    let dir = std::env::temp_dir().join(format!("flowmppi-eval-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = ScratchDir::new("eval-cli").unwrap();
     let out = dir.join("x.csv");
     let out = out.to_str().unwrap();
     let base = ["--dynamics", "unicycle", "--out", out];
@@ -33,8 +33,7 @@ fn bad_arguments_are_errors() {
 
 #[test]
 fn replay_needs_its_file() {
-    let dir = std::env::temp_dir().join(format!("flowmppi-eval-cli-r-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = ScratchDir::new("eval-cli-replay").unwrap();
     let out = dir.join("x.csv");
     let out = out.to_str().unwrap();
     let base = ["--dynamics", "unicycle", "--planner", "mppi", "--out", out];
@@ -94,9 +93,7 @@ fn stop_after(child: &mut std::process::Child, journal: &std::path::Path, rows: 
 /// uninterrupted run gives, byte for byte; Ctrl-C (SIGINT) stops it with a valid journal.
 #[test]
 fn a_killed_run_resumes_to_the_same_file() {
-    let dir = std::env::temp_dir().join(format!("flowmppi-eval-resume-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = ScratchDir::new("eval-resume").unwrap();
     let bin = env!("CARGO_BIN_EXE_flowmppi");
     // Enough scenarios (a few ms each) that the signals below land before the run ends.
     const N: usize = 60;
@@ -143,5 +140,4 @@ fn a_killed_run_resumes_to_the_same_file() {
     let other = Command::new(bin).arg("eval").args(&args).arg("--resume").output().unwrap();
     let err = String::from_utf8_lossy(&other.stderr);
     assert!(!other.status.success() && err.contains("another run") && err.contains("planner"), "{err}");
-    let _ = std::fs::remove_dir_all(&dir);
 }

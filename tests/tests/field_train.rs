@@ -1,6 +1,7 @@
 //! A tiny model trained for a few steps on synthetic windows: the loss falls, runs are
 //! deterministic, and a resumed run continues bit for bit.
 
+use flowmppi_host::scratch::ScratchDir;
 use flowmppi_host::train::config::Config;
 use flowmppi_host::train::synth::synthetic_windows;
 use flowmppi_host::train::trainer::{RunOptions, run};
@@ -45,7 +46,7 @@ fn opts(dir: &std::path::Path, resume: bool, max_steps: Option<u64>) -> RunOptio
 #[test]
 fn loss_falls_and_training_is_deterministic() {
     let ws = synthetic_windows(600, 4);
-    let base = std::env::temp_dir().join(format!("fm-train-test-{}", std::process::id()));
+    let base = ScratchDir::new("train-test").unwrap();
     for arch in ["mlp", "transformer"] {
         let c = cfg(arch);
         let steps = if arch == "mlp" { 400 } else { 100 };
@@ -65,7 +66,6 @@ fn loss_falls_and_training_is_deterministic() {
             assert!(wa == wb, "resumed run differs from an uninterrupted one");
         }
     }
-    let _ = std::fs::remove_dir_all(&base);
 }
 
 #[test]
@@ -79,7 +79,7 @@ fn a_diffusion_objective_trains_exports_a_tagged_blob_and_denoises_toward_the_da
     let (_, hp) = c.blob_hparams().unwrap();
     assert_eq!(&hp[4..], &[2, 1000, 8000]);
     let ws = synthetic_windows(600, 4);
-    let dir = std::env::temp_dir().join(format!("fm-train-ddpm-{}", std::process::id()));
+    let dir = ScratchDir::new("train-ddpm").unwrap();
     let st = run(&c, &ws, &opts(&dir, false, None)).unwrap();
     let (first, last) = (st.history.first().unwrap().2, st.history.last().unwrap().2);
     assert!(last < first * 0.8, "validation loss did not fall: {first} -> {last}");
@@ -87,7 +87,7 @@ fn a_diffusion_objective_trains_exports_a_tagged_blob_and_denoises_toward_the_da
     // from noise lands near the synthetic data's speeds (scaled ≈ 0.13), far from the noise's
     // (|ε| ≈ 1.25).
     let tensors = flowmppi_host::train::export::checkpoint_tensors(&c, &dir.join("model.safetensors")).unwrap();
-    let _ = std::fs::remove_dir_all(&dir);
+    drop(dir);
     let tagged =
         flowmppi_host::train::export::build_blob(flowmppi_core::prior::blob::ARCH_MLP, &hp, &tensors, false).unwrap();
     let f = Field::from_blob(&tagged).unwrap();

@@ -36,6 +36,7 @@ use flowmppi_core::prior::{Field, VelocityField, blob};
 use flowmppi_core::rng::Xoshiro128pp;
 use flowmppi_core::{Error, Human, Observation, Planner, RobotKind, RobotModel, RobotState, Vec2};
 use flowmppi_host::data::{ewap, sdd, sgan, suite, trajnet, vsp, windows};
+use flowmppi_host::scratch::ScratchDir;
 use flowmppi_tests::on_big_stack;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -302,8 +303,7 @@ fn seed_text(format: &str) -> String {
         }
         "homography" => s.push_str("0.021 0 7.57\n0 0.0238 6.87\n0 0 1\n"),
         "suite" => {
-            let dir = std::env::temp_dir().join(format!("flowmppi-fuzz-suite-{}", std::process::id()));
-            std::fs::create_dir_all(&dir).unwrap();
+            let dir = ScratchDir::new("fuzz-suite").unwrap();
             let f = dir.join("crowd.txt");
             // Ten walkers in two opposing streams that cross.
             let mut t = String::new();
@@ -512,8 +512,7 @@ fn fuzz_training_windows_and_scenario_files() {
             vel: (0..(5 + i * 3).min(80)).map(|k| [0.1 * k as f32, -0.05 * i as f32]).collect(),
         })
         .collect();
-    let dir = std::env::temp_dir().join(format!("flowmppi-fuzz-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = ScratchDir::new("fuzz-windows").unwrap();
     let wpath = dir.join("w.bin");
     windows::write_windows(&wpath, &ws).unwrap();
     let wbytes = std::fs::read(&wpath).unwrap();
@@ -548,5 +547,4 @@ fn fuzz_training_windows_and_scenario_files() {
         }
         tally.report(target, n, t0);
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }

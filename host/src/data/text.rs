@@ -59,18 +59,17 @@ pub(crate) fn tokens<'a>(path: &Path, line_no: usize, line: &'a str, n: usize, a
 /// which is removed with the returned guard.
 #[cfg(test)]
 pub(crate) fn temp_file(test: &str, name: &str, content: &[u8]) -> TempFile {
-    let dir = std::env::temp_dir().join(format!("flowmppi-data-{}-{test}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
+    let dir = crate::scratch::ScratchDir::new(&format!("data-{test}")).expect("temp dir");
     let path = dir.join(name);
     std::fs::write(&path, content).expect("temp file");
-    TempFile { path, dir }
+    TempFile { path, _dir: dir }
 }
 
 /// A file of [`temp_file`]: dereferences to its path; its directory goes when it drops.
 #[cfg(test)]
 pub(crate) struct TempFile {
     path: std::path::PathBuf,
-    dir: std::path::PathBuf,
+    _dir: crate::scratch::ScratchDir,
 }
 
 #[cfg(test)]
@@ -85,12 +84,5 @@ impl std::ops::Deref for TempFile {
 impl AsRef<Path> for TempFile {
     fn as_ref(&self) -> &Path {
         &self.path
-    }
-}
-
-#[cfg(test)]
-impl Drop for TempFile {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.dir);
     }
 }

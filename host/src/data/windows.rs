@@ -231,8 +231,7 @@ mod tests {
     fn round_trip_and_corruption() {
         let ws =
             vec![TrainingWindow { vel: vec![[1.0, 0.0]; 80] }, TrainingWindow { vel: vec![[0.5, -0.25], [0.1, 0.2]] }];
-        let dir = std::env::temp_dir().join(format!("fmwin-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let dir = crate::scratch::ScratchDir::new("windows").unwrap();
         let p = dir.join("w.bin");
         write_windows(&p, &ws).unwrap();
         assert_eq!(read_windows(&p).unwrap(), ws);
@@ -241,6 +240,5 @@ mod tests {
         let mut bad = bytes.clone();
         bad[0] = b'X';
         assert!(parse_windows(&bad).is_err());
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -1,10 +1,7 @@
 use super::*;
 
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("flowmppi-report-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn tmp(name: &str) -> crate::scratch::ScratchDir {
+    crate::scratch::ScratchDir::new(&format!("report-{name}")).unwrap()
 }
 
 /// A slice of the matrix small enough for a test: MPPI with 16 samples, two crowd cells.
@@ -69,7 +66,6 @@ fn a_sharded_report_merges_to_the_unsharded_one_and_fills_the_readme() {
     run(ReportArgs { shard: Some("0/2".into()), ..args(&lone, &cfg) }).unwrap();
     let e = run(ReportArgs { merge: true, ..args(&lone, &cfg) }).unwrap_err().to_string();
     assert!(e.contains("is missing"), "{e}");
-    let _ = std::fs::remove_dir_all(&root);
 }
 
 #[test]
@@ -89,7 +85,6 @@ fn step_times_come_from_bench_and_draw_fig7() {
     );
     let svg = std::fs::read_to_string(out.join("fig7.svg")).unwrap();
     assert!(svg.contains("<svg") && svg.contains("mppi double-integrator: median"), "{svg}");
-    let _ = std::fs::remove_dir_all(&root);
 }
 
 #[test]
@@ -107,7 +102,6 @@ fn bad_arguments_fail_before_any_work() {
     let e = run(ReportArgs { readme: Some(readme), ..args(&out, &cfg) }).unwrap_err().to_string();
     assert!(e.contains("README.md") && e.contains(README_BEGIN), "{e}");
     assert!(!out.join("runs").read_dir().is_ok_and(|mut d| d.next().is_some()), "nothing ran");
-    let _ = std::fs::remove_dir_all(&root);
 }
 
 #[test]

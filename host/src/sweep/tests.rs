@@ -70,9 +70,8 @@ fn small_mppi_sweep(out: PathBuf, set: &[&str]) -> SweepArgs {
 
 #[test]
 fn a_small_sweep_runs_once_resumes_and_shares_identical_points() {
-    let dir = std::env::temp_dir().join(format!("flowmppi-sweep-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let args = || small_mppi_sweep(dir.clone(), &["sampler.w_safe_scale=1,2", "cost.goal_weight=0.1,0.6"]);
+    let dir = crate::scratch::ScratchDir::new("sweep").unwrap();
+    let args = || small_mppi_sweep(dir.to_path_buf(), &["sampler.w_safe_scale=1,2", "cost.goal_weight=0.1,0.6"]);
     run(args()).unwrap();
     let points = std::fs::read_to_string(dir.join("points.csv")).unwrap();
     assert_eq!(points.lines().count(), 1 + 4, "four points");
@@ -139,13 +138,11 @@ fn a_small_sweep_runs_once_resumes_and_shares_identical_points() {
     bad.set.push("cost.beta=1,-1".into());
     let e = format!("{:#}", run(bad).unwrap_err());
     assert!(e.contains("cost.beta"), "{e}");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn reused_points_stand_for_runs_that_are_not_kept() {
-    let dir = std::env::temp_dir().join(format!("flowmppi-sweep-reuse-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = crate::scratch::ScratchDir::new("sweep-reuse").unwrap();
     let args = |out: &str, w: &str| small_mppi_sweep(dir.join(out), &[&format!("cost.goal_weight={w}")]);
     run(args("first", "0.1,0.6")).unwrap();
     let first = dir.join("first/points.csv");
@@ -180,5 +177,4 @@ fn reused_points_stand_for_runs_that_are_not_kept() {
     assert!(e.contains("doctored.csv:2") && e.contains("is not a number"), "{e}");
     std::fs::write(&doctored, table.replacen("point,", "pt,", 1)).unwrap();
     assert!(format!("{:#}", read_points(&[&doctored]).unwrap_err()).contains("doctored.csv:1"));
-    let _ = std::fs::remove_dir_all(&dir);
 }
