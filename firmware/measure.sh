@@ -27,7 +27,7 @@ esac
 
 # Configuration name (= binary) and kind: "mcu" must meet the MCU targets (CI fails otherwise),
 # "paper" is not checked.
-CONFIGS=("mppi-mcu mcu" "mppi-paper paper" "cfm-mcu mcu" "cfm-paper paper")
+CONFIGS=("mppi-mcu mcu" "mppi-mcu-ziggurat mcu" "mppi-paper paper" "cfm-mcu mcu" "cfm-paper paper")
 # MCU targets: instructions per plan() (≈100 ms at 480 MHz), RAM (static + stack), flash.
 MAX_INSTR=48000000
 MAX_RAM=$((256 * 1024))

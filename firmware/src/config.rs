@@ -7,6 +7,7 @@
 use flowmppi_core::{
     Plan, RobotKind, Vec2,
     planner::{MppiPlanner, MppiPlannerConfig},
+    rng::NormalMethod,
 };
 
 /// The planner seed of every configuration.
@@ -31,6 +32,14 @@ pub const ROBOT: RobotKind = RobotKind::Unicycle;
 /// Builds "mppi-mcu".
 pub fn mppi_mcu() -> MppiMcu {
     MppiPlanner::new(ROBOT.model(), MppiPlannerConfig::mcu(ROBOT), SEED)
+}
+
+/// Builds "mppi-mcu-ziggurat": "mppi-mcu" with the ziggurat normal generator
+/// (`normals = "ziggurat"`) instead of the polar method, so that the firmware replay checks
+/// the ziggurat's draws on the Cortex-M7 against the host's, bit for bit.
+pub fn mppi_mcu_ziggurat() -> MppiMcu {
+    let cfg = MppiPlannerConfig { normals: NormalMethod::Ziggurat, ..MppiPlannerConfig::mcu(ROBOT) };
+    MppiPlanner::new(ROBOT.model(), cfg, SEED)
 }
 
 /// Builds "mppi-paper".

@@ -115,6 +115,16 @@ fn mppi_mcu_is_bit_identical_to_the_firmware() {
     check("mppi-mcu", &host);
 }
 
+/// The ziggurat normal generator (eight interleaved xoshiro128++ streams, `libm` on its
+/// slow paths) draws the same numbers on the Cortex-M7 as here.
+#[test]
+fn mppi_mcu_with_the_ziggurat_is_bit_identical_to_the_firmware() {
+    let mut p = config::mppi_mcu_ziggurat();
+    let host = host_lines(&mut p, config::MCU_STEPS);
+    assert_ne!(host, host_lines(&mut config::mppi_mcu(), config::MCU_STEPS), "the generator changes the plans");
+    check("mppi-mcu-ziggurat", &host);
+}
+
 #[test]
 fn mppi_paper_is_bit_identical_to_the_firmware() {
     let mut p = config::mppi_paper();
