@@ -76,6 +76,12 @@ pub struct BuildSuiteArgs {
     /// through without a collision. 0 (the default) is the committed rule.
     #[arg(long, default_value_t = 0.0)]
     pub min_path_clearance: f64,
+    /// Also drop candidates in which another agent enters the view (its first tracked instant
+    /// after the start) closer than this (metres) to the recorded agent's path: it could
+    /// appear inside the robot, unseen. 1 is the start clearance's distance. 0 (the default)
+    /// is the committed rule.
+    #[arg(long, default_value_t = 0.0)]
+    pub min_entry_clearance: f64,
     /// Take the candidates a fraction F of the way into each stride (`⌊(i + F)·C/n⌋`); 0.5
     /// gives a suite disjoint from the default one (when there are at least 2n candidates),
     /// for tuning on scenes that the reported suite does not hold. 0 (the default) is the
@@ -144,7 +150,11 @@ pub fn run(c: DataCommand) -> Result<()> {
                 "--pick-offset must lie in [0, 1), not {}",
                 a.pick_offset
             );
-            for (name, v) in [("--max-goal-distance", a.max_goal_distance), ("--max-agent-speed", a.max_agent_speed)] {
+            for (name, v) in [
+                ("--max-goal-distance", a.max_goal_distance),
+                ("--max-agent-speed", a.max_agent_speed),
+                ("--min-entry-clearance", a.min_entry_clearance),
+            ] {
                 ensure!(v.is_finite() && v >= 0.0, "{name} must be a finite value >= 0 (0 turns it off), not {v}");
             }
             let rule = suite::SuiteRule {
@@ -152,6 +162,7 @@ pub fn run(c: DataCommand) -> Result<()> {
                 pick_offset: a.pick_offset,
                 max_goal_distance: a.max_goal_distance,
                 max_agent_speed: a.max_agent_speed,
+                min_entry_clearance: a.min_entry_clearance,
                 ..Default::default()
             };
             let s = match a.env {

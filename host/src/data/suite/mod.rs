@@ -22,7 +22,10 @@
 //! `selection` line counts the candidates each condition drops. Optionally
 //! ([`SuiteRule::min_path_clearance`], off by default) a candidate is also dropped when another
 //! agent comes closer than that to the recorded agent at the same instant, i.e. when the
-//! pedestrian the robot replaces would itself count as colliding. Candidates are sorted
+//! pedestrian the robot replaces would itself count as colliding. Optionally too
+//! ([`SuiteRule::min_entry_clearance`], off by default) a candidate is dropped when another
+//! agent enters the view during the window closer than that to the recorded path: it could
+//! appear inside the robot, where no planner sees it coming. Candidates are sorted
 //! by (source file in a fixed order, agent id, start step) and 300 are taken evenly spaced:
 //! number `⌊i·C/300⌋` for `i = 0 … 299` of the `C` candidates, so each source contributes in
 //! proportion to its candidates. No randomness is involved. UCY uses the Social-GAN files

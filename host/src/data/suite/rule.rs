@@ -39,6 +39,15 @@ pub struct SuiteRule {
     /// steps (1 s) of the window: a faster "pedestrian" is a mislabelled cyclist or skater.
     /// The default 2.5 m/s is a brisk walk; 0 turns the condition off.
     pub max_agent_speed: f64,
+    /// Smallest distance, metres, from the recorded agent's path (the polyline of its 81
+    /// positions) at which another agent may enter the view during the window (its first
+    /// tracked instant after step 0); 0 turns the condition off (the default, as in the
+    /// committed suites). A replayed agent that enters next to the path can appear inside
+    /// or beside the robot, where no causal planner sees it coming: a recording's agents
+    /// enter at the edge of the camera's view, often where a recorded pedestrian leaves it,
+    /// which is where the robot's goal is. 1 m is [`SuiteRule::min_start_clearance`]'s
+    /// distance, the same condition for the instants after the start.
+    pub min_entry_clearance: f64,
 }
 
 /// The interval [`SuiteRule::max_agent_speed`] averages over, steps of 0.1 s (1 s).
@@ -58,6 +67,7 @@ impl Default for SuiteRule {
             pick_offset: 0.0,
             max_goal_distance: 16.0,
             max_agent_speed: 2.5,
+            min_entry_clearance: 0.0,
         }
     }
 }
@@ -65,14 +75,17 @@ impl Default for SuiteRule {
 impl SuiteRule {
     /// One-line description written into the suite file.
     ///
-    /// The path-clearance condition is named only when it is on, so suites built without it
-    /// keep their text.
+    /// The path- and entry-clearance conditions are named only when they are on, so suites
+    /// built without them keep their text.
     pub fn describe(&self) -> String {
         let mut clearance = if self.min_path_clearance > 0.0 {
             format!(" min_path_clearance={}m", self.min_path_clearance)
         } else {
             String::new()
         };
+        if self.min_entry_clearance > 0.0 {
+            clearance.push_str(&format!(" min_entry_clearance={}m", self.min_entry_clearance));
+        }
         if self.pick_offset > 0.0 {
             clearance.push_str(&format!(" pick_offset={}", self.pick_offset));
         }

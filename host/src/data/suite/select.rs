@@ -59,6 +59,8 @@ enum Reject {
     GoalDistance = 5,
     /// The recorded agent moves faster than `max_agent_speed` over some second.
     AgentSpeed = 6,
+    /// Another agent enters the view within `min_entry_clearance` of the recorded path.
+    EntryClearance = 7,
 }
 
 /// One recording resampled, with its pieces grouped by agent id.
@@ -122,6 +124,15 @@ impl<'a> Prepared<'a> {
             {
                 return Err(Reject::Clearance);
             }
+            // The piece has no gap in the window, so it enters at most once: at its first
+            // tracked instant, when that is after step 0.
+            if rule.min_entry_clearance > 0.0
+                && let Some(k) = pos.iter().position(Option::is_some).filter(|&k| k > 0)
+                && let Some(p) = pos[k]
+                && dist_to_polyline(p, &robot_path) < rule.min_entry_clearance
+            {
+                return Err(Reject::EntryClearance);
+            }
             let is_near = pos.iter().flatten().any(|p| {
                 p[0] >= lo[0]
                     && p[0] <= hi[0]
@@ -170,7 +181,7 @@ impl<'a> Prepared<'a> {
 pub fn build_suite(name: &str, sources: &[Source], n: usize, rule: &SuiteRule) -> Suite {
     let prepared: Vec<Prepared> = sources.iter().map(|s| Prepared::new(s, rule)).collect();
     let mut candidates: Vec<(usize, usize, i64)> = Vec::new();
-    let mut rejected = [0usize; 7];
+    let mut rejected = [0usize; 8];
     let mut windows = 0;
     for (si, p) in prepared.iter().enumerate() {
         for (pi, k0) in p.candidate_starts(rule) {
@@ -202,6 +213,9 @@ pub fn build_suite(name: &str, sources: &[Source], n: usize, rule: &SuiteRule) -
     } else {
         String::new()
     };
+    if rule.min_entry_clearance > 0.0 {
+        let _ = write!(path_clearance, " rejected_entry_clearance={}", rejected[Reject::EntryClearance as usize]);
+    }
     if rule.max_goal_distance > 0.0 {
         let _ = write!(path_clearance, " rejected_goal_distance={}", rejected[Reject::GoalDistance as usize]);
     }

@@ -128,6 +128,29 @@ fn path_clearance_rule() {
 }
 
 #[test]
+fn entry_clearance_rule() {
+    // Agent 7 enters the view at t = 3 s, 0.6 m beside agent 1's path (y = 0), and walks
+    // away from it (never within 1.6 m of agent 1 itself): in agent 1's windows from 0, 1
+    // and 2 s it enters mid-episode; from 3 s on it is there at the start.
+    let mut src = crossing_source();
+    src.tracks.push(walker(7, [5.0, 0.6], [0.0, 0.5], 3.0, 12.0));
+    let agent_1 = |s: &Suite| s.scenarios.iter().filter(|x| x.robot_id == 1).map(|x| x.k0).collect::<Vec<_>>();
+    let off = build_suite("t", std::slice::from_ref(&src), 300, &SuiteRule::default());
+    assert!(agent_1(&off).contains(&0), "off by default: {:?}", agent_1(&off));
+    assert!(!off.rule.contains("entry_clearance") && !off.selection.contains("entry_clearance"));
+    let rule = SuiteRule { min_entry_clearance: 1.0, ..SuiteRule::default() };
+    let on = build_suite("t", std::slice::from_ref(&src), 300, &rule);
+    assert!(agent_1(&on).iter().all(|&k0| k0 >= 30), "{:?}", agent_1(&on));
+    let dropped = agent_1(&off).len() - agent_1(&on).len();
+    assert!(dropped >= 3, "the windows from 0, 10 and 20 go: {:?} -> {:?}", agent_1(&off), agent_1(&on));
+    assert!(on.rule.contains("min_entry_clearance=1m"), "{}", on.rule);
+    assert!(on.selection.contains("rejected_entry_clearance="), "{}", on.selection);
+    // At 0.5 m the entry (0.6 m from the path) is far enough.
+    let near = build_suite("t", &[src], 300, &SuiteRule { min_entry_clearance: 0.5, ..SuiteRule::default() });
+    assert_eq!(agent_1(&near), agent_1(&off));
+}
+
+#[test]
 fn malformed_suite_file() {
     let s = build_suite("t", &[crossing_source()], 3, &SuiteRule::default());
     let txt = s.to_text();
