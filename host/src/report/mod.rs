@@ -47,7 +47,8 @@ pub struct ReportArgs {
     #[arg(long, value_delimiter = ',', default_value = "cfm-mppi-star,cfm-mppi,cfm,diff-mppi-star,diff-mppi,mppi")]
     pub planners: Vec<String>,
     /// Environments, comma-separated: `sfm`, `sfm-noisy`, `ucy`, `ucy-clear`, `sdd`,
-    /// `sdd-clear` (suites built from `--data`), or `NAME=SUITE_FILE`.
+    /// `sdd-clear`, and outside the default matrix `ucy-entry`, `sdd-entry` (suites built from
+    /// `--data`, [`named_suite`]), or `NAME=SUITE_FILE`.
     #[arg(long, value_delimiter = ',', default_value = "sfm,sfm-noisy,ucy,ucy-clear,sdd,sdd-clear")]
     pub envs: Vec<String>,
     /// Robot models, comma-separated.
@@ -148,6 +149,25 @@ pub struct ReportMeta {
     pub bench: (usize, &'static str),
 }
 
+/// The dataset (`"ucy"` or `"sdd"`) and selection rule of a named replay suite: `ucy` and
+/// `sdd` (the default rule), `*-clear` (the recorded pedestrian keeps 0.5 m from everyone,
+/// [`SuiteRule::min_path_clearance`]), `*-entry` (clear, and nobody enters the view within
+/// 1 m of the recorded path, [`SuiteRule::min_entry_clearance`]:
+/// `results/2026-12-18-entry-clear/`). `None` for any other name.
+pub fn named_suite(name: &str) -> Option<(&'static str, SuiteRule)> {
+    let (dataset, kind) = match name {
+        "ucy" | "ucy-clear" | "ucy-entry" => ("ucy", &name[3..]),
+        "sdd" | "sdd-clear" | "sdd-entry" => ("sdd", &name[3..]),
+        _ => return None,
+    };
+    let rule = match kind {
+        "-clear" => SuiteRule { min_path_clearance: 0.5, ..SuiteRule::default() },
+        "-entry" => SuiteRule { min_path_clearance: 0.5, min_entry_clearance: 1.0, ..SuiteRule::default() },
+        _ => SuiteRule::default(),
+    };
+    Some((dataset, rule))
+}
+
 /// The environment argument of the sweep for `name`: the crowds as they are, the four
 /// dataset suites built into `dir` when missing, `NAME=FILE` as given.
 ///
@@ -157,18 +177,16 @@ pub fn env_arg(name: &str, dir: &Path, data: Option<&Path>) -> Result<String> {
     if name.contains('=') || name == "sfm" || name == "sfm-noisy" {
         return Ok(name.to_owned());
     }
-    let (dataset, clear) = match name {
-        "ucy" => ("ucy", false),
-        "ucy-clear" => ("ucy", true),
-        "sdd" => ("sdd", false),
-        "sdd-clear" => ("sdd", true),
-        _ => bail!("--envs {name:?}: expected sfm, sfm-noisy, ucy, ucy-clear, sdd, sdd-clear or NAME=SUITE_FILE"),
+    let Some((dataset, rule)) = named_suite(name) else {
+        bail!(
+            "--envs {name:?}: expected sfm, sfm-noisy, ucy, ucy-clear, ucy-entry, sdd, sdd-clear, sdd-entry or \
+             NAME=SUITE_FILE"
+        )
     };
     let path = dir.join(format!("{name}.suite"));
     if !path.exists() {
         let data_dir = crate::data::cli::resolve_data_dir(data.map(Path::to_path_buf))
             .with_context(|| format!("building the {name} suite (pass --data DIR, or NAME=SUITE_FILE)"))?;
-        let rule = SuiteRule { min_path_clearance: if clear { 0.5 } else { 0.0 }, ..SuiteRule::default() };
         let s = match dataset {
             "ucy" => suite::build_ucy_suite(&data_dir, suite::SUITE_SIZE, &rule)?,
             _ => suite::build_sdd_suite(&data_dir, suite::SUITE_SIZE, &rule)?,

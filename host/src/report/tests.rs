@@ -105,6 +105,20 @@ fn bad_arguments_fail_before_any_work() {
 }
 
 #[test]
+fn named_suites_and_their_rules() {
+    let (d, r) = named_suite("ucy").unwrap();
+    assert_eq!((d, r), ("ucy", SuiteRule::default()));
+    let (d, r) = named_suite("sdd-clear").unwrap();
+    assert_eq!((d, r.min_path_clearance, r.min_entry_clearance), ("sdd", 0.5, 0.0), "the committed clear rule");
+    let (d, r) = named_suite("ucy-entry").unwrap();
+    assert_eq!((d, r.min_path_clearance, r.min_entry_clearance), ("ucy", 0.5, 1.0));
+    assert_eq!(r, SuiteRule { min_path_clearance: 0.5, min_entry_clearance: 1.0, ..SuiteRule::default() });
+    for bad in ["eth", "ucy-", "ucy-entry-2", "sdd-clear ", "clear"] {
+        assert!(named_suite(bad).is_none(), "{bad:?}");
+    }
+}
+
+#[test]
 fn section_replacement_keeps_the_rest_and_checks_the_markers() {
     let f = Path::new("R.md");
     let t = format!("a\n{README_BEGIN}\nold\n{README_END}\nb\n");
