@@ -168,8 +168,8 @@ pub fn named_suite(name: &str) -> Option<(&'static str, SuiteRule)> {
     Some((dataset, rule))
 }
 
-/// The environment argument of the sweep for `name`: the crowds as they are, the four
-/// dataset suites built into `dir` when missing, `NAME=FILE` as given.
+/// The environment argument of the sweep for `name`: the crowds as they are, the named
+/// dataset suites ([`named_suite`]) built into `dir` when missing, `NAME=FILE` as given.
 ///
 /// # Errors
 /// An unknown name, or a suite that cannot be built (no data) or written.

@@ -141,6 +141,7 @@ fn entry_clearance_rule() {
     let rule = SuiteRule { min_entry_clearance: 1.0, ..SuiteRule::default() };
     let on = build_suite("t", std::slice::from_ref(&src), 300, &rule);
     assert!(agent_1(&on).iter().all(|&k0| k0 >= 30), "{:?}", agent_1(&on));
+    assert!(agent_1(&on).contains(&30), "present at the start is not an entry: {:?}", agent_1(&on));
     let dropped = agent_1(&off).len() - agent_1(&on).len();
     assert!(dropped >= 3, "the windows from 0, 10 and 20 go: {:?} -> {:?}", agent_1(&off), agent_1(&on));
     assert!(on.rule.contains("min_entry_clearance=1m"), "{}", on.rule);
