@@ -149,17 +149,17 @@ pub struct ReportMeta {
     pub bench: (usize, &'static str),
 }
 
+/// Every replay suite [`named_suite`] knows by name.
+pub const NAMED_SUITES: [&str; 6] = ["ucy", "ucy-clear", "ucy-entry", "sdd", "sdd-clear", "sdd-entry"];
+
 /// The dataset (`"ucy"` or `"sdd"`) and selection rule of a named replay suite: `ucy` and
 /// `sdd` (the default rule), `*-clear` (the recorded pedestrian keeps 0.5 m from everyone,
 /// [`SuiteRule::min_path_clearance`]), `*-entry` (clear, and nobody enters the view within
 /// 1 m of the recorded path, [`SuiteRule::min_entry_clearance`]:
 /// `results/2026-12-18-entry-clear/`). `None` for any other name.
 pub fn named_suite(name: &str) -> Option<(&'static str, SuiteRule)> {
-    let (dataset, kind) = match name {
-        "ucy" | "ucy-clear" | "ucy-entry" => ("ucy", &name[3..]),
-        "sdd" | "sdd-clear" | "sdd-entry" => ("sdd", &name[3..]),
-        _ => return None,
-    };
+    let i = NAMED_SUITES.iter().position(|n| *n == name)?;
+    let (dataset, kind) = NAMED_SUITES[i].split_at(3);
     let rule = match kind {
         "-clear" => SuiteRule { min_path_clearance: 0.5, ..SuiteRule::default() },
         "-entry" => SuiteRule { min_path_clearance: 0.5, min_entry_clearance: 1.0, ..SuiteRule::default() },
@@ -178,10 +178,7 @@ pub fn env_arg(name: &str, dir: &Path, data: Option<&Path>) -> Result<String> {
         return Ok(name.to_owned());
     }
     let Some((dataset, rule)) = named_suite(name) else {
-        bail!(
-            "--envs {name:?}: expected sfm, sfm-noisy, ucy, ucy-clear, ucy-entry, sdd, sdd-clear, sdd-entry or \
-             NAME=SUITE_FILE"
-        )
+        bail!("--envs {name:?}: expected sfm, sfm-noisy, {} or NAME=SUITE_FILE", NAMED_SUITES.join(", "))
     };
     let path = dir.join(format!("{name}.suite"));
     if !path.exists() {
