@@ -7,7 +7,7 @@ use super::config::{ROBOT, SEED};
 use core::mem::MaybeUninit;
 use flowmppi_core::{
     Error,
-    planner::{CfmPlanner, CfmPlannerConfig, Refinement},
+    planner::{CfmPlanner, CfmPlannerConfig, MCU_FIELD_SCRATCH, Refinement},
     prior::Field,
 };
 
@@ -17,9 +17,11 @@ pub const MCU_STEPS: usize = 10;
 pub const PAPER_STEPS: usize = 2;
 
 /// "cfm-mcu": CFM-MPPI*, 16 humans, S = 40 guided samples, horizon 80, K* = 4 modes, 8 Ki
-/// floats of field scratch, in the microcontroller configuration (`CfmPlannerConfig::mcu`,
-/// `configs/mcu.toml`: the tuned weights, 4 cold and 3 warm flow steps, 32 rollouts per mode).
-pub type CfmMcu = CfmPlanner<Field<'static>, 16, 40, { flowmppi_core::HORIZON }, 4, 8192>;
+/// floats of field scratch on the M7 (`MCU_FIELD_SCRATCH`: 16 Ki in a host test built with
+/// AVX-512, whose field evaluates 16 samples together), in the microcontroller configuration
+/// (`CfmPlannerConfig::mcu`, `configs/mcu.toml`: the tuned weights, 4 cold and 3 warm flow
+/// steps, 32 rollouts per mode).
+pub type CfmMcu = CfmPlanner<Field<'static>, 16, 40, { flowmppi_core::HORIZON }, 4, MCU_FIELD_SCRATCH>;
 
 /// "cfm-paper": CFM-MPPI* as the host runs it by default (`CfmPlannerConfig::tuned`): 32
 /// humans, S = 200, K* = 10, 200 samples per mode, 32 Ki floats of field scratch.

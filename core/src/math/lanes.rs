@@ -7,11 +7,18 @@
 //! the scalar `libm` call. Only IEEE-754 operations with one rounding each appear (no fused
 //! multiply-add), so the results are the same on every target.
 
-/// Samples processed together by the batched rollouts: 8 where the target has vector
-/// registers (x86 SSE2, AArch64 NEON), 1 elsewhere. A Cortex-M has no vector unit, so there
-/// lanes would only add work (the exponentials of lanes out of reach) and RAM. The results
-/// are the same bits for any value.
-pub const LANES: usize = if cfg!(any(target_feature = "sse2", target_feature = "neon")) { 8 } else { 1 };
+/// Samples processed together by the batched rollouts and rewards: 16 with AVX-512 (one
+/// 512-bit register of `f32`), 8 where the target has other vector registers (x86 SSE2 and
+/// AVX2, AArch64 NEON), 1 elsewhere. A Cortex-M has no vector unit, so there lanes would
+/// only add work (the exponentials of lanes out of reach) and RAM. The results are the same
+/// bits for any value.
+pub const LANES: usize = if cfg!(target_feature = "avx512f") {
+    16
+} else if cfg!(any(target_feature = "sse2", target_feature = "neon")) {
+    8
+} else {
+    1
+};
 
 /// `L` `f32` lanes.
 pub type Lanes<const L: usize = LANES> = [f32; L];

@@ -166,7 +166,11 @@ pub type MppiPaper = MppiPlanner<32, HORIZON>;
 /// let planner = NoSamples::new_in(&mut slot, field, RobotKind::Unicycle.model(), cfg, 7)?;
 /// # Ok::<(), flowmppi_core::Error>(())
 /// ```
-pub type CfmMcu<'m> = CfmPlanner<Field<'m>, 16, 40, HORIZON, 4, 8192>;
+pub type CfmMcu<'m> = CfmPlanner<Field<'m>, 16, 40, HORIZON, 4, MCU_FIELD_SCRATCH>;
+/// Field scratch of [`CfmMcu`] in `f32` words: room for [`MLP_H128`] at the full horizon.
+/// 8192 (32 KiB) on the Cortex-M7 and wherever the field evaluates 8 samples together; 16384
+/// where AVX-512 evaluates 16 together (a wider group needs wider buffers, not other bits).
+pub const MCU_FIELD_SCRATCH: usize = if cfg!(target_feature = "avx512f") { 16384 } else { 8192 };
 /// CFM-MPPI* in the paper configuration: 32 humans, 200 samples, 10 modes.
 pub type CfmPaper<'m> = CfmPlanner<Field<'m>, 32, 200, HORIZON, 10, 32768>;
 
@@ -220,7 +224,7 @@ impl MppiPlannerConfig {
 }
 
 // The shipped model fits both configurations' scratch.
-const _: () = assert!(MLP_H128.scratch_len(HORIZON) <= 8192);
+const _: () = assert!(MLP_H128.scratch_len(HORIZON) <= MCU_FIELD_SCRATCH);
 
 /// Shifts a plan by one step for the next control period: `seq[t] ← seq[t+1]`, the last
 /// entry repeated. The first `len` entries are used; `len == 0` does nothing.

@@ -104,8 +104,9 @@ impl<'a> Mlp<'a> {
 
 /// Samples evaluated together: each weight is loaded once per group and multiplies the
 /// group's inputs as one vector (inputs and activations are stored sample-interleaved,
-/// `x[i·G + s]`).
-pub(crate) const GROUP: usize = 8;
+/// `x[i·G + s]`). 16 with AVX-512 (one 512-bit register of `f32`), 8 elsewhere; a sample's
+/// result is the same bits for either.
+pub(crate) const GROUP: usize = if cfg!(target_feature = "avx512f") { 16 } else { 8 };
 
 /// Rows computed together (independent accumulators).
 const ROWS: usize = 4;

@@ -45,6 +45,9 @@ pub fn cbf_reward_grad_lanes<const N: usize>(
     Ok(cbf_lanes(scene, u, len, grad))
 }
 
+// The violation masks below hold one bit per lane.
+const _: () = assert!(LANES <= 32);
+
 fn cbf_lanes<const N: usize>(
     scene: &GuidanceScene<N>,
     u: &[&[Vec2]; LANES],
@@ -76,20 +79,20 @@ fn cbf_lanes<const N: usize>(
             let (vx, vy) = (scene.vx[i], scene.vy[i]);
             let (qx, qy) = (scene.qx[i] + vx * tau, scene.qy[i] + vy * tau);
             let mut c = [0.0f32; LANES];
-            let mut violated = false;
+            // Bit `l` set: lane `l` violates this human's constraint.
+            let mut violated: u32 = 0;
             for l in 0..LANES {
                 let (dx, dy) = (px[l] - qx, py[l] - qy);
                 let hv = dx * dx + dy * dy - r2;
                 let hdot = 2.0 * (dx * (ux[l] - vx) + dy * (uy[l] - vy));
                 c[l] = hdot + alpha * hv;
-                violated |= c[l] < 0.0;
+                violated |= ((c[l] < 0.0) as u32) << l;
             }
-            if violated {
-                for (w, &cl) in worst.iter_mut().zip(&c) {
-                    if cl < 0.0 {
-                        w.offer(cl, i);
-                    }
-                }
+            // Only the violating lanes are visited (usually one or two of them).
+            while violated != 0 {
+                let l = violated.trailing_zeros() as usize;
+                worst[l].offer(c[l], i);
+                violated &= violated - 1;
             }
         }
         // Rewards and gradients of the kept humans, worst first, lane by lane (as the scalar
