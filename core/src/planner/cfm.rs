@@ -129,6 +129,11 @@ pub const TUNED_W_SAFE_SCALE: f32 = 2.5;
 /// The `w_safe` multiplier of CFM-MPPI\*'s tuned default on the double integrator.
 pub const DOUBLE_INTEGRATOR_MODE_SELECTIVE_W_SAFE_SCALE: f32 = 4.0;
 
+/// The `w_safe` multiplier of the microcontroller's CFM-MPPI\* on the double integrator
+/// ([`CfmPlannerConfig::mcu`], `configs/mcu.toml`): with its 3–4 flow steps every step is
+/// guided, and × 4 made it too cautious (results/2026-12-19-mcu-di/).
+pub const MCU_DOUBLE_INTEGRATOR_MODE_SELECTIVE_W_SAFE_SCALE: f32 = 2.5;
+
 /// Fewest steps a sample plans when [`CfmPlannerConfig::arrival_speed`] shortens it (the
 /// training windows are at least 10 steps long).
 pub const MIN_SAMPLE_STEPS: usize = 10;
@@ -170,12 +175,13 @@ impl CfmPlannerConfig {
     ///   [`DOUBLE_INTEGRATOR_MODE_SELECTIVE_W_SAFE_SCALE`] instead;
     /// - double integrator, CFM and CFM-MPPI: the reference guidance.
     pub fn tuned(kind: RobotKind, refinement: Refinement) -> Self {
-        Self::reference(kind, refinement).tune(kind)
+        Self::reference(kind, refinement).tune(kind, DOUBLE_INTEGRATOR_MODE_SELECTIVE_W_SAFE_SCALE)
     }
 
     /// The tuned settings of [`CfmPlannerConfig::tuned`] written over `self`: every `w_safe`
-    /// scaled, and the rest replaced.
-    fn tune(mut self, kind: RobotKind) -> Self {
+    /// scaled (by `di_mode_selective_w_scale` for CFM-MPPI\* on the double integrator), and
+    /// the rest replaced.
+    pub(crate) fn tune(mut self, kind: RobotKind, di_mode_selective_w_scale: f32) -> Self {
         let flow = self.sampler.generator == Generator::Flow;
         // CFM-MPPI* on the double integrator: its own guided steps and safety scale.
         let di_mode_selective =
@@ -185,8 +191,7 @@ impl CfmPlannerConfig {
             RobotKind::DoubleIntegrator if di_mode_selective => Some(DOUBLE_INTEGRATOR_MODE_SELECTIVE_GUIDED_STEPS),
             _ => None,
         };
-        let w_scale =
-            if di_mode_selective { DOUBLE_INTEGRATOR_MODE_SELECTIVE_W_SAFE_SCALE } else { TUNED_W_SAFE_SCALE };
+        let w_scale = if di_mode_selective { di_mode_selective_w_scale } else { TUNED_W_SAFE_SCALE };
         for w in self.sampler.w_safe.iter_mut() {
             *w *= w_scale;
         }
@@ -222,7 +227,7 @@ impl CfmPlannerConfig {
     /// Diff-MPPI in the tuned default: the diffusion reference with the tuned settings of
     /// [`CfmPlannerConfig::tuned`] written over it (so `w_safe` = [`DIFFUSION_W_SAFE`] × 2.5).
     pub fn tuned_diffusion(kind: RobotKind, refinement: Refinement) -> Self {
-        Self::reference_diffusion(kind, refinement).tune(kind)
+        Self::reference_diffusion(kind, refinement).tune(kind, DOUBLE_INTEGRATOR_MODE_SELECTIVE_W_SAFE_SCALE)
     }
 
     /// Checks every field (sampler, per-mode MPPI, costs, horizon, K*).

@@ -192,9 +192,13 @@ impl CfmPlannerConfig {
     /// The microcontroller configuration of [`CfmMcu`] (`configs/mcu.toml`, what the firmware
     /// runs; a host test checks that the two agree): [`CfmPlannerConfig::tuned`] with
     /// [`MCU_COLD_SCHEDULE`], [`MCU_WARM_SCHEDULE`], [`MCU_MODES`] modes and
-    /// [`MCU_MODE_SAMPLES`] rollouts per mode.
+    /// [`MCU_MODE_SAMPLES`] rollouts per mode; for CFM-MPPI\* on the double integrator,
+    /// every `w_safe` × 2.5 instead of the paper size's × 4 (every flow step is guided at
+    /// this size; results/2026-12-19-mcu-di/).
     pub fn mcu(kind: crate::RobotKind, refinement: Refinement) -> Self {
-        Self::tuned(kind, refinement).at_mcu_size()
+        Self::reference(kind, refinement)
+            .tune(kind, cfm::MCU_DOUBLE_INTEGRATOR_MODE_SELECTIVE_W_SAFE_SCALE)
+            .at_mcu_size()
     }
 
     /// Diff-MPPI at the microcontroller's size: [`CfmPlannerConfig::tuned_diffusion`] with
