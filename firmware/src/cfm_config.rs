@@ -7,7 +7,7 @@ use super::config::{ROBOT, SEED};
 use core::mem::MaybeUninit;
 use flowmppi_core::{
     Error,
-    planner::{CfmPlanner, CfmPlannerConfig, MCU_FIELD_SCRATCH, Refinement},
+    planner::{self, CfmPlannerConfig, Refinement},
     prior::Field,
 };
 
@@ -20,12 +20,13 @@ pub const PAPER_STEPS: usize = 2;
 /// floats of field scratch on the M7 (`MCU_FIELD_SCRATCH`: 16 Ki in a host test built with
 /// AVX-512, whose field evaluates 16 samples together), in the microcontroller configuration
 /// (`CfmPlannerConfig::mcu`, `configs/mcu.toml`: the tuned weights, 4 cold and 3 warm flow
-/// steps, 32 rollouts per mode).
-pub type CfmMcu = CfmPlanner<Field<'static>, 16, 40, { flowmppi_core::HORIZON }, 4, MCU_FIELD_SCRATCH>;
+/// steps, 32 rollouts per mode). The core's `planner::CfmMcu`, so the two cannot drift.
+pub type CfmMcu = planner::CfmMcu<'static>;
 
 /// "cfm-paper": CFM-MPPI* as the host runs it by default (`CfmPlannerConfig::tuned`): 32
-/// humans, S = 200, K* = 10, 200 samples per mode, 32 Ki floats of field scratch.
-pub type CfmPaper = CfmPlanner<Field<'static>, 32, 200, { flowmppi_core::HORIZON }, 10, 32768>;
+/// humans, S = 200, K* = 10, 200 samples per mode, 32 Ki floats of field scratch: the core's
+/// `planner::CfmPaper`.
+pub type CfmPaper = planner::CfmPaper<'static>;
 
 /// Builds "cfm-mcu" on the model `blob`, in place in `slot` (no copy on the stack).
 ///
@@ -33,7 +34,7 @@ pub type CfmPaper = CfmPlanner<Field<'static>, 32, 200, { flowmppi_core::HORIZON
 /// A blob that does not load, or scratch too small for it.
 pub fn cfm_mcu<'s>(slot: &'s mut MaybeUninit<CfmMcu>, blob: &'static [u8]) -> Result<&'s mut CfmMcu, Error> {
     let cfg = CfmPlannerConfig::mcu(ROBOT, Refinement::ModeSelective);
-    CfmPlanner::new_in(slot, Field::from_blob(blob)?, ROBOT.model(), cfg, SEED)
+    planner::CfmPlanner::new_in(slot, Field::from_blob(blob)?, ROBOT.model(), cfg, SEED)
 }
 
 /// Builds "cfm-paper" on the model `blob`, in place in `slot`.
@@ -42,5 +43,5 @@ pub fn cfm_mcu<'s>(slot: &'s mut MaybeUninit<CfmMcu>, blob: &'static [u8]) -> Re
 /// As [`cfm_mcu`].
 pub fn cfm_paper<'s>(slot: &'s mut MaybeUninit<CfmPaper>, blob: &'static [u8]) -> Result<&'s mut CfmPaper, Error> {
     let cfg = CfmPlannerConfig::tuned(ROBOT, Refinement::ModeSelective);
-    CfmPlanner::new_in(slot, Field::from_blob(blob)?, ROBOT.model(), cfg, SEED)
+    planner::CfmPlanner::new_in(slot, Field::from_blob(blob)?, ROBOT.model(), cfg, SEED)
 }
