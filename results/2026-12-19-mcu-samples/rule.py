@@ -18,7 +18,7 @@ for f in sorted(glob.glob("set-*/s*/points.csv")):
     s = f.split("/")[0][4:]
     size = f.split("/")[1]
     for r in csv.DictReader(open(f)):
-        v = {("s40", ""): "A", ("s56", "sampler.cold_schedule=[0.0,0.6,0.85,1.0]"): "B"}.get((size, r["sets"]))
+        v = {("s40", ""): "A", ("s56", "sampler.cold_schedule=[0.0,0.6,0.85,1.0]"): "B", ("s48", ""): "C"}.get((size, r["sets"]))
         if v is None:
             v = "A3" if size == "s40" else "?"
         rows[(v, s)][(r["env"], r["dynamics"])] = r
@@ -39,7 +39,7 @@ for (v, s) in sorted(rows):
 print()
 print("| variant | robot | collisions | collision % [Wilson 95 %] | mean reach m (mean of cells) |")
 print("|---|---|---|---|---|")
-for v in ["A", "A3", "B"]:
+for v in ["A", "A3", "B", "C"]:
     K = N = 0
     for robot in ["unicycle", "double-integrator"]:
         k, n, r, m = tot[(v, robot)]
