@@ -33,16 +33,20 @@ for (v, s) in sorted(rows):
     rule = sum(float(d[c]["collision_pct"]) + float(d[c]["reach_mean_m"]) for c in cells)
     txt = [f'{float(d[c]["collision_pct"]):.2f} / {float(d[c]["reach_mean_m"]):.3f} ({float(d[c]["reach_median_m"]):.3f})' for c in cells]
     print(f"| {v} | {s} | " + " | ".join(txt) + f" | {rule:.2f} |")
+    check = ("19000", "20000") if s in ("19000", "20000") else ("21000", "22000")
     for c in cells:
-        t = tot[(v, c[1])]
+        t = tot[(v, c[1], check)]
         t[0] += int(d[c]["collisions"]); t[1] += int(d[c]["scenarios"]); t[2] += float(d[c]["reach_mean_m"]); t[3] += 1
-print()
-print("| variant | robot | collisions | collision % [Wilson 95 %] | mean reach m (mean of cells) |")
-print("|---|---|---|---|---|")
-for v in ["A", "A3", "B", "C"]:
+for check, sets, variants in [("first", ("19000", "20000"), ["A", "A3", "B"]), ("second", ("21000", "22000"), ["A", "C"])]:
+  print()
+  print(f"Pooled over the {check} check's sets {sets[0]} and {sets[1]}:")
+  print()
+  print("| variant | robot | collisions | collision % [Wilson 95 %] | mean reach m (mean of cells) |")
+  print("|---|---|---|---|---|")
+  for v in variants:
     K = N = 0
     for robot in ["unicycle", "double-integrator"]:
-        k, n, r, m = tot[(v, robot)]
+        k, n, r, m = tot[(v, robot, sets)]
         if n == 0:
             continue
         lo, hi = wilson(k, n)
