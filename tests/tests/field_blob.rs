@@ -249,6 +249,11 @@ fn the_shipped_model_sizes_are_known_at_compile_time() {
     let t = Field::from_blob(flowmppi_models::TF_D32_INT8).unwrap();
     let Field::Transformer(tf) = &t else { panic!("tf-d32 is a transformer") };
     assert_eq!(t.scratch_len(80), tf.hparams().scratch_len(80));
+    // The microcontroller planner's scratch, derived from the field's sample group: the sizes
+    // its docs and memory-budget.md give (8 Ki floats on the M7; 16 Ki with AVX-512's 16-wide
+    // group).
+    let want = if cfg!(target_feature = "avx512f") { 16384 } else { 8192 };
+    assert_eq!(flowmppi_core::planner::MCU_FIELD_SCRATCH, want);
 }
 
 #[test]
