@@ -174,7 +174,9 @@ pub type CfmMcu<'m> = CfmPlanner<Field<'m>, 16, 40, HORIZON, 4, MCU_FIELD_SCRATC
 /// needs wider buffers, not other bits).
 pub const MCU_FIELD_SCRATCH: usize = MLP_H128.scratch_len(HORIZON).next_power_of_two();
 /// CFM-MPPI* in the paper configuration: 32 humans, 200 samples, 10 modes.
-pub type CfmPaper<'m> = CfmPlanner<Field<'m>, 32, 200, HORIZON, 10, 32768>;
+pub type CfmPaper<'m> = CfmPlanner<Field<'m>, 32, 200, HORIZON, 10, PAPER_FIELD_SCRATCH>;
+/// Field scratch of [`CfmPaper`] in `f32` words (128 KiB).
+const PAPER_FIELD_SCRATCH: usize = 32768;
 
 /// Cold-start flow times of the microcontroller configuration: 4 Euler steps (the
 /// reference's 9 do not fit the Cortex-M7's 48 M-instruction step; `configs/mcu.toml`).
@@ -229,8 +231,9 @@ impl MppiPlannerConfig {
     }
 }
 
-// The shipped model fits both configurations' scratch.
-const _: () = assert!(MLP_H128.scratch_len(HORIZON) <= MCU_FIELD_SCRATCH);
+// The shipped model fits the paper configuration's scratch (the microcontroller's is sized
+// from it).
+const _: () = assert!(MLP_H128.scratch_len(HORIZON) <= PAPER_FIELD_SCRATCH);
 
 /// Shifts a plan by one step for the next control period: `seq[t] ← seq[t+1]`, the last
 /// entry repeated. The first `len` entries are used; `len == 0` does nothing.
