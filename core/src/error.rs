@@ -113,6 +113,10 @@ pub enum ConfigError {
     Diversity,
     /// The modes' key point must be at least one step ahead.
     DiversitySteps,
+    /// The warm start's restart clearance must be finite and ≥ 0 (m).
+    RestartClearance,
+    /// The warm start's restart check needs at least one step.
+    RestartSteps,
     /// The safety filter's radius must be finite and ≥ 0 (m).
     SafetyRadius,
     /// The safety filter's look-ahead must be 1 to 50 steps.
@@ -162,6 +166,8 @@ impl ConfigError {
             ConfigError::ArrivalSpeed => "sampler.arrival_speed",
             ConfigError::Diversity => "refine.diversity_m",
             ConfigError::DiversitySteps => "refine.diversity_steps",
+            ConfigError::RestartClearance => "warm.restart_clearance_m",
+            ConfigError::RestartSteps => "warm.restart_steps",
             ConfigError::SafetyRadius => "safety.radius_m",
             ConfigError::SafetyLookahead => "safety.lookahead_steps",
             ConfigError::SafetyHold => "safety.hold_steps",
@@ -189,13 +195,15 @@ impl ConfigError {
             | ConfigError::CostRadius
             | ConfigError::ArrivalSpeed
             | ConfigError::Diversity
+            | ConfigError::RestartClearance
             | ConfigError::CostSpeedWeight
             | ConfigError::CostSpeedLimit => "must be finite and not negative",
             ConfigError::MppiSamples
             | ConfigError::MppiIterations
             | ConfigError::Modes
             | ConfigError::EpisodeSteps
-            | ConfigError::DiversitySteps => "must be at least 1",
+            | ConfigError::DiversitySteps
+            | ConfigError::RestartSteps => "must be at least 1",
             ConfigError::CostWeight => "every weight must be finite and not negative",
             ConfigError::CostDecay => "must lie in [0, 1]",
             ConfigError::CostCap => "must be finite and at least 1",

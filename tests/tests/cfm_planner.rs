@@ -370,3 +370,56 @@ fn an_unlimited_budget_changes_nothing_and_a_small_one_cuts_in_order() {
         }
     }
 }
+
+/// The adaptive warm start ([`CfmPlannerConfig::restart_clearance_m`]): a human standing on
+/// the previous plan makes the next step sample cold; a far one, or a clearance of 0, leaves
+/// the step as the reference plans it, bit for bit.
+#[test]
+fn a_warm_start_that_runs_into_a_human_restarts_cold_and_only_then() {
+    for kind in [RobotKind::Unicycle, RobotKind::DoubleIntegrator] {
+        let robot = kind.model();
+        let goal = Vec2::new(6.0, 6.0);
+        // Step 0 in an empty scene; step 1 with `human`. Returns step 1's control bits and
+        // whether it restarted.
+        let run = |clearance: f32, human: Option<Vec2>| {
+            let mut cfg = CfmPlannerConfig::reference(kind, Refinement::ModeSelective);
+            cfg.mppi.samples = 20;
+            cfg.restart_clearance_m = clearance;
+            cfg.restart_steps = 20;
+            let mut p = Box::new(Small::new(field(), robot, cfg, 9).unwrap());
+            let s0 = RobotState::AT_REST_ORIGIN;
+            let u0 = p.plan(&Observation { robot: s0, goal, humans: &[] }).unwrap().control;
+            assert!(!p.restarted(), "the first step is cold anyway, not a restart");
+            let s1 = robot.step(&s0, u0);
+            // Where the shifted previous plan puts the tracked point after 1 s.
+            let warm = p.warm_start().to_vec();
+            let on_plan = warm[1..11].iter().fold(robot.tracked_point(&s1), |q, v| q + v * 0.1);
+            let humans: Vec<Human> = human.map(|h| Human::new(h, Vec2::zeros())).into_iter().collect();
+            let u1 = p.plan(&Observation { robot: s1, goal, humans: &humans }).unwrap().control;
+            ((u1.x.to_bits(), u1.y.to_bits()), p.restarted(), on_plan)
+        };
+        let (_, _, on_plan) = run(0.0, None);
+        let (reference, restarted, _) = run(0.0, Some(on_plan));
+        assert!(!restarted, "{kind:?}: a clearance of 0 never restarts");
+        let (hit, restarted, _) = run(0.5, Some(on_plan));
+        assert!(restarted, "{kind:?}: a human on the previous plan 1 s ahead restarts");
+        assert_ne!(hit, reference, "{kind:?}: the restarted step samples cold");
+        assert_eq!(run(0.5, Some(on_plan)).0, hit, "{kind:?}: deterministic");
+        let far = on_plan + Vec2::new(20.0, -20.0);
+        let (clear, restarted, _) = run(0.5, Some(far));
+        assert!(!restarted, "{kind:?}: a human 28 m off the plan does not restart");
+        assert_eq!(clear, run(0.0, Some(far)).0, "{kind:?}: without a restart the step is the reference's");
+    }
+}
+
+#[test]
+fn a_bad_restart_setting_is_refused_by_name() {
+    for (clearance, steps) in [(-0.1, 20), (f32::NAN, 20), (f32::INFINITY, 20), (0.5, 0)] {
+        let mut cfg = CfmPlannerConfig::reference(RobotKind::Unicycle, Refinement::ModeSelective);
+        cfg.restart_clearance_m = clearance;
+        cfg.restart_steps = steps;
+        let e = cfg.validate().unwrap_err();
+        assert!(matches!(e, ConfigError::RestartClearance | ConfigError::RestartSteps), "{clearance} {steps}: {e:?}");
+        assert!(e.field().starts_with("warm.restart_"), "{e}");
+    }
+}

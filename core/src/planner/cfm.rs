@@ -107,6 +107,16 @@ pub struct CfmPlannerConfig {
     /// The key point of a candidate for [`CfmPlannerConfig::diversity_m`]: where its sample
     /// puts the robot after this many steps (20 = 2 s, or the sample's end if sooner).
     pub diversity_steps: usize,
+    /// An adaptive warm start: when the previous plan, shifted one step and rolled out as
+    /// velocities of the robot's tracked point from where it is now, comes closer than this
+    /// (metres, centre to centre, world frame) to any human's constant-velocity prediction
+    /// within its first [`CfmPlannerConfig::restart_steps`] steps, the step samples cold (the
+    /// cold schedule from noise), as at an episode's first step. 0 never restarts (the
+    /// reference). Only read with a warm start.
+    pub restart_clearance_m: f32,
+    /// Steps of the previous plan that [`CfmPlannerConfig::restart_clearance_m`] checks
+    /// (20 = 2 s; fewer when the plan is shorter).
+    pub restart_steps: usize,
     /// How the planner's Gaussian draws (the prior's initial noise, the refinement's
     /// perturbations) are made ([`NormalMethod::Polar`] in the reference and every shipped
     /// configuration).
@@ -157,6 +167,8 @@ impl CfmPlannerConfig {
             arrival_speed: 0.0,
             diversity_m: 0.0,
             diversity_steps: 20,
+            restart_clearance_m: 0.0,
+            restart_steps: 20,
             normals: NormalMethod::Polar,
         }
     }
@@ -255,6 +267,12 @@ impl CfmPlannerConfig {
         if self.diversity_steps == 0 {
             return Err(ConfigError::DiversitySteps);
         }
+        if !(self.restart_clearance_m.is_finite() && self.restart_clearance_m >= 0.0) {
+            return Err(ConfigError::RestartClearance);
+        }
+        if self.restart_steps == 0 {
+            return Err(ConfigError::RestartSteps);
+        }
         if matches!(self.sampler.generator, Generator::Ddim(_)) && self.warm.is_some() {
             return Err(ConfigError::DdimWarmStart);
         }
@@ -289,6 +307,7 @@ pub struct CfmPlanner<V, const N: usize, const S: usize, const H: usize, const K
     horizon: usize,
     step: usize,
     cut: bool,
+    restarted: bool,
 }
 
 impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS: usize, const W: usize>
@@ -377,6 +396,7 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
             horizon: 0,
             step: 0,
             cut: false,
+            restarted: false,
         }
     }
 
@@ -406,6 +426,12 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
     /// differenced; empty before the first plan and when warm starts are off.
     pub fn warm_start(&self) -> &[Vec2] {
         if self.cfg.warm.is_none() { &[] } else { &self.prev_world[..self.prev_len] }
+    }
+
+    /// Whether the last step sampled cold because its warm start ran into the humans'
+    /// prediction ([`CfmPlannerConfig::restart_clearance_m`]).
+    pub fn restarted(&self) -> bool {
+        self.restarted
     }
 
     /// The guided sampler of the last step (model-frame sequences).
@@ -445,6 +471,7 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
     /// as before it was split (the instruction counts of memory-budget.md moved by < 0.2 %).
     fn plan_inner(&mut self, obs: &Observation<'_>, budget: &mut dyn Budget) -> Result<f32, Error> {
         self.cut = false;
+        self.restarted = false;
         let shape = self.observe(obs)?;
         self.generate(&shape, budget)?;
         self.cut = self.sampler.was_cut();
@@ -500,8 +527,9 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         }
         let gscene = GuidanceScene::in_frame(&self.scene, &self.cfg.sampler.guidance, origin, nh, axis)?;
 
+        let restart = self.warm_runs_into_humans();
         let start = match self.cfg.warm {
-            Some(_) if self.prev_len > 0 => {
+            Some(_) if self.prev_len > 0 && !restart => {
                 self.warm[..nh].copy_from_slice(&self.hist_model[..nh]);
                 let last = self.prev_world[self.prev_len - 1];
                 for k in 0..hs {
@@ -523,6 +551,35 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
             &mut self.scratch.buf,
             budget,
         )
+    }
+
+    /// Whether the previous plan has become unsafe under this step's prediction
+    /// ([`CfmPlannerConfig::restart_clearance_m`]; always false when that is 0): its
+    /// tracked-point velocities, shifted one step (the last one held), integrated from the
+    /// robot's tracked point, against every human's position at the end of each step. Sets
+    /// [`CfmPlanner::restarted`]. False without a warm start or a previous plan.
+    #[inline(always)]
+    fn warm_runs_into_humans(&mut self) -> bool {
+        let d = self.cfg.restart_clearance_m;
+        if d <= 0.0 || self.prev_len == 0 || self.cfg.warm.is_none() {
+            return false;
+        }
+        let d2 = d * d;
+        let last = self.prev_world[self.prev_len - 1];
+        let mut p = self.robot.tracked_point(self.scene.robot());
+        for k in 0..self.cfg.restart_steps.min(self.prev_len) {
+            let v = if k + 1 < self.prev_len { self.prev_world[k + 1] } else { last };
+            p += v * DT;
+            let (xs, ys) = self.pred.at(k);
+            for (x, y) in xs.iter().zip(ys) {
+                let (dx, dy) = (x - p.x, y - p.y);
+                if dx * dx + dy * dy < d2 {
+                    self.restarted = true;
+                    return true;
+                }
+            }
+        }
+        false
     }
 
     /// The robot's controls for every sample, tracked in closed loop from `state`; a sample

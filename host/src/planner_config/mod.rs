@@ -151,6 +151,8 @@ pub fn reference_settings(kind: RobotKind) -> Settings {
         arrival_speed: c.arrival_speed,
         diversity_m: c.diversity_m,
         diversity_steps: c.diversity_steps,
+        restart_clearance_m: c.restart_clearance_m,
+        restart_steps: c.restart_steps,
         mppi: m.mppi,
         cost: c.cost,
         safety: flowmppi_core::safety::SafetyConfig::default(),
@@ -354,6 +356,8 @@ impl Settings {
             arrival_speed: self.arrival_speed,
             diversity_m: self.diversity_m,
             diversity_steps: self.diversity_steps,
+            restart_clearance_m: self.restart_clearance_m,
+            restart_steps: self.restart_steps,
             normals: self.normals,
         }
     }
@@ -376,6 +380,7 @@ impl Settings {
         // The speed term's keys are written only when it is on, as for the safety filter
         // below: every configuration without one keeps its resolved text and hash.
         let speed = (c.speed_weight > 0.0).then_some(c);
+        let restart = self.restart_clearance_m > 0.0;
         let g = &self.sampler.guidance;
         let ddim = match self.sampler.generator {
             Generator::Flow => None,
@@ -405,6 +410,10 @@ impl Settings {
                     None => WarmSourceKey::None,
                 }),
                 tau: None,
+                // Only when on, so that every configuration without a restart keeps its
+                // resolved text and hash.
+                restart_clearance_m: restart.then_some(self.restart_clearance_m),
+                restart_steps: restart.then_some(self.restart_steps),
             }),
             sampler: Some(SamplerKeys {
                 cold_schedule: Some(self.sampler.cold_schedule.to_vec()),

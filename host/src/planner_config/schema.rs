@@ -141,6 +141,11 @@ pub struct WarmKeys {
     /// Flow time the warm start begins at; the warm schedule becomes this time followed by
     /// the cold schedule's later times. Not together with `sampler.warm_schedule`.
     pub tau: Option<f32>,
+    /// Sample cold at a step where the previous plan comes closer than this to a human's
+    /// constant-velocity prediction, m (0, the reference: never).
+    pub restart_clearance_m: Option<f32>,
+    /// Steps of the previous plan that check looks at (20).
+    pub restart_steps: Option<usize>,
 }
 
 /// `warm.source`.
@@ -388,6 +393,10 @@ pub struct Settings {
     pub diversity_m: f32,
     /// Steps to the modes' key point.
     pub diversity_steps: usize,
+    /// The warm start's restart clearance, m (0: never restart).
+    pub restart_clearance_m: f32,
+    /// Steps of the previous plan the restart checks.
+    pub restart_steps: usize,
     /// The plain MPPI planner.
     pub mppi: MppiParams,
     /// Costs.
@@ -586,6 +595,8 @@ impl Layer {
                 }
                 s.warm_tau = Some(tau);
             }
+            set(&mut s.restart_clearance_m, w.restart_clearance_m);
+            set(&mut s.restart_steps, w.restart_steps);
         }
         if let Some(g) = &self.guidance {
             let p = &mut s.sampler.guidance;
