@@ -256,6 +256,10 @@ impl<P: Planner, const H: usize> Planner for SafetyFiltered<P, H> {
         self.inner.last_step_cut()
     }
 
+    fn last_step_restarted(&self) -> bool {
+        self.inner.last_step_restarted()
+    }
+
     fn prior_work(&self) -> crate::planner::PriorWork {
         self.inner.prior_work()
     }

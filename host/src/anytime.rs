@@ -246,6 +246,10 @@ impl<P: Planner> Planner for Anytime<P> {
         self.inner.last_step_cut()
     }
 
+    fn last_step_restarted(&self) -> bool {
+        self.inner.last_step_restarted()
+    }
+
     fn prior_work(&self) -> flowmppi_core::planner::PriorWork {
         self.inner.prior_work()
     }

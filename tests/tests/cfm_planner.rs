@@ -396,6 +396,7 @@ fn a_warm_start_that_runs_into_a_human_restarts_cold_and_only_then() {
             let on_plan = warm[1..11].iter().fold(robot.tracked_point(&s1), |q, v| q + v * 0.1);
             let humans: Vec<Human> = human.map(|h| Human::new(h, Vec2::zeros())).into_iter().collect();
             let u1 = p.plan(&Observation { robot: s1, goal, humans: &humans }).unwrap().control;
+            assert_eq!(p.last_step_restarted(), p.restarted(), "the trait reports what the planner did");
             ((u1.x.to_bits(), u1.y.to_bits()), p.restarted(), on_plan)
         };
         let (_, _, on_plan) = run(0.0, None);

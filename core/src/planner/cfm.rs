@@ -812,6 +812,10 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         self.cut
     }
 
+    fn last_step_restarted(&self) -> bool {
+        self.restarted
+    }
+
     fn prior_work(&self) -> super::PriorWork {
         let n = S as u32;
         super::PriorWork {

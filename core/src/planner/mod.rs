@@ -66,6 +66,13 @@ pub trait Planner {
         false
     }
 
+    /// Whether the last step sampled cold because its warm start ran into the humans'
+    /// prediction (`CfmPlannerConfig::restart_clearance_m`); `false` for planners without a
+    /// warm start.
+    fn last_step_restarted(&self) -> bool {
+        false
+    }
+
     /// What the generative prior did in the last step ([`PriorWork`]); nothing for planners
     /// without one.
     fn prior_work(&self) -> PriorWork {
@@ -111,6 +118,9 @@ impl<P: Planner + ?Sized> Planner for std::boxed::Box<P> {
     }
     fn last_step_intervened(&self) -> bool {
         (**self).last_step_intervened()
+    }
+    fn last_step_restarted(&self) -> bool {
+        (**self).last_step_restarted()
     }
     fn prior_work(&self) -> PriorWork {
         (**self).prior_work()

@@ -4,7 +4,8 @@
 //! (empty if none), collision_steps, reach_m, min_dist_m (inf without humans), path_len_m,
 //! step_ms_median, step_ms_p99, step_ms_max, deadline_misses, anytime_cuts (steps whose
 //! anytime budget cut work), planner_errors,
-//! safety_interventions, reached_step (first instant within 0.3 m of the goal, empty if
+//! safety_interventions, warm_restarts (steps that sampled cold because the warm start ran
+//! into a human's prediction), reached_step (first instant within 0.3 m of the goal, empty if
 //! never), drift_after_reach_m (NaN if never reached), config,
 //! config_sha256, config_set` (the planner configuration: file name, first 16 hex digits of
 //! its SHA-256, `--set` overrides joined by `;`). Floats are
@@ -37,6 +38,7 @@ pub const COLUMNS: &[&str] = &[
     "anytime_cuts",
     "planner_errors",
     "safety_interventions",
+    "warm_restarts",
     "reached_step",
     "drift_after_reach_m",
     "config",
@@ -87,6 +89,7 @@ pub fn row_fields(labels: RowLabels<'_>, e: &EpisodeMetrics, timing: bool) -> Ve
         e.anytime_cuts.to_string(),
         e.planner_errors.to_string(),
         e.safety_interventions.to_string(),
+        e.warm_restarts.to_string(),
         e.reached_step.map(|s| s.to_string()).unwrap_or_default(),
         e.drift_after_reach_m.to_string(),
         labels.config.name.clone(),
@@ -183,6 +186,8 @@ pub fn parse_row(header: &::csv::StringRecord, rec: &::csv::StringRecord, at: &s
         } else {
             0
         },
+        // Files written before the adaptive warm start existed have no such column.
+        warm_restarts: if header.iter().any(|h| h == "warm_restarts") { int("warm_restarts")? } else { 0 },
         reached_step: match header.iter().any(|h| h == "reached_step").then(|| get("reached_step")).transpose()? {
             None | Some("") => None,
             Some(v) => Some(v.parse().with_context(|| format!("{at}: reached_step {v:?} is not a step"))?),

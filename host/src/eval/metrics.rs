@@ -61,6 +61,8 @@ pub struct EpisodeMetrics {
     pub planner_errors: usize,
     /// Steps at which a safety filter after the planner replaced its control.
     pub safety_interventions: usize,
+    /// Steps that sampled cold because the warm start ran into a human's prediction.
+    pub warm_restarts: usize,
     /// The first instant `k` (time `k·dt`) with the robot within [`GOAL_TOLERANCE_M`] of its
     /// goal, if any: the time to goal is `k·dt`.
     pub reached_step: Option<usize>,
@@ -85,6 +87,7 @@ pub struct MetricsAccumulator {
     anytime_cuts: usize,
     planner_errors: usize,
     safety_interventions: usize,
+    warm_restarts: usize,
     reached_step: Option<usize>,
     drift_after_reach: f64,
 }
@@ -106,6 +109,7 @@ impl MetricsAccumulator {
             anytime_cuts: 0,
             planner_errors: 0,
             safety_interventions: 0,
+            warm_restarts: 0,
             reached_step: None,
             drift_after_reach: f64::NAN,
         }
@@ -126,6 +130,12 @@ impl MetricsAccumulator {
     /// Records that a safety filter replaced the planner's control at this step.
     pub fn record_intervention(&mut self) {
         self.safety_interventions += 1;
+    }
+
+    /// Records that the planner sampled cold at this step because its warm start ran into a
+    /// human's prediction.
+    pub fn record_restart(&mut self) {
+        self.warm_restarts += 1;
     }
 
     /// Records that the planner's anytime budget cut work at this step.
@@ -185,6 +195,7 @@ impl MetricsAccumulator {
             anytime_cuts: self.anytime_cuts,
             planner_errors: self.planner_errors,
             safety_interventions: self.safety_interventions,
+            warm_restarts: self.warm_restarts,
             reached_step: self.reached_step,
             drift_after_reach_m: self.drift_after_reach,
         }
@@ -248,6 +259,8 @@ pub struct Summary {
     pub planner_errors: usize,
     /// Total steps at which a safety filter replaced the planner's control.
     pub safety_interventions: usize,
+    /// Total steps that sampled cold because the warm start ran into a human's prediction.
+    pub warm_restarts: usize,
     /// The planner configuration ([`ConfigLabel`]'s text), empty when not recorded.
     pub config: String,
 }
@@ -288,6 +301,7 @@ impl Summary {
             anytime_cuts: episodes.iter().map(|e| e.anytime_cuts).sum(),
             planner_errors: episodes.iter().map(|e| e.planner_errors).sum(),
             safety_interventions: episodes.iter().map(|e| e.safety_interventions).sum(),
+            warm_restarts: episodes.iter().map(|e| e.warm_restarts).sum(),
             config: String::new(),
         }
     }
@@ -318,6 +332,9 @@ impl std::fmt::Display for Summary {
         }
         if self.safety_interventions > 0 {
             write!(f, " safety_interventions={}", self.safety_interventions)?;
+        }
+        if self.warm_restarts > 0 {
+            write!(f, " warm_restarts={}", self.warm_restarts)?;
         }
         if !self.config.is_empty() {
             write!(f, " {}", self.config)?;
@@ -429,6 +446,7 @@ mod tests {
             anytime_cuts: 0,
             planner_errors: 0,
             safety_interventions: 0,
+            warm_restarts: 0,
             reached_step: None,
             drift_after_reach_m: f64::NAN,
         };

@@ -171,6 +171,9 @@ pub fn run_episode(
         if planner.last_step_cut() {
             m.record_cut();
         }
+        if planner.last_step_restarted() {
+            m.record_restart();
+        }
         if let (Some(t), Some(controls)) = (traj.as_mut(), chosen) {
             let cands = match candidates.as_mut() {
                 Some(h) => h(k, &*planner),
