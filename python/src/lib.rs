@@ -322,6 +322,13 @@ impl Planner {
         lock(&self.state).planner.last_step_intervened()
     }
 
+    /// Whether the last step sampled cold because its warm start ran into a human's
+    /// prediction (`warm.restart_clearance_m`; CFM-MPPI\*'s default).
+    #[getter]
+    fn last_step_restarted(&self) -> bool {
+        lock(&self.state).planner.last_step_restarted()
+    }
+
     fn __repr__(&self) -> String {
         format!("Planner({:?}, dynamics={:?})", self.name, self.kind.name())
     }

@@ -125,6 +125,20 @@ def test_models_and_configs(tmp_path):
         flowmppi.Planner(config=bad)
 
 
+def test_a_warm_start_that_runs_into_a_human_restarts_cold():
+    # CFM-MPPI*'s default samples cold when its previous plan (towards the goal, up the
+    # diagonal) comes within 0.5 m of a human's prediction; with the clearance at 0 it never does.
+    human = np.array([[0.6, 0.6, 0.0, 0.0]], np.float32)
+    none = np.zeros((0, 4), np.float32)
+    for dynamics in ("unicycle", "double-integrator"):
+        for overrides, restarts in (([], True), (["warm.restart_clearance_m=0"], False)):
+            p = flowmppi.Planner("cfm-mppi-star", dynamics=dynamics, seed=3, overrides=["refine.samples=8", *overrides])
+            p.plan(STATE, GOAL, none)
+            assert not p.last_step_restarted, "the first step is cold anyway"
+            p.plan(STATE, GOAL, human)
+            assert p.last_step_restarted == restarts, (dynamics, overrides)
+
+
 def test_robot_model():
     r = flowmppi.Robot("unicycle")
     s = r.step(STATE, [1.0, 0.0])

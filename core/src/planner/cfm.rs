@@ -144,6 +144,12 @@ pub const DOUBLE_INTEGRATOR_MODE_SELECTIVE_W_SAFE_SCALE: f32 = 4.0;
 /// guided, and × 4 made it too cautious (results/2026-12-19-mcu-di/).
 pub const MCU_DOUBLE_INTEGRATOR_MODE_SELECTIVE_W_SAFE_SCALE: f32 = 2.5;
 
+/// CFM-MPPI\*'s tuned warm-start restart clearance, metres
+/// ([`CfmPlannerConfig::restart_clearance_m`], `[planner.cfm-mppi-star.warm]` of
+/// `configs/default.toml`; results/2026-12-20-warm-strength/). Not at the microcontroller's
+/// size, where it was not measured.
+pub const MODE_SELECTIVE_RESTART_CLEARANCE_M: f32 = 0.5;
+
 /// Fewest steps a sample plans when [`CfmPlannerConfig::arrival_speed`] shortens it (the
 /// training windows are at least 10 steps long).
 pub const MIN_SAMPLE_STEPS: usize = 10;
@@ -186,6 +192,9 @@ impl CfmPlannerConfig {
     ///   [`DOUBLE_INTEGRATOR_MODE_SELECTIVE_GUIDED_STEPS`] steps and every `w_safe` ×
     ///   [`DOUBLE_INTEGRATOR_MODE_SELECTIVE_W_SAFE_SCALE`] instead;
     /// - double integrator, CFM and CFM-MPPI: the reference guidance.
+    ///
+    /// CFM-MPPI\* (flow) also restarts cold when its warm start runs into a human's
+    /// prediction ([`MODE_SELECTIVE_RESTART_CLEARANCE_M`]).
     pub fn tuned(kind: RobotKind, refinement: Refinement) -> Self {
         Self::reference(kind, refinement).tune(kind, DOUBLE_INTEGRATOR_MODE_SELECTIVE_W_SAFE_SCALE)
     }
@@ -216,6 +225,9 @@ impl CfmPlannerConfig {
         if let Some(steps) = guidance {
             self.sampler.flow_reward = RewardOn::Noisy;
             self.sampler.flow_guided_steps = Some(steps);
+        }
+        if flow && self.refinement == Refinement::ModeSelective {
+            self.restart_clearance_m = MODE_SELECTIVE_RESTART_CLEARANCE_M;
         }
         self
     }

@@ -208,7 +208,8 @@ impl CfmPlannerConfig {
     /// [`MCU_COLD_SCHEDULE`], [`MCU_WARM_SCHEDULE`], [`MCU_MODES`] modes and
     /// [`MCU_MODE_SAMPLES`] rollouts per mode; for CFM-MPPI\* on the double integrator,
     /// every `w_safe` × 2.5 instead of the paper size's × 4 (every flow step is guided at
-    /// this size; results/2026-12-19-mcu-di/).
+    /// this size; results/2026-12-19-mcu-di/); and no warm-start restart
+    /// (`restart_clearance_m` 0: not measured at this size).
     pub fn mcu(kind: crate::RobotKind, refinement: Refinement) -> Self {
         Self::reference(kind, refinement)
             .tune(kind, cfm::MCU_DOUBLE_INTEGRATOR_MODE_SELECTIVE_W_SAFE_SCALE)
@@ -227,6 +228,7 @@ impl CfmPlannerConfig {
         c.sampler.warm_schedule = MCU_WARM_SCHEDULE.iter().copied().collect();
         c.modes = MCU_MODES;
         c.mppi.samples = MCU_MODE_SAMPLES;
+        c.restart_clearance_m = 0.0;
         c
     }
 }
