@@ -127,7 +127,8 @@ fn a_killed_run_resumes_to_the_same_file() {
     let kept = journal_rows(&journal);
     assert!((6..N).contains(&kept), "{kept} rows kept");
     let mut rd = csv::Reader::from_path(&journal).unwrap();
-    assert_eq!(rd.records().map(|r| r.unwrap().len()).filter(|&n| n == 18).count(), kept, "a valid CSV");
+    let width = rd.headers().unwrap().len();
+    assert_eq!(rd.records().map(|r| r.unwrap().len()).filter(|&n| n == width).count(), kept, "a valid CSV");
 
     let done = Command::new(bin).arg("eval").args(&args).arg("--resume").output().unwrap();
     let err = String::from_utf8_lossy(&done.stderr);
