@@ -404,6 +404,19 @@ fn a_warm_start_that_runs_into_a_human_restarts_cold_and_only_then() {
         assert!(!restarted, "{kind:?}: a clearance of 0 never restarts");
         let (hit, restarted, _) = run(0.5, Some(on_plan));
         assert!(restarted, "{kind:?}: a human on the previous plan 1 s ahead restarts");
+        {
+            let mut cfg = CfmPlannerConfig::reference(kind, Refinement::ModeSelective);
+            cfg.mppi.samples = 20;
+            cfg.restart_clearance_m = 0.5;
+            let mut p = Box::new(Small::new(field(), robot, cfg, 9).unwrap());
+            let s0 = RobotState::AT_REST_ORIGIN;
+            let u0 = p.plan(&Observation { robot: s0, goal, humans: &[] }).unwrap().control;
+            let human = [Human::new(on_plan, Vec2::zeros())];
+            p.plan(&Observation { robot: robot.step(&s0, u0), goal, humans: &human }).unwrap();
+            assert!(p.last_step_restarted());
+            p.reset(9);
+            assert!(!p.last_step_restarted(), "{kind:?}: a reset forgets the last step's restart");
+        }
         assert_ne!(hit, reference, "{kind:?}: the restarted step samples cold");
         assert_eq!(run(0.5, Some(on_plan)).0, hit, "{kind:?}: deterministic");
         let far = on_plan + Vec2::new(20.0, -20.0);

@@ -809,6 +809,8 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         self.prev_opt_len = 0;
         self.horizon = 0;
         self.step = 0;
+        self.cut = false;
+        self.restarted = false;
     }
 
     fn name(&self) -> &'static str {
