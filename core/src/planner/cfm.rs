@@ -539,14 +539,12 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         }
         let gscene = GuidanceScene::in_frame(&self.scene, &self.cfg.sampler.guidance, origin, nh, axis)?;
 
-        let restart = self.warm_runs_into_humans();
+        self.restarted = self.warm_runs_into_humans();
         let start = match self.cfg.warm {
-            Some(_) if self.prev_len > 0 && !restart => {
+            Some(_) if self.prev_len > 0 && !self.restarted => {
                 self.warm[..nh].copy_from_slice(&self.hist_model[..nh]);
-                let last = self.prev_world[self.prev_len - 1];
                 for k in 0..hs {
-                    let w = if k + 1 < self.prev_len { self.prev_world[k + 1] } else { last };
-                    self.warm[nh + k] = w2m.apply(w);
+                    self.warm[nh + k] = w2m.apply(self.shifted_plan(k));
                 }
                 Start::Warm(&self.warm[..len])
             }
@@ -565,30 +563,31 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         )
     }
 
+    /// Step `k` of the previous plan shifted one step for this one: its world-frame
+    /// tracked-point velocity `k + 1`, the last one held past its end. Needs `prev_len > 0`.
+    #[inline(always)]
+    fn shifted_plan(&self, k: usize) -> Vec2 {
+        self.prev_world[(k + 1).min(self.prev_len - 1)]
+    }
+
     /// Whether the previous plan has become unsafe under this step's prediction
     /// ([`CfmPlannerConfig::restart_clearance_m`]; always false when that is 0): its
-    /// tracked-point velocities, shifted one step (the last one held), integrated from the
-    /// robot's tracked point, against every human's position at the end of each step. Sets
-    /// [`CfmPlanner::restarted`]. False without a warm start or a previous plan.
+    /// velocities shifted one step ([`CfmPlanner::shifted_plan`]), integrated from the
+    /// robot's tracked point, against every human's position at the end of each step. False
+    /// without a warm start or a previous plan.
     #[inline(always)]
-    fn warm_runs_into_humans(&mut self) -> bool {
+    fn warm_runs_into_humans(&self) -> bool {
         let d = self.cfg.restart_clearance_m;
         if d <= 0.0 || self.prev_len == 0 || self.cfg.warm.is_none() {
             return false;
         }
         let d2 = d * d;
-        let last = self.prev_world[self.prev_len - 1];
         let mut p = self.robot.tracked_point(self.scene.robot());
         for k in 0..self.cfg.restart_steps.min(self.prev_len) {
-            let v = if k + 1 < self.prev_len { self.prev_world[k + 1] } else { last };
-            p += v * DT;
+            p += self.shifted_plan(k) * DT;
             let (xs, ys) = self.pred.at(k);
-            for (x, y) in xs.iter().zip(ys) {
-                let (dx, dy) = (x - p.x, y - p.y);
-                if dx * dx + dy * dy < d2 {
-                    self.restarted = true;
-                    return true;
-                }
+            if xs.iter().zip(ys).any(|(x, y)| (x - p.x) * (x - p.x) + (y - p.y) * (y - p.y) < d2) {
+                return true;
             }
         }
         false
