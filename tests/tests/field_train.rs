@@ -69,6 +69,40 @@ fn loss_falls_and_training_is_deterministic() {
 }
 
 #[test]
+fn a_moving_average_resumes_bit_for_bit_and_leaves_the_training_alone() {
+    let ws = synthetic_windows(600, 4);
+    let base = ScratchDir::new("train-ema").unwrap();
+    let plain = cfg("mlp");
+    let with =
+        Config::parse(&cfg_text("mlp").replace("checkpoint_every = 100", "checkpoint_every = 100\nema_decay = 0.99"))
+            .unwrap();
+    let (p, a, b) = (base.join("plain"), base.join("ema-a"), base.join("ema-b"));
+    run(&plain, &ws, &opts(&p, false, Some(200))).unwrap();
+    let st = run(&with, &ws, &opts(&a, false, Some(200))).unwrap();
+    run(&with, &ws, &opts(&b, false, Some(70))).unwrap();
+    run(&with, &ws, &opts(&b, true, Some(130))).unwrap();
+    let read = |d: &std::path::Path, f: &str| std::fs::read(d.join(f)).unwrap();
+    assert!(read(&p, "model.safetensors") == read(&a, "model.safetensors"), "the average changed the training");
+    assert!(!p.join("ema.safetensors").exists(), "ema_decay = 0 keeps no average");
+    assert!(read(&a, "ema.safetensors") == read(&b, "ema.safetensors"), "resumed average differs");
+    assert!(read(&a, "ema.safetensors") != read(&a, "model.safetensors"), "the average is the weights");
+    // Validated at every validation, and (with these few steps) not far from the weights.
+    assert_eq!(st.ema_history.len(), st.history.len());
+    let (v, e) = (st.history.last().unwrap().2, st.ema_history.last().unwrap().1);
+    assert!(e.is_finite() && e < 2.0 * v, "average's validation loss {e} against {v}");
+    // A run trained without an average cannot be resumed with one.
+    let err = run(&with, &ws, &opts(&p, true, Some(10))).err().unwrap().to_string();
+    assert!(err.contains("ema_decay") && err.contains("ema.safetensors"), "{err}");
+    // Out of range values are refused by name.
+    for bad in ["1.0", "-0.1", "nan"] {
+        let t =
+            cfg_text("mlp").replace("checkpoint_every = 100", &format!("checkpoint_every = 100\nema_decay = {bad}"));
+        let err = format!("{:#}", Config::parse(&t).err().unwrap());
+        assert!(err.contains("train.ema_decay"), "{bad}: {err}");
+    }
+}
+
+#[test]
 fn a_diffusion_objective_trains_exports_a_tagged_blob_and_denoises_toward_the_data() {
     use flowmppi_core::prior::{DiffusionSchedule, Field, Objective, VelocityField};
     use flowmppi_host::train::check::sample;

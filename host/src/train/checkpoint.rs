@@ -1,6 +1,7 @@
 //! Checkpoints: weights, optimiser moments and run state, written atomically; and loading.
 
 use super::config::Arch;
+use super::ema::Ema;
 use super::model::Net;
 use super::optim::AdamW;
 use crate::output::write_atomic_via;
@@ -17,6 +18,8 @@ pub struct CkptPaths {
     pub optim: PathBuf,
     /// Step and loss history (TOML).
     pub state: PathBuf,
+    /// The moving average of the weights (`train.ema_decay > 0`), the weights' names.
+    pub ema: PathBuf,
 }
 
 impl CkptPaths {
@@ -26,6 +29,7 @@ impl CkptPaths {
             weights: dir.join("model.safetensors"),
             optim: dir.join("optim.safetensors"),
             state: dir.join("state.toml"),
+            ema: dir.join(super::ema::EMA_FILE),
         }
     }
 }
@@ -47,15 +51,21 @@ pub struct RunState {
     pub name: String,
     /// Best validation loss so far and its step (its weights are `best.safetensors`).
     pub best: Option<(u64, f32)>,
+    /// (step, validation loss of the moving average), when `train.ema_decay > 0`.
+    #[serde(default)]
+    pub ema_history: Vec<(u64, f32)>,
 }
 
-/// Writes a checkpoint atomically, file by file (weights and moments first, the state last,
-/// so a state file never points at newer weights than exist).
-pub fn save_checkpoint(dir: &Path, vm: &VarMap, opt: &AdamW, st: &RunState) -> Result<()> {
+/// Writes a checkpoint atomically, file by file (weights, moments and the moving average
+/// first, the state last, so a state file never points at newer weights than exist).
+pub fn save_checkpoint(dir: &Path, vm: &VarMap, opt: &AdamW, ema: Option<&Ema>, st: &RunState) -> Result<()> {
     std::fs::create_dir_all(dir)?;
     let p = CkptPaths::new(dir);
     write_atomic_via(&p.weights, |t| Ok(vm.save(t)?))?;
     write_atomic_via(&p.optim, |t| Ok(candle_core::safetensors::save(&opt.tensors(), t)?))?;
+    if let Some(e) = ema {
+        write_atomic_via(&p.ema, |t| e.save(t))?;
+    }
     write_atomic_via(&p.state, |t| Ok(std::fs::write(t, toml::to_string(st)?)?))?;
     Ok(())
 }

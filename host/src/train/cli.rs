@@ -68,5 +68,15 @@ pub fn train(a: TrainArgs) -> Result<()> {
             dir.display()
         );
     }
+    if let Some(e) = st.ema_history.last() {
+        println!(
+            "{}: moving average (train.ema_decay {}) val loss {:.5} at step {}, in {}",
+            cfg.name,
+            cfg.train.ema_decay,
+            e.1,
+            e.0,
+            dir.join(super::ema::EMA_FILE).display()
+        );
+    }
     Ok(())
 }

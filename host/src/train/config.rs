@@ -151,6 +151,12 @@ pub struct TrainConfig {
     /// Checkpoint every this many steps.
     #[serde(default = "d_ckpt")]
     pub checkpoint_every: u64,
+    /// Decay of an exponential moving average of the weights, per optimiser step
+    /// ([`super::ema`]); 0 (the default, and every shipped model before `mlp-h128-ema`) keeps
+    /// none. The average is validated beside the trained weights and written as
+    /// `ema.safetensors`; it never changes the training itself.
+    #[serde(default)]
+    pub ema_decay: f64,
 }
 
 fn d_batch() -> usize {
@@ -188,6 +194,7 @@ impl Config {
         let c: Config = toml::from_str(&s).with_context(|| format!("parsing {}", path.display()))?;
         c.arch()?;
         c.objective().with_context(|| format!("in {}", path.display()))?;
+        c.check_train().with_context(|| format!("in {}", path.display()))?;
         Ok(c)
     }
 
@@ -196,7 +203,17 @@ impl Config {
         let c: Config = toml::from_str(s)?;
         c.arch()?;
         c.objective()?;
+        c.check_train()?;
         Ok(c)
+    }
+
+    /// Checks the `[train]` values that serde cannot.
+    pub fn check_train(&self) -> Result<()> {
+        let d = self.train.ema_decay;
+        if !(d.is_finite() && (0.0..1.0).contains(&d)) {
+            bail!("train.ema_decay: must be at least 0 and below 1 (0 = no average), got {d}");
+        }
+        Ok(())
     }
 
     /// The training objective that `objective` (and `[diffusion]`) name.

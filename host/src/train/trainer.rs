@@ -8,13 +8,16 @@
 //! CPU kernels are deterministic with one thread (`RAYON_NUM_THREADS=1`, what our runs use):
 //! two runs of the same config give the same loss bits, and a resumed run continues with the
 //! bits an uninterrupted one would have (the optimiser moments are checkpointed too). With more
-//! threads the matrix products split differently and the last bits may differ.
+//! threads the matrix products split differently and the last bits may differ. The moving
+//! average of `train.ema_decay` ([`super::ema`]) is checkpointed and resumed the same way, and
+//! never feeds back into the trained weights.
 //!
 //! The validation split is in [`super::split`], the optimiser in [`super::optim`], the
 //! checkpoints in [`super::checkpoint`].
 
 pub use super::checkpoint::{CkptPaths, RunState, load_net, save_checkpoint};
 use super::config::{Arch, Config, MAX_LEN, MIN_LEN};
+use super::ema::{EMA_FILE, Ema};
 use super::model::{Cond, Net};
 pub use super::optim::{AdamW, lr_at};
 pub use super::split::{MAX_SHIFT, groups, is_validation, split};
@@ -258,6 +261,19 @@ pub fn run(cfg: &Config, windows: &[TrainingWindow], o: &RunOptions) -> Result<R
         let st = RunState { n_train: pool.len(), n_val: vpool.len(), name: cfg.name.clone(), ..Default::default() };
         (vm, net, opt, st)
     };
+    let d = tc.ema_decay;
+    let mut ema = if d <= 0.0 {
+        None
+    } else if o.resume && p.ema.exists() {
+        Some(Ema::load(&vm, d, &p.ema, &dev)?)
+    } else if st.step > 0 {
+        bail!(
+            "train.ema_decay = {d}, but the checkpoint in {} has no {EMA_FILE} (it was trained without an average)",
+            o.dir.display()
+        );
+    } else {
+        Some(Ema::new(&vm, d)?)
+    };
     std::fs::create_dir_all(&o.dir)?;
     let end = match o.max_steps {
         Some(m) => (st.step + m).min(tc.steps),
@@ -283,6 +299,9 @@ pub fn run(cfg: &Config, windows: &[TrainingWindow], o: &RunOptions) -> Result<R
         }
         opt.step(&loss, lr_at(&tc, st.step))?;
         st.step += 1;
+        if let Some(e) = ema.as_mut() {
+            e.update(st.step)?;
+        }
         acc += lv as f64;
         nacc += 1;
         bar.set_position(st.step);
@@ -294,19 +313,27 @@ pub fn run(cfg: &Config, windows: &[TrainingWindow], o: &RunOptions) -> Result<R
             last_val = validate(&net, &vpool, &arch, &objective, cfg.seed, tc.batch, &dev)?;
             st.history.push((st.step, (acc / nacc.max(1) as f64) as f32, last_val));
             (acc, nacc) = (0.0, 0);
+            if let Some(e) = &ema {
+                let v = e.with_averaged(|| validate(&net, &vpool, &arch, &objective, cfg.seed, tc.batch, &dev))?;
+                st.ema_history.push((st.step, v));
+            }
             if st.best.is_none_or(|b| last_val < b.1) {
                 st.best = Some((st.step, last_val));
                 write_atomic_via(&o.dir.join("best.safetensors"), |t| Ok(vm.save(t)?))?;
             }
             if !o.progress {
                 let h = st.history.last().expect("pushed");
-                eprintln!("step {} train {:.5} val {:.5} ({:.0} s)", h.0, h.1, h.2, t0.elapsed().as_secs_f64());
+                let ev = match (&ema, st.ema_history.last()) {
+                    (Some(_), Some(e)) => format!(" ema val {:.5}", e.1),
+                    _ => String::new(),
+                };
+                eprintln!("step {} train {:.5} val {:.5}{ev} ({:.0} s)", h.0, h.1, h.2, t0.elapsed().as_secs_f64());
             }
         }
         let out_of_time = o.max_minutes.is_some_and(|m| t0.elapsed().as_secs_f64() > 60.0 * m);
         if st.step % tc.checkpoint_every == 0 || st.step == end || out_of_time {
             st.seconds = secs0 + t0.elapsed().as_secs_f64();
-            save_checkpoint(&o.dir, &vm, &opt, &st)?;
+            save_checkpoint(&o.dir, &vm, &opt, ema.as_ref(), &st)?;
         }
         if out_of_time {
             eprintln!("stopping at step {} after --max-minutes", st.step);
@@ -315,6 +342,6 @@ pub fn run(cfg: &Config, windows: &[TrainingWindow], o: &RunOptions) -> Result<R
     }
     bar.finish();
     st.seconds = secs0 + t0.elapsed().as_secs_f64();
-    save_checkpoint(&o.dir, &vm, &opt, &st)?;
+    save_checkpoint(&o.dir, &vm, &opt, ema.as_ref(), &st)?;
     Ok(st)
 }
