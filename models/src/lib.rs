@@ -11,6 +11,9 @@
 //!   cosine schedule): the prior of the Diff-MPPI baselines, sampled by DDIM.
 //! - `mlp-h128-endpoint`: the same MLP trained by flow matching with the network regressing
 //!   the flow's end point `z1` instead of its velocity: ten times smoother samples.
+//! - `mlp-h128-ema`: `mlp-h128` trained twice as long (160,000 steps) with a moving average
+//!   of its weights: a third less goal error unguided. Not the default (its closed-loop
+//!   results are in `results/2026-12-20-prior-ema/`); `--model models/mlp-h128-ema.f32.fmb`.
 //! - `tf-d32`: a small transformer (d = 32, 2 layers, 2 heads) for comparison. 23 k
 //!   parameters but 2.2 M multiply-adds per evaluation at L = 80 (attention over 82 tokens).
 #![no_std]
@@ -19,6 +22,10 @@
 pub static MLP_H128_INT8: &[u8] = include_bytes!("../mlp-h128.fmb");
 /// `mlp-h128`, f32 weights.
 pub static MLP_H128_F32: &[u8] = include_bytes!("../mlp-h128.f32.fmb");
+/// `mlp-h128-ema` (`mlp-h128` trained 160,000 steps, its moving average), int8 weights.
+pub static MLP_H128_EMA_INT8: &[u8] = include_bytes!("../mlp-h128-ema.fmb");
+/// `mlp-h128-ema`, f32 weights.
+pub static MLP_H128_EMA_F32: &[u8] = include_bytes!("../mlp-h128-ema.f32.fmb");
 /// `tf-d32`, int8 weights with per-channel scales.
 pub static TF_D32_INT8: &[u8] = include_bytes!("../tf-d32.fmb");
 /// `tf-d32`, f32 weights.
@@ -37,6 +44,7 @@ pub static MLP_H128_ENDPOINT_F32: &[u8] = include_bytes!("../mlp-h128-endpoint.f
 /// Every shipped model: (name, int8 blob, f32 blob).
 pub static ALL: &[(&str, &[u8], &[u8])] = &[
     ("mlp-h128", MLP_H128_INT8, MLP_H128_F32),
+    ("mlp-h128-ema", MLP_H128_EMA_INT8, MLP_H128_EMA_F32),
     ("tf-d32", TF_D32_INT8, TF_D32_F32),
     ("mlp-h128-ddpm", MLP_H128_DDPM_INT8, MLP_H128_DDPM_F32),
     ("mlp-h128-endpoint", MLP_H128_ENDPOINT_INT8, MLP_H128_ENDPOINT_F32),
