@@ -12,8 +12,8 @@
 //! - `mlp-h128-endpoint`: the same MLP trained by flow matching with the network regressing
 //!   the flow's end point `z1` instead of its velocity: ten times smoother samples.
 //! - `mlp-h128-ema`: `mlp-h128` trained twice as long (160,000 steps) with a moving average
-//!   of its weights: a third less goal error unguided. Not the default (its closed-loop
-//!   results are in `results/2026-12-20-prior-ema/`); `--model models/mlp-h128-ema.f32.fmb`.
+//!   of its weights: a third less goal error unguided, but no better in closed loop
+//!   (`results/2026-12-20-prior-ema/`), so not the default; `--model models/mlp-h128-ema.f32.fmb`.
 //! - `tf-d32`: a small transformer (d = 32, 2 layers, 2 heads) for comparison. 23 k
 //!   parameters but 2.2 M multiply-adds per evaluation at L = 80 (attention over 82 tokens).
 #![no_std]
