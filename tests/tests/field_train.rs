@@ -93,6 +93,9 @@ fn a_moving_average_resumes_bit_for_bit_and_leaves_the_training_alone() {
     // A run trained without an average cannot be resumed with one.
     let err = run(&with, &ws, &opts(&p, true, Some(10))).err().unwrap().to_string();
     assert!(err.contains("ema_decay") && err.contains("ema.safetensors"), "{err}");
+    // Nor a run trained with one resumed without (its average would go stale).
+    let err = run(&plain, &ws, &opts(&a, true, Some(10))).err().unwrap().to_string();
+    assert!(err.contains("ema_decay = 0") && err.contains("stale"), "{err}");
     // Out of range values are refused by name.
     for bad in ["1.0", "-0.1", "nan"] {
         let t =

@@ -263,6 +263,12 @@ pub fn run(cfg: &Config, windows: &[TrainingWindow], o: &RunOptions) -> Result<R
     };
     let d = tc.ema_decay;
     let mut ema = if d <= 0.0 {
+        if o.resume && st.step > 0 && p.ema.exists() {
+            bail!(
+                "train.ema_decay = 0, but the checkpoint in {} keeps an average ({EMA_FILE}) that would go stale; resume with its decay",
+                o.dir.display()
+            );
+        }
         None
     } else if o.resume && p.ema.exists() {
         Some(Ema::load(&vm, d, &p.ema, &dev)?)
