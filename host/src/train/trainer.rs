@@ -329,8 +329,8 @@ pub fn run(cfg: &Config, windows: &[TrainingWindow], o: &RunOptions) -> Result<R
             }
             if !o.progress {
                 let h = st.history.last().expect("pushed");
-                let ev = match (&ema, st.ema_history.last()) {
-                    (Some(_), Some(e)) => format!(" ema val {:.5}", e.1),
+                let ev = match st.ema_history.last() {
+                    Some(e) if e.0 == h.0 => format!(" ema val {:.5}", e.1),
                     _ => String::new(),
                 };
                 eprintln!("step {} train {:.5} val {:.5}{ev} ({:.0} s)", h.0, h.1, h.2, t0.elapsed().as_secs_f64());
