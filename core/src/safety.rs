@@ -260,6 +260,10 @@ impl<P: Planner, const H: usize> Planner for SafetyFiltered<P, H> {
         self.inner.last_step_restarted()
     }
 
+    fn last_step_kept_plan(&self) -> bool {
+        self.inner.last_step_kept_plan()
+    }
+
     fn prior_work(&self) -> crate::planner::PriorWork {
         self.inner.prior_work()
     }

@@ -250,6 +250,10 @@ impl<P: Planner> Planner for Anytime<P> {
         self.inner.last_step_restarted()
     }
 
+    fn last_step_kept_plan(&self) -> bool {
+        self.inner.last_step_kept_plan()
+    }
+
     fn prior_work(&self) -> flowmppi_core::planner::PriorWork {
         self.inner.prior_work()
     }

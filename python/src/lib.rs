@@ -329,6 +329,13 @@ impl Planner {
         lock(&self.state).planner.last_step_restarted()
     }
 
+    /// Whether the last step's plan was the previous one, kept as a candidate and refined
+    /// again (`refine.keep_previous_plan`).
+    #[getter]
+    fn last_step_kept_plan(&self) -> bool {
+        lock(&self.state).planner.last_step_kept_plan()
+    }
+
     fn __repr__(&self) -> String {
         format!("Planner({:?}, dynamics={:?})", self.name, self.kind.name())
     }

@@ -437,3 +437,66 @@ fn a_bad_restart_setting_is_refused_by_name() {
         assert!(e.field().starts_with("warm.restart_"), "{e}");
     }
 }
+
+/// The kept plan ([`CfmPlannerConfig::keep_previous_plan`]): the first step has nothing to
+/// keep and plans as without it; from the second step on the last candidate is the previous
+/// plan shifted one step; when it wins the next warm start is the last one shifted; the trait
+/// reports it, and a reset forgets it. Off, the last candidate is a guided sample.
+#[test]
+fn the_previous_plan_is_kept_as_the_last_candidate() {
+    const S: usize = 40;
+    let goal = Vec2::new(6.0, 6.0);
+    for kind in [RobotKind::Unicycle, RobotKind::DoubleIntegrator] {
+        let robot = kind.model();
+        for (r, diversity) in [
+            (Refinement::ModeSelective, 0.0),
+            (Refinement::ModeSelective, 0.5),
+            (Refinement::Joint, 0.0),
+            (Refinement::None, 0.0),
+        ] {
+            let planner = |keep: bool| {
+                let mut cfg = CfmPlannerConfig::reference(kind, r);
+                cfg.mppi.samples = 20;
+                cfg.diversity_m = diversity;
+                cfg.keep_previous_plan = keep;
+                Box::new(Small::new(field(), robot, cfg, 3).unwrap())
+            };
+            let (mut on, mut off) = (planner(true), planner(false));
+            let mut s = RobotState::AT_REST_ORIGIN;
+            let obs = |s| Observation { robot: s, goal, humans: &[] };
+            let first = on.plan(&obs(s)).unwrap();
+            let (u0, plan0) = (first.control, first.sequence.to_vec());
+            assert_eq!(off.plan(&obs(s)).unwrap().control, u0, "{kind:?} {r:?}: nothing to keep at the first step");
+            assert!(!on.kept_previous_plan() && !on.last_step_kept_plan(), "{kind:?} {r:?}");
+            s = robot.step(&s, u0);
+            let (mut plan, mut warm) = (plan0, on.warm_start().to_vec());
+            let mut won = 0;
+            for t in 1..30 {
+                let step = on.plan(&obs(s)).unwrap();
+                let (u, seq) = (step.control, step.sequence.to_vec());
+                let h = plan.len() - 1;
+                let kept = on.sample_controls(S - 1).unwrap();
+                assert_eq!(kept.len(), h, "{kind:?} {r:?} step {t}");
+                assert_eq!(kept, &plan[1..], "{kind:?} {r:?} step {t}: the last candidate is the last plan, shifted");
+                assert_eq!(on.last_step_kept_plan(), on.kept_previous_plan(), "the trait reports what the planner did");
+                if on.kept_previous_plan() {
+                    won += 1;
+                    let shifted: Vec<Vec2> = (0..h).map(|k| warm[(k + 1).min(warm.len() - 1)]).collect();
+                    assert_eq!(on.warm_start(), &shifted[..], "{kind:?} {r:?} step {t}: the warm start goes on");
+                }
+                plan = seq;
+                warm = on.warm_start().to_vec();
+                s = robot.step(&s, u);
+            }
+            if r == Refinement::ModeSelective {
+                assert!(won > 0, "{kind:?} {r:?} {diversity}: an empty scene's last plan wins again sometimes");
+            }
+            off.plan(&obs(robot.step(&RobotState::AT_REST_ORIGIN, u0))).unwrap();
+            assert!(!off.kept_previous_plan(), "{kind:?} {r:?}: off, nothing is kept");
+            on.reset(3);
+            assert!(!on.last_step_kept_plan(), "{kind:?} {r:?}: a reset forgets the kept plan");
+            assert_eq!(on.plan(&obs(RobotState::AT_REST_ORIGIN)).unwrap().control, u0, "after a reset, a first step");
+            assert!(!on.kept_previous_plan());
+        }
+    }
+}

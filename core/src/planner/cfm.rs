@@ -117,6 +117,17 @@ pub struct CfmPlannerConfig {
     /// Steps of the previous plan that [`CfmPlannerConfig::restart_clearance_m`] checks
     /// (20 = 2 s; fewer when the plan is shorter).
     pub restart_steps: usize,
+    /// Keep the last plan in the running: from the second step on, the previous step's plan
+    /// (its refined controls, shifted one step, the last one held past its end) takes the
+    /// place of the last guided candidate before costing and selection, so that a plan the
+    /// new observation still finds good can win again instead of being lost to this step's
+    /// draws (the classic MPC warm start, beside the flow's). Its selection score has no
+    /// distance to the previous optimum; its diversity key is where its controls put the
+    /// tracked point. When it wins, the next step's warm start is the last one shifted. It
+    /// is kept after a warm-start restart too (the costs judge it). With `S = 1` it is the
+    /// only candidate from the second step on. `false` (the reference) samples every
+    /// candidate.
+    pub keep_previous_plan: bool,
     /// How the planner's Gaussian draws (the prior's initial noise, the refinement's
     /// perturbations) are made ([`NormalMethod::Polar`] in the reference and every shipped
     /// configuration).
@@ -175,6 +186,7 @@ impl CfmPlannerConfig {
             diversity_steps: 20,
             restart_clearance_m: 0.0,
             restart_steps: 20,
+            keep_previous_plan: false,
             normals: NormalMethod::Polar,
         }
     }
@@ -320,6 +332,11 @@ pub struct CfmPlanner<V, const N: usize, const S: usize, const H: usize, const K
     step: usize,
     cut: bool,
     restarted: bool,
+    /// The last candidate holds the previous plan at this step
+    /// ([`CfmPlannerConfig::keep_previous_plan`]).
+    kept: bool,
+    /// The kept previous plan won the last step.
+    kept_won: bool,
 }
 
 impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS: usize, const W: usize>
@@ -409,6 +426,8 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
             step: 0,
             cut: false,
             restarted: false,
+            kept: false,
+            kept_won: false,
         }
     }
 
@@ -444,6 +463,12 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
     /// prediction ([`CfmPlannerConfig::restart_clearance_m`]).
     pub fn restarted(&self) -> bool {
         self.restarted
+    }
+
+    /// Whether the last step's plan came from the previous one, kept as a candidate
+    /// ([`CfmPlannerConfig::keep_previous_plan`]), rather than from a guided sample.
+    pub fn kept_previous_plan(&self) -> bool {
+        self.kept_won
     }
 
     /// The guided sampler of the last step (model-frame sequences).
@@ -484,12 +509,14 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
     fn plan_inner(&mut self, obs: &Observation<'_>, budget: &mut dyn Budget) -> Result<f32, Error> {
         self.cut = false;
         self.restarted = false;
+        self.kept_won = false;
         let shape = self.observe(obs)?;
         self.generate(&shape, budget)?;
         self.cut = self.sampler.was_cut();
         let state = *self.scene.robot();
         let diverse = self.cfg.refinement == Refinement::ModeSelective && self.cfg.diversity_m > 0.0;
         self.track_candidates(&shape, &state, diverse)?;
+        self.kept = self.keep_previous(&shape, &state, diverse);
         let h = shape.h;
         let (winner, plan_cost) = match self.cfg.refinement {
             Refinement::None | Refinement::Joint => self.refine_jointly(h),
@@ -611,6 +638,32 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         Ok(())
     }
 
+    /// Stage 3's last part, [`CfmPlannerConfig::keep_previous_plan`]: the previous plan's
+    /// controls shifted one step into the last candidate's place (its key point rolled out
+    /// from `state` with `diverse`). Returns whether it did: only when on and there is a
+    /// previous plan.
+    #[inline(always)]
+    fn keep_previous(&mut self, shape: &StepShape, state: &RobotState, diverse: bool) -> bool {
+        if !self.cfg.keep_previous_plan || self.prev_opt_len == 0 {
+            return false;
+        }
+        let StepShape { h, hs, .. } = *shape;
+        let last = self.prev_opt_len - 1;
+        let kept = &mut self.controls[S - 1];
+        for (k, u) in kept[..h].iter_mut().enumerate() {
+            *u = self.prev_opt[(k + 1).min(last)];
+        }
+        if diverse {
+            let mut s = *state;
+            let start = self.robot.tracked_point(&s);
+            for u in &kept[..self.cfg.diversity_steps.min(hs)] {
+                s = self.robot.step(&s, *u);
+            }
+            self.keys[S - 1] = self.robot.tracked_point(&s) - start;
+        }
+        true
+    }
+
     /// Stage 4 without modes: every candidate costed, then the cheapest executed
     /// ([`Refinement::None`]) or one MPPI-weighted mean over all of them
     /// ([`Refinement::Joint`]). Returns the winning candidate and the plan's cost.
@@ -722,6 +775,7 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         let StepShape { nh, h, w2m, .. } = *shape;
         self.prev_opt[..h].copy_from_slice(&self.solution[..h]);
         self.prev_opt_len = h;
+        self.kept_won = self.kept && winner == S - 1;
         match self.cfg.warm {
             Some(WarmSource::Refined) => {
                 let mut s = *state;
@@ -731,6 +785,13 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
                     let q = self.robot.tracked_point(&s);
                     self.prev_world[k] = (q - p) / DT;
                     p = q;
+                }
+            }
+            // The kept plan won: its sample is the last warm start, shifted (each read is
+            // ahead of the writes, so in place).
+            _ if self.kept_won && self.prev_len > 0 => {
+                for k in 0..h {
+                    self.prev_world[k] = self.shifted_plan(k);
                 }
             }
             _ => {
@@ -810,6 +871,8 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         self.step = 0;
         self.cut = false;
         self.restarted = false;
+        self.kept = false;
+        self.kept_won = false;
     }
 
     fn name(&self) -> &'static str {
@@ -827,6 +890,10 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
 
     fn last_step_restarted(&self) -> bool {
         self.restarted
+    }
+
+    fn last_step_kept_plan(&self) -> bool {
+        self.kept_won
     }
 
     fn prior_work(&self) -> super::PriorWork {

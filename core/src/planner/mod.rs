@@ -73,6 +73,13 @@ pub trait Planner {
         false
     }
 
+    /// Whether the last step's plan was the previous step's, kept as a candidate
+    /// (`CfmPlannerConfig::keep_previous_plan`) and refined again, rather than a new one;
+    /// `false` for planners that do not keep it.
+    fn last_step_kept_plan(&self) -> bool {
+        false
+    }
+
     /// What the generative prior did in the last step ([`PriorWork`]); nothing for planners
     /// without one.
     fn prior_work(&self) -> PriorWork {
@@ -121,6 +128,9 @@ impl<P: Planner + ?Sized> Planner for std::boxed::Box<P> {
     }
     fn last_step_restarted(&self) -> bool {
         (**self).last_step_restarted()
+    }
+    fn last_step_kept_plan(&self) -> bool {
+        (**self).last_step_kept_plan()
     }
     fn prior_work(&self) -> PriorWork {
         (**self).prior_work()

@@ -5,7 +5,8 @@
 //! step_ms_median, step_ms_p99, step_ms_max, deadline_misses, anytime_cuts (steps whose
 //! anytime budget cut work), planner_errors,
 //! safety_interventions, warm_restarts (steps that sampled cold because the warm start ran
-//! into a human's prediction), reached_step (first instant within 0.3 m of the goal, empty if
+//! into a human's prediction), kept_plans (steps whose plan was the previous one, kept as a
+//! candidate), reached_step (first instant within 0.3 m of the goal, empty if
 //! never), drift_after_reach_m (NaN if never reached), config,
 //! config_sha256, config_set` (the planner configuration: file name, first 16 hex digits of
 //! its SHA-256, `--set` overrides joined by `;`). Floats are
@@ -39,6 +40,7 @@ pub const COLUMNS: &[&str] = &[
     "planner_errors",
     "safety_interventions",
     "warm_restarts",
+    "kept_plans",
     "reached_step",
     "drift_after_reach_m",
     "config",
@@ -90,6 +92,7 @@ pub fn row_fields(labels: RowLabels<'_>, e: &EpisodeMetrics, timing: bool) -> Ve
         e.planner_errors.to_string(),
         e.safety_interventions.to_string(),
         e.warm_restarts.to_string(),
+        e.kept_plans.to_string(),
         e.reached_step.map(|s| s.to_string()).unwrap_or_default(),
         e.drift_after_reach_m.to_string(),
         labels.config.name.clone(),
@@ -188,6 +191,8 @@ pub fn parse_row(header: &::csv::StringRecord, rec: &::csv::StringRecord, at: &s
         },
         // Files written before the adaptive warm start existed have no such column.
         warm_restarts: if header.iter().any(|h| h == "warm_restarts") { int("warm_restarts")? } else { 0 },
+        // Files written before the kept plan existed have no such column.
+        kept_plans: if header.iter().any(|h| h == "kept_plans") { int("kept_plans")? } else { 0 },
         reached_step: match header.iter().any(|h| h == "reached_step").then(|| get("reached_step")).transpose()? {
             None | Some("") => None,
             Some(v) => Some(v.parse().with_context(|| format!("{at}: reached_step {v:?} is not a step"))?),

@@ -63,6 +63,9 @@ pub struct EpisodeMetrics {
     pub safety_interventions: usize,
     /// Steps that sampled cold because the warm start ran into a human's prediction.
     pub warm_restarts: usize,
+    /// Steps whose plan was the previous step's, kept as a candidate and refined again
+    /// (`refine.keep_previous_plan`).
+    pub kept_plans: usize,
     /// The first instant `k` (time `k·dt`) with the robot within [`GOAL_TOLERANCE_M`] of its
     /// goal, if any: the time to goal is `k·dt`.
     pub reached_step: Option<usize>,
@@ -88,6 +91,7 @@ pub struct MetricsAccumulator {
     planner_errors: usize,
     safety_interventions: usize,
     warm_restarts: usize,
+    kept_plans: usize,
     reached_step: Option<usize>,
     drift_after_reach: f64,
 }
@@ -110,6 +114,7 @@ impl MetricsAccumulator {
             planner_errors: 0,
             safety_interventions: 0,
             warm_restarts: 0,
+            kept_plans: 0,
             reached_step: None,
             drift_after_reach: f64::NAN,
         }
@@ -136,6 +141,11 @@ impl MetricsAccumulator {
     /// human's prediction.
     pub fn record_restart(&mut self) {
         self.warm_restarts += 1;
+    }
+
+    /// Records that this step's plan was the previous step's, kept as a candidate.
+    pub fn record_kept_plan(&mut self) {
+        self.kept_plans += 1;
     }
 
     /// Records that the planner's anytime budget cut work at this step.
@@ -196,6 +206,7 @@ impl MetricsAccumulator {
             planner_errors: self.planner_errors,
             safety_interventions: self.safety_interventions,
             warm_restarts: self.warm_restarts,
+            kept_plans: self.kept_plans,
             reached_step: self.reached_step,
             drift_after_reach_m: self.drift_after_reach,
         }
@@ -261,6 +272,8 @@ pub struct Summary {
     pub safety_interventions: usize,
     /// Total steps that sampled cold because the warm start ran into a human's prediction.
     pub warm_restarts: usize,
+    /// Total steps whose plan was the previous step's, kept as a candidate.
+    pub kept_plans: usize,
     /// The planner configuration ([`ConfigLabel`]'s text), empty when not recorded.
     pub config: String,
 }
@@ -302,6 +315,7 @@ impl Summary {
             planner_errors: episodes.iter().map(|e| e.planner_errors).sum(),
             safety_interventions: episodes.iter().map(|e| e.safety_interventions).sum(),
             warm_restarts: episodes.iter().map(|e| e.warm_restarts).sum(),
+            kept_plans: episodes.iter().map(|e| e.kept_plans).sum(),
             config: String::new(),
         }
     }
@@ -335,6 +349,9 @@ impl std::fmt::Display for Summary {
         }
         if self.warm_restarts > 0 {
             write!(f, " warm_restarts={}", self.warm_restarts)?;
+        }
+        if self.kept_plans > 0 {
+            write!(f, " kept_plans={}", self.kept_plans)?;
         }
         if !self.config.is_empty() {
             write!(f, " {}", self.config)?;
@@ -447,6 +464,7 @@ mod tests {
             planner_errors: 0,
             safety_interventions: 0,
             warm_restarts: 0,
+            kept_plans: 0,
             reached_step: None,
             drift_after_reach_m: f64::NAN,
         };

@@ -153,6 +153,7 @@ pub fn reference_settings(kind: RobotKind) -> Settings {
         diversity_steps: c.diversity_steps,
         restart_clearance_m: c.restart_clearance_m,
         restart_steps: c.restart_steps,
+        keep_previous_plan: c.keep_previous_plan,
         mppi: m.mppi,
         cost: c.cost,
         safety: flowmppi_core::safety::SafetyConfig::default(),
@@ -358,6 +359,7 @@ impl Settings {
             diversity_steps: self.diversity_steps,
             restart_clearance_m: self.restart_clearance_m,
             restart_steps: self.restart_steps,
+            keep_previous_plan: self.keep_previous_plan,
             normals: self.normals,
         }
     }
@@ -456,6 +458,9 @@ impl Settings {
                 modes: Some(self.modes),
                 diversity_m: Some(self.diversity_m),
                 diversity_steps: Some(self.diversity_steps),
+                // Only when on, so that every configuration without it keeps its resolved
+                // text and hash.
+                keep_previous_plan: self.keep_previous_plan.then_some(true),
             }),
             mppi: Some(MppiKeys {
                 samples: Some(self.mppi.samples),

@@ -285,6 +285,9 @@ pub struct RefineKeys {
     pub diversity_m: Option<f32>,
     /// The key point: where a candidate's sample is after this many steps (20).
     pub diversity_steps: Option<usize>,
+    /// The previous step's plan, shifted one step, replaces the last guided candidate
+    /// (false in the reference).
+    pub keep_previous_plan: Option<bool>,
 }
 
 /// `[mppi]`.
@@ -397,6 +400,8 @@ pub struct Settings {
     pub restart_clearance_m: f32,
     /// Steps of the previous plan the restart checks.
     pub restart_steps: usize,
+    /// The previous plan kept as a candidate.
+    pub keep_previous_plan: bool,
     /// The plain MPPI planner.
     pub mppi: MppiParams,
     /// Costs.
@@ -615,6 +620,7 @@ impl Layer {
             set(&mut s.modes, r.modes);
             set(&mut s.diversity_m, r.diversity_m);
             set(&mut s.diversity_steps, r.diversity_steps);
+            set(&mut s.keep_previous_plan, r.keep_previous_plan);
         }
         if let Some(m) = &self.mppi {
             set(&mut s.mppi.samples, m.samples);
