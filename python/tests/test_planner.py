@@ -141,20 +141,22 @@ def test_a_warm_start_that_runs_into_a_human_restarts_cold():
 
 def test_the_previous_plan_can_be_kept_as_a_candidate():
     # Off (every shipped configuration) nothing is kept; on, the first step has nothing to keep
-    # and in an empty scene the last plan wins again within a few steps.
+    # and in an empty scene the last plan wins again within a few steps of the robot following it.
     none = np.zeros((0, 4), np.float32)
     for dynamics in ("unicycle", "double-integrator"):
+        robot = flowmppi.Robot(dynamics)
         off = flowmppi.Planner("cfm-mppi-star", dynamics=dynamics, seed=3, overrides=["refine.samples=8"])
         on = flowmppi.Planner(
             "cfm-mppi-star", dynamics=dynamics, seed=3, overrides=["refine.samples=8", "refine.keep_previous_plan=true"]
         )
-        on.plan(STATE, GOAL, none)
+        u, _ = on.plan(STATE, GOAL, none)
         assert not on.last_step_kept_plan, "nothing to keep at the first step"
-        kept = []
-        for _ in range(5):
-            off.plan(STATE, GOAL, none)
+        s, kept = STATE, []
+        for _ in range(10):
+            off.plan(s, GOAL, none)
             assert not off.last_step_kept_plan
-            on.plan(STATE, GOAL, none)
+            s = robot.step(s, u)
+            u, _ = on.plan(s, GOAL, none)
             kept.append(on.last_step_kept_plan)
         assert any(kept), dynamics
 
