@@ -220,10 +220,25 @@ impl CfmPlannerConfig {
     /// every `w_safe` × 2.5 instead of the paper size's × 4 (every flow step is guided at
     /// this size; results/2026-12-19-mcu-di/); and no warm-start restart
     /// (`restart_clearance_m` 0: not measured at this size).
+    ///
+    /// CFM-MPPI\* (flow) also keeps its last plan as a candidate
+    /// ([`CfmPlannerConfig::keep_previous_plan`]), and on the double integrator guides
+    /// every flow step with rewards on the predicted end point (the reference guidance, as
+    /// CFM-MPPI's) instead of the tuned default's: chosen per robot on fresh crowd scenes by
+    /// a rule fixed before the runs (results/2026-12-20-keep-plan/).
     pub fn mcu(kind: crate::RobotKind, refinement: Refinement) -> Self {
-        Self::reference(kind, refinement)
+        let mut c = Self::reference(kind, refinement)
             .tune(kind, cfm::MCU_DOUBLE_INTEGRATOR_MODE_SELECTIVE_W_SAFE_SCALE)
-            .at_mcu_size()
+            .at_mcu_size();
+        if c.sampler.generator == crate::guidance::sampler::Generator::Flow && refinement == Refinement::ModeSelective {
+            c.keep_previous_plan = true;
+            if kind == crate::RobotKind::DoubleIntegrator {
+                let reference = crate::guidance::sampler::SamplerConfig::default();
+                c.sampler.flow_reward = reference.flow_reward;
+                c.sampler.flow_guided_steps = reference.flow_guided_steps;
+            }
+        }
+        c
     }
 
     /// Diff-MPPI at the microcontroller's size: [`CfmPlannerConfig::tuned_diffusion`] with
