@@ -140,12 +140,14 @@ def test_a_warm_start_that_runs_into_a_human_restarts_cold():
 
 
 def test_the_previous_plan_can_be_kept_as_a_candidate():
-    # Off (every shipped configuration) nothing is kept; on, the first step has nothing to keep
+    # Off nothing is kept; on (the default's unicycle), the first step has nothing to keep
     # and in an empty scene the last plan wins again within a few steps of the robot following it.
     none = np.zeros((0, 4), np.float32)
     for dynamics in ("unicycle", "double-integrator"):
         robot = flowmppi.Robot(dynamics)
-        off = flowmppi.Planner("cfm-mppi-star", dynamics=dynamics, seed=3, overrides=["refine.samples=8"])
+        off = flowmppi.Planner(
+            "cfm-mppi-star", dynamics=dynamics, seed=3, overrides=["refine.samples=8", "refine.keep_previous_plan=false"]
+        )
         on = flowmppi.Planner(
             "cfm-mppi-star", dynamics=dynamics, seed=3, overrides=["refine.samples=8", "refine.keep_previous_plan=true"]
         )

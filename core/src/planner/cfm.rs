@@ -206,7 +206,8 @@ impl CfmPlannerConfig {
     /// - double integrator, CFM and CFM-MPPI: the reference guidance.
     ///
     /// CFM-MPPI\* (flow) also restarts cold when its warm start runs into a human's
-    /// prediction ([`MODE_SELECTIVE_RESTART_CLEARANCE_M`]).
+    /// prediction ([`MODE_SELECTIVE_RESTART_CLEARANCE_M`]), and on the unicycle keeps its
+    /// last plan as a candidate ([`CfmPlannerConfig::keep_previous_plan`]).
     pub fn tuned(kind: RobotKind, refinement: Refinement) -> Self {
         Self::reference(kind, refinement).tune(kind, DOUBLE_INTEGRATOR_MODE_SELECTIVE_W_SAFE_SCALE)
     }
@@ -240,6 +241,9 @@ impl CfmPlannerConfig {
         }
         if flow && self.refinement == Refinement::ModeSelective {
             self.restart_clearance_m = MODE_SELECTIVE_RESTART_CLEARANCE_M;
+            // results/2026-12-20-keep-plan/: landed on the unicycle, not on the double
+            // integrator, at the paper size.
+            self.keep_previous_plan = kind == RobotKind::Unicycle;
         }
         self
     }

@@ -448,25 +448,43 @@ fn normals_reach_every_planner_and_the_resolved_text_only_for_the_ziggurat() {
 #[test]
 fn keep_previous_plan_reaches_the_cfm_planners_and_the_resolved_text_only_when_on() {
     use flowmppi_core::planner::Refinement;
-    let base = PlannerConfig::builtin();
-    let on = base.with_set("refine.keep_previous_plan=true").unwrap();
-    for planner in ["cfm-mppi-star", "cfm-mppi", "cfm", "diff-mppi-star"] {
-        for kind in KINDS {
-            let s = on.settings(planner, kind).unwrap();
-            assert!(s.cfm(Refinement::ModeSelective).keep_previous_plan, "{planner} {kind:?}");
-            let text = on.resolved_toml(planner, kind).unwrap();
-            assert!(text.contains("keep_previous_plan = true"), "{text}");
-            let back = PlannerConfig::parse("resolved", &text).unwrap().settings(planner, kind).unwrap();
-            assert_eq!(back.cfm(Refinement::ModeSelective), s.cfm(Refinement::ModeSelective), "{planner}");
-            // Off (the default, and `false` said out loud): the resolved text, and so every
-            // run key and hash, is what it was before the key existed.
-            let off = base.resolved_toml(planner, kind).unwrap();
-            assert!(!off.contains("keep_previous_plan"), "{off}");
-            let said = base.with_set("refine.keep_previous_plan=false").unwrap().resolved_toml(planner, kind).unwrap();
-            assert_eq!(said, off);
-            assert!(!base.settings(planner, kind).unwrap().cfm(Refinement::ModeSelective).keep_previous_plan);
+    let kept = |c: &PlannerConfig, planner: &str, kind| {
+        c.settings(planner, kind).unwrap().cfm(Refinement::ModeSelective).keep_previous_plan
+    };
+    for base in [PlannerConfig::reference(), PlannerConfig::builtin()] {
+        let on = base.with_set("refine.keep_previous_plan=true").unwrap();
+        for planner in ["cfm-mppi-star", "cfm-mppi", "cfm", "diff-mppi-star"] {
+            for kind in KINDS {
+                let s = on.settings(planner, kind).unwrap();
+                assert!(kept(&on, planner, kind), "{planner} {kind:?}");
+                let text = on.resolved_toml(planner, kind).unwrap();
+                assert!(text.contains("keep_previous_plan = true"), "{text}");
+                let back = PlannerConfig::parse("resolved", &text).unwrap().settings(planner, kind).unwrap();
+                assert_eq!(back.cfm(Refinement::ModeSelective), s.cfm(Refinement::ModeSelective), "{planner}");
+                // Off (`false` said out loud): the resolved text, and so every run key and
+                // hash, is what it was before the key existed.
+                let off = base.with_set("refine.keep_previous_plan=false").unwrap();
+                assert!(!kept(&off, planner, kind), "{planner} {kind:?}");
+                let text = off.resolved_toml(planner, kind).unwrap();
+                assert!(!text.contains("keep_previous_plan"), "{text}");
+                let unset = PlannerConfig::reference().resolved_toml(planner, kind).unwrap();
+                if base == PlannerConfig::reference() {
+                    assert_eq!(text, unset, "{planner} {kind:?}");
+                }
+            }
         }
     }
-    let e = base.with_set("refine.keep_previous_plan=sometimes").unwrap_err().to_string();
+    // The built-in default keeps it for CFM-MPPI* on the unicycle only; the microcontroller
+    // configuration for CFM-MPPI* on every robot.
+    let builtin = PlannerConfig::builtin();
+    let mcu = PlannerConfig::from_file(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/mcu.toml")).unwrap();
+    for planner in ["cfm-mppi-star", "cfm-mppi", "cfm", "diff-mppi-star"] {
+        for kind in KINDS {
+            let star = planner == "cfm-mppi-star";
+            assert_eq!(kept(&builtin, planner, kind), star && kind == RobotKind::Unicycle, "{planner} {kind:?}");
+            assert_eq!(kept(&mcu, planner, kind), star, "mcu {planner} {kind:?}");
+        }
+    }
+    let e = PlannerConfig::builtin().with_set("refine.keep_previous_plan=sometimes").unwrap_err().to_string();
     assert!(e.contains("keep_previous_plan"), "{e}");
 }
