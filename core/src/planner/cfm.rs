@@ -336,9 +336,6 @@ pub struct CfmPlanner<V, const N: usize, const S: usize, const H: usize, const K
     step: usize,
     cut: bool,
     restarted: bool,
-    /// The last candidate holds the previous plan at this step
-    /// ([`CfmPlannerConfig::keep_previous_plan`]).
-    kept: bool,
     /// The kept previous plan won the last step.
     kept_won: bool,
 }
@@ -430,7 +427,6 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
             step: 0,
             cut: false,
             restarted: false,
-            kept: false,
             kept_won: false,
         }
     }
@@ -520,13 +516,13 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         let state = *self.scene.robot();
         let diverse = self.cfg.refinement == Refinement::ModeSelective && self.cfg.diversity_m > 0.0;
         self.track_candidates(&shape, &state, diverse)?;
-        self.kept = self.keep_previous(&shape, &state, diverse);
+        let kept = self.keep_previous(&shape, &state, diverse);
         let h = shape.h;
         let (winner, plan_cost) = match self.cfg.refinement {
             Refinement::None | Refinement::Joint => self.refine_jointly(h),
             Refinement::ModeSelective => self.refine_modes(h, diverse, budget)?,
         };
-        self.remember(&shape, &state, winner)?;
+        self.remember(&shape, &state, winner, kept)?;
         Ok(plan_cost)
     }
 
@@ -773,13 +769,14 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
     }
 
     /// Stage 6's memory for the next step: the plan (the next selection score's reference)
-    /// and the warm start, from the refined plan or the winning sample.
+    /// and the warm start, from the refined plan or the winning sample. `kept`: the last
+    /// candidate held the previous plan ([`CfmPlanner::keep_previous`]).
     #[inline(always)]
-    fn remember(&mut self, shape: &StepShape, state: &RobotState, winner: usize) -> Result<(), Error> {
+    fn remember(&mut self, shape: &StepShape, state: &RobotState, winner: usize, kept: bool) -> Result<(), Error> {
         let StepShape { nh, h, w2m, .. } = *shape;
         self.prev_opt[..h].copy_from_slice(&self.solution[..h]);
         self.prev_opt_len = h;
-        self.kept_won = self.kept && winner == S - 1;
+        self.kept_won = kept && winner == S - 1;
         match self.cfg.warm {
             Some(WarmSource::Refined) => {
                 let mut s = *state;
@@ -875,7 +872,6 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         self.step = 0;
         self.cut = false;
         self.restarted = false;
-        self.kept = false;
         self.kept_won = false;
     }
 

@@ -34,8 +34,7 @@ impl Ema {
     /// An average that starts at the current weights of `vm`.
     pub fn new(vm: &VarMap, decay: f64) -> Result<Self> {
         let vars = sorted_vars(vm);
-        let avg =
-            vars.iter().map(|(_, v)| Ok(v.as_tensor().copy()?.detach())).collect::<candle_core::Result<Vec<_>>>()?;
+        let avg = snapshot(&vars)?;
         Ok(Self { vars, avg, decay })
     }
 
@@ -75,11 +74,7 @@ impl Ema {
     /// Runs `f` with the averaged weights in the variables, then puts the trained ones back
     /// (also when `f` fails).
     pub fn with_averaged<T>(&self, f: impl FnOnce() -> Result<T>) -> Result<T> {
-        let trained = self
-            .vars
-            .iter()
-            .map(|(_, v)| Ok(v.as_tensor().copy()?.detach()))
-            .collect::<candle_core::Result<Vec<_>>>()?;
+        let trained = snapshot(&self.vars)?;
         for ((_, v), a) in self.vars.iter().zip(&self.avg) {
             v.set(a)?;
         }
@@ -89,6 +84,11 @@ impl Ema {
         }
         out
     }
+}
+
+/// Detached copies of the current values of `vars`.
+fn snapshot(vars: &[(String, Var)]) -> Result<Vec<Tensor>> {
+    Ok(vars.iter().map(|(_, v)| Ok(v.as_tensor().copy()?.detach())).collect::<candle_core::Result<Vec<_>>>()?)
 }
 
 #[cfg(test)]
