@@ -128,6 +128,16 @@ pub struct CfmPlannerConfig {
     /// only candidate from the second step on. `false` (the reference) samples every
     /// candidate.
     pub keep_previous_plan: bool,
+    /// Keep a way to stop in the running: at every step a braking plan (the robot's
+    /// [`brake`](crate::robot::RobotModel::brake) control at each step, rolled out from where
+    /// it is: for the velocity-controlled models standing still, for the double integrator
+    /// the hardest deceleration to rest the limits allow) takes the place of a guided
+    /// candidate before costing and selection: the last one, or the one before it with
+    /// [`CfmPlannerConfig::keep_previous_plan`] (none with `S = 1` then). The costs judge it
+    /// like any candidate, and mode-selective MPPI may refine it; its diversity key is where
+    /// its controls put the tracked point. When it wins, the next step's warm start is its
+    /// tracked point's velocities. `false` (the reference) samples every candidate.
+    pub keep_braking_plan: bool,
     /// How the planner's Gaussian draws (the prior's initial noise, the refinement's
     /// perturbations) are made ([`NormalMethod::Polar`] in the reference and every shipped
     /// configuration).
@@ -187,6 +197,7 @@ impl CfmPlannerConfig {
             restart_clearance_m: 0.0,
             restart_steps: 20,
             keep_previous_plan: false,
+            keep_braking_plan: false,
             normals: NormalMethod::Polar,
         }
     }
@@ -338,6 +349,8 @@ pub struct CfmPlanner<V, const N: usize, const S: usize, const H: usize, const K
     restarted: bool,
     /// The kept previous plan won the last step.
     kept_won: bool,
+    /// The braking plan won the last step.
+    brake_won: bool,
 }
 
 impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS: usize, const W: usize>
@@ -428,6 +441,7 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
             cut: false,
             restarted: false,
             kept_won: false,
+            brake_won: false,
         }
     }
 
@@ -471,6 +485,12 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         self.kept_won
     }
 
+    /// Whether the last step's plan came from the braking candidate
+    /// ([`CfmPlannerConfig::keep_braking_plan`]), rather than from a guided sample.
+    pub fn braking_plan_won(&self) -> bool {
+        self.brake_won
+    }
+
     /// The guided sampler of the last step (model-frame sequences).
     pub fn sampler(&self) -> &GuidedSampler<S, H> {
         &self.sampler
@@ -510,6 +530,7 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         self.cut = false;
         self.restarted = false;
         self.kept_won = false;
+        self.brake_won = false;
         let shape = self.observe(obs)?;
         self.generate(&shape, budget)?;
         self.cut = self.sampler.was_cut();
@@ -517,12 +538,13 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         let diverse = self.cfg.refinement == Refinement::ModeSelective && self.cfg.diversity_m > 0.0;
         self.track_candidates(&shape, &state, diverse)?;
         let kept = self.keep_previous(&shape, &state, diverse);
+        let braking = self.keep_braking(&shape, &state, diverse);
         let h = shape.h;
         let (winner, plan_cost) = match self.cfg.refinement {
             Refinement::None | Refinement::Joint => self.refine_jointly(h),
             Refinement::ModeSelective => self.refine_modes(h, diverse, budget)?,
         };
-        self.remember(&shape, &state, winner, kept)?;
+        self.remember(&shape, &state, winner, kept, braking)?;
         Ok(plan_cost)
     }
 
@@ -664,6 +686,32 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         true
     }
 
+    /// Stage 3's very last part, [`CfmPlannerConfig::keep_braking_plan`]: the braking plan,
+    /// rolled out from `state`, into its candidate's place (its key point too with
+    /// `diverse`). Returns that place: none when off, or when the kept plan holds the only one.
+    #[inline(always)]
+    fn keep_braking(&mut self, shape: &StepShape, state: &RobotState, diverse: bool) -> Option<usize> {
+        if !self.cfg.keep_braking_plan {
+            return None;
+        }
+        let slot = S.checked_sub(1 + usize::from(self.cfg.keep_previous_plan))?;
+        let StepShape { h, hs, .. } = *shape;
+        let key_steps = self.cfg.diversity_steps.min(hs);
+        let start = self.robot.tracked_point(state);
+        let mut s = *state;
+        if diverse {
+            self.keys[slot] = Vec2::zeros();
+        }
+        for (k, u) in self.controls[slot][..h].iter_mut().enumerate() {
+            *u = self.robot.brake(&s);
+            s = self.robot.step(&s, *u);
+            if diverse && k + 1 == key_steps {
+                self.keys[slot] = self.robot.tracked_point(&s) - start;
+            }
+        }
+        Some(slot)
+    }
+
     /// Stage 4 without modes: every candidate costed, then the cheapest executed
     /// ([`Refinement::None`]) or one MPPI-weighted mean over all of them
     /// ([`Refinement::Joint`]). Returns the winning candidate and the plan's cost.
@@ -770,23 +818,29 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
 
     /// Stage 6's memory for the next step: the plan (the next selection score's reference)
     /// and the warm start, from the refined plan or the winning sample. `kept`: the last
-    /// candidate held the previous plan ([`CfmPlanner::keep_previous`]).
+    /// candidate held the previous plan ([`CfmPlanner::keep_previous`]); `braking`: the
+    /// braking plan's candidate ([`CfmPlanner::keep_braking`]).
     #[inline(always)]
-    fn remember(&mut self, shape: &StepShape, state: &RobotState, winner: usize, kept: bool) -> Result<(), Error> {
+    fn remember(
+        &mut self,
+        shape: &StepShape,
+        state: &RobotState,
+        winner: usize,
+        kept: bool,
+        braking: Option<usize>,
+    ) -> Result<(), Error> {
         let StepShape { nh, h, w2m, .. } = *shape;
         self.prev_opt[..h].copy_from_slice(&self.solution[..h]);
         self.prev_opt_len = h;
         self.kept_won = kept && winner == S - 1;
+        self.brake_won = braking == Some(winner);
         match self.cfg.warm {
             Some(WarmSource::Refined) => {
-                let mut s = *state;
-                let mut p = self.robot.tracked_point(&s);
-                for k in 0..h {
-                    s = self.robot.step(&s, self.solution[k]);
-                    let q = self.robot.tracked_point(&s);
-                    self.prev_world[k] = (q - p) / DT;
-                    p = q;
-                }
+                tracked_velocities(&self.robot, state, &self.solution[..h], &mut self.prev_world[..h]);
+            }
+            // The braking plan won: its tracked point's velocities.
+            _ if self.brake_won => {
+                tracked_velocities(&self.robot, state, &self.controls[winner][..h], &mut self.prev_world[..h]);
             }
             // The kept plan won: its sample is the last warm start, shifted (each read is
             // ahead of the writes, so in place).
@@ -824,6 +878,20 @@ impl StepShape {
     /// A sample's length: the history, then the planned steps.
     fn len(&self) -> usize {
         self.nh + self.hs
+    }
+}
+
+/// The world-frame velocities (m/s) of `robot`'s tracked point under `controls` from
+/// `state`, one per control, into `out` (as long as `controls`).
+#[inline(always)]
+fn tracked_velocities(robot: &Robot, state: &RobotState, controls: &[Vec2], out: &mut [Vec2]) {
+    let mut s = *state;
+    let mut p = robot.tracked_point(&s);
+    for (u, v) in controls.iter().zip(out.iter_mut()) {
+        s = robot.step(&s, *u);
+        let q = robot.tracked_point(&s);
+        *v = (q - p) / DT;
+        p = q;
     }
 }
 
@@ -873,6 +941,7 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         self.cut = false;
         self.restarted = false;
         self.kept_won = false;
+        self.brake_won = false;
     }
 
     fn name(&self) -> &'static str {

@@ -154,6 +154,7 @@ pub fn reference_settings(kind: RobotKind) -> Settings {
         restart_clearance_m: c.restart_clearance_m,
         restart_steps: c.restart_steps,
         keep_previous_plan: c.keep_previous_plan,
+        keep_braking_plan: c.keep_braking_plan,
         mppi: m.mppi,
         cost: c.cost,
         safety: flowmppi_core::safety::SafetyConfig::default(),
@@ -360,6 +361,7 @@ impl Settings {
             restart_clearance_m: self.restart_clearance_m,
             restart_steps: self.restart_steps,
             keep_previous_plan: self.keep_previous_plan,
+            keep_braking_plan: self.keep_braking_plan,
             normals: self.normals,
         }
     }
@@ -461,6 +463,7 @@ impl Settings {
                 // Only when on, so that every configuration without it keeps its resolved
                 // text and hash.
                 keep_previous_plan: self.keep_previous_plan.then_some(true),
+                keep_braking_plan: self.keep_braking_plan.then_some(true),
             }),
             mppi: Some(MppiKeys {
                 samples: Some(self.mppi.samples),

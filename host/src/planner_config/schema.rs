@@ -288,6 +288,9 @@ pub struct RefineKeys {
     /// The previous step's plan, shifted one step, replaces the last guided candidate
     /// (false in the reference).
     pub keep_previous_plan: Option<bool>,
+    /// A braking plan (stop as hard as the limits allow, then stand) replaces a guided
+    /// candidate at every step (false in the reference).
+    pub keep_braking_plan: Option<bool>,
 }
 
 /// `[mppi]`.
@@ -402,6 +405,8 @@ pub struct Settings {
     pub restart_steps: usize,
     /// The previous plan kept as a candidate.
     pub keep_previous_plan: bool,
+    /// The braking plan kept as a candidate.
+    pub keep_braking_plan: bool,
     /// The plain MPPI planner.
     pub mppi: MppiParams,
     /// Costs.
@@ -621,6 +626,7 @@ impl Layer {
             set(&mut s.diversity_m, r.diversity_m);
             set(&mut s.diversity_steps, r.diversity_steps);
             set(&mut s.keep_previous_plan, r.keep_previous_plan);
+            set(&mut s.keep_braking_plan, r.keep_braking_plan);
         }
         if let Some(m) = &self.mppi {
             set(&mut s.mppi.samples, m.samples);
