@@ -264,6 +264,10 @@ impl<P: Planner, const H: usize> Planner for SafetyFiltered<P, H> {
         self.inner.last_step_kept_plan()
     }
 
+    fn last_step_braking_plan(&self) -> bool {
+        self.inner.last_step_braking_plan()
+    }
+
     fn prior_work(&self) -> crate::planner::PriorWork {
         self.inner.prior_work()
     }

@@ -254,6 +254,10 @@ impl<P: Planner> Planner for Anytime<P> {
         self.inner.last_step_kept_plan()
     }
 
+    fn last_step_braking_plan(&self) -> bool {
+        self.inner.last_step_braking_plan()
+    }
+
     fn prior_work(&self) -> flowmppi_core::planner::PriorWork {
         self.inner.prior_work()
     }

@@ -336,6 +336,13 @@ impl Planner {
         lock(&self.state).planner.last_step_kept_plan()
     }
 
+    /// Whether the last step's plan was the braking plan, kept as a candidate and refined
+    /// (`refine.keep_braking_plan`).
+    #[getter]
+    fn last_step_braking_plan(&self) -> bool {
+        lock(&self.state).planner.last_step_braking_plan()
+    }
+
     fn __repr__(&self) -> String {
         format!("Planner({:?}, dynamics={:?})", self.name, self.kind.name())
     }

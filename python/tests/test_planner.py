@@ -163,6 +163,26 @@ def test_the_previous_plan_can_be_kept_as_a_candidate():
         assert any(kept), dynamics
 
 
+def test_a_braking_plan_can_be_kept_as_a_candidate():
+    # Off it never wins; on, a robot standing at its goal keeps standing: the braking plan wins.
+    none = np.zeros((0, 4), np.float32)
+    goal = STATE[:2].copy()
+    for dynamics in ("unicycle", "double-integrator"):
+        robot = flowmppi.Robot(dynamics)
+        off = flowmppi.Planner("cfm-mppi-star", dynamics=dynamics, seed=3, overrides=["refine.samples=8"])
+        on = flowmppi.Planner(
+            "cfm-mppi-star", dynamics=dynamics, seed=3, overrides=["refine.samples=8", "refine.keep_braking_plan=true"]
+        )
+        s, won = STATE, []
+        for _ in range(10):
+            off.plan(s, goal, none)
+            assert not off.last_step_braking_plan
+            u, _ = on.plan(s, goal, none)
+            won.append(on.last_step_braking_plan)
+            s = robot.step(s, u)
+        assert any(won), dynamics
+
+
 def test_robot_model():
     r = flowmppi.Robot("unicycle")
     s = r.step(STATE, [1.0, 0.0])

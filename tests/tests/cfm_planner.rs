@@ -500,3 +500,91 @@ fn the_previous_plan_is_kept_as_the_last_candidate() {
         }
     }
 }
+
+/// The braking plan ([`CfmPlannerConfig::keep_braking_plan`]): at every step, the first one
+/// too, the last candidate (the one before it beside the kept plan) is the robot's brake
+/// control rolled out from where it is; it can win, and then the plan starts braking and the
+/// next warm start is its tracked point's velocities; a reset forgets that it won. Off, no
+/// candidate is the braking plan.
+#[test]
+fn a_braking_plan_is_kept_among_the_candidates() {
+    const S: usize = 40;
+    let braking = |robot: &flowmppi_core::Robot, s: RobotState, h: usize| {
+        let mut x = s;
+        let mut out = Vec::new();
+        for _ in 0..h {
+            let u = robot.brake(&x);
+            out.push(u);
+            x = robot.step(&x, u);
+        }
+        out
+    };
+    for kind in [RobotKind::Unicycle, RobotKind::DoubleIntegrator] {
+        let robot = kind.model();
+        for (r, keep) in [
+            (Refinement::None, false),
+            (Refinement::ModeSelective, false),
+            (Refinement::ModeSelective, true),
+            (Refinement::Joint, true),
+        ] {
+            let planner = |brake: bool| {
+                let mut cfg = CfmPlannerConfig::reference(kind, r);
+                cfg.mppi.samples = 20;
+                cfg.keep_previous_plan = keep;
+                cfg.keep_braking_plan = brake;
+                Box::new(Small::new(field(), robot, cfg, 3).unwrap())
+            };
+            let (mut on, mut off) = (planner(true), planner(false));
+            let slot = S - 1 - usize::from(keep);
+            // The robot is at its goal (the double integrator moving away from it), a human
+            // standing ahead: stopping is the cheapest plan here.
+            let goal = Vec2::new(0.0, 0.0);
+            let mut s = RobotState { pos: goal, heading: 0.0, vel: Vec2::new(0.8, 0.0) };
+            if kind == RobotKind::Unicycle {
+                s.vel = Vec2::zeros();
+            }
+            let humans = [Human::new(Vec2::new(1.5, 0.0), Vec2::zeros())];
+            let mut won = 0;
+            for t in 0..20 {
+                let obs = Observation { robot: s, goal, humans: &humans };
+                let step = on.plan(&obs).unwrap();
+                let (u, seq) = (step.control, step.sequence.to_vec());
+                let h = seq.len();
+                let want = braking(&robot, s, h);
+                assert_eq!(on.sample_controls(slot).unwrap(), &want[..], "{kind:?} {r:?} {keep} step {t}");
+                assert!(!off.plan(&obs).unwrap().control.x.is_nan());
+                assert!(!off.braking_plan_won(), "{kind:?} {r:?}: off, no braking plan");
+                assert_eq!(
+                    on.last_step_braking_plan(),
+                    on.braking_plan_won(),
+                    "the trait reports what the planner did"
+                );
+                if on.braking_plan_won() {
+                    won += 1;
+                    if r == Refinement::None {
+                        assert_eq!(seq, want, "{kind:?} step {t}: the winning braking plan is executed as it is");
+                    }
+                    let mut x = s;
+                    let mut p = robot.tracked_point(&x);
+                    let mut v = Vec::new();
+                    for c in &want {
+                        x = robot.step(&x, *c);
+                        v.push((robot.tracked_point(&x) - p) / flowmppi_core::DT);
+                        p = robot.tracked_point(&x);
+                    }
+                    assert_eq!(
+                        on.warm_start(),
+                        &v[..],
+                        "{kind:?} {r:?} step {t}: the warm start is the braking plan's"
+                    );
+                }
+                s = robot.step(&s, u);
+            }
+            if r == Refinement::None {
+                assert!(won > 0, "{kind:?} {r:?} {keep}: standing at the goal, the braking plan wins");
+            }
+            on.reset(3);
+            assert!(!on.braking_plan_won() && !on.last_step_braking_plan(), "{kind:?} {r:?}: a reset forgets it");
+        }
+    }
+}

@@ -965,6 +965,10 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         self.kept_won
     }
 
+    fn last_step_braking_plan(&self) -> bool {
+        self.brake_won
+    }
+
     fn prior_work(&self) -> super::PriorWork {
         let n = S as u32;
         super::PriorWork {

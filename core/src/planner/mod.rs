@@ -80,6 +80,13 @@ pub trait Planner {
         false
     }
 
+    /// Whether the last step's plan was the braking plan, kept as a candidate
+    /// (`CfmPlannerConfig::keep_braking_plan`) and refined, rather than a guided sample;
+    /// `false` for planners that do not keep it.
+    fn last_step_braking_plan(&self) -> bool {
+        false
+    }
+
     /// What the generative prior did in the last step ([`PriorWork`]); nothing for planners
     /// without one.
     fn prior_work(&self) -> PriorWork {
@@ -131,6 +138,9 @@ impl<P: Planner + ?Sized> Planner for std::boxed::Box<P> {
     }
     fn last_step_kept_plan(&self) -> bool {
         (**self).last_step_kept_plan()
+    }
+    fn last_step_braking_plan(&self) -> bool {
+        (**self).last_step_braking_plan()
     }
     fn prior_work(&self) -> PriorWork {
         (**self).prior_work()

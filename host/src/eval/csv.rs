@@ -6,7 +6,8 @@
 //! anytime budget cut work), planner_errors,
 //! safety_interventions, warm_restarts (steps that sampled cold because the warm start ran
 //! into a human's prediction), kept_plans (steps whose plan was the previous one, kept as a
-//! candidate), reached_step (first instant within 0.3 m of the goal, empty if
+//! candidate), braking_plans (steps whose plan was the braking plan, kept as a candidate),
+//! reached_step (first instant within 0.3 m of the goal, empty if
 //! never), drift_after_reach_m (NaN if never reached), config,
 //! config_sha256, config_set` (the planner configuration: file name, first 16 hex digits of
 //! its SHA-256, `--set` overrides joined by `;`). Floats are
@@ -41,6 +42,7 @@ pub const COLUMNS: &[&str] = &[
     "safety_interventions",
     "warm_restarts",
     "kept_plans",
+    "braking_plans",
     "reached_step",
     "drift_after_reach_m",
     "config",
@@ -93,6 +95,7 @@ pub fn row_fields(labels: RowLabels<'_>, e: &EpisodeMetrics, timing: bool) -> Ve
         e.safety_interventions.to_string(),
         e.warm_restarts.to_string(),
         e.kept_plans.to_string(),
+        e.braking_plans.to_string(),
         e.reached_step.map(|s| s.to_string()).unwrap_or_default(),
         e.drift_after_reach_m.to_string(),
         labels.config.name.clone(),
@@ -193,6 +196,8 @@ pub fn parse_row(header: &::csv::StringRecord, rec: &::csv::StringRecord, at: &s
         warm_restarts: if header.iter().any(|h| h == "warm_restarts") { int("warm_restarts")? } else { 0 },
         // Files written before the kept plan existed have no such column.
         kept_plans: if header.iter().any(|h| h == "kept_plans") { int("kept_plans")? } else { 0 },
+        // Files written before the braking plan existed have no such column.
+        braking_plans: if header.iter().any(|h| h == "braking_plans") { int("braking_plans")? } else { 0 },
         reached_step: match header.iter().any(|h| h == "reached_step").then(|| get("reached_step")).transpose()? {
             None | Some("") => None,
             Some(v) => Some(v.parse().with_context(|| format!("{at}: reached_step {v:?} is not a step"))?),

@@ -66,6 +66,8 @@ pub struct EpisodeMetrics {
     /// Steps whose plan was the previous step's, kept as a candidate and refined again
     /// (`refine.keep_previous_plan`).
     pub kept_plans: usize,
+    /// Steps whose plan was the braking plan, kept as a candidate (`refine.keep_braking_plan`).
+    pub braking_plans: usize,
     /// The first instant `k` (time `k·dt`) with the robot within [`GOAL_TOLERANCE_M`] of its
     /// goal, if any: the time to goal is `k·dt`.
     pub reached_step: Option<usize>,
@@ -92,6 +94,7 @@ pub struct MetricsAccumulator {
     safety_interventions: usize,
     warm_restarts: usize,
     kept_plans: usize,
+    braking_plans: usize,
     reached_step: Option<usize>,
     drift_after_reach: f64,
 }
@@ -115,6 +118,7 @@ impl MetricsAccumulator {
             safety_interventions: 0,
             warm_restarts: 0,
             kept_plans: 0,
+            braking_plans: 0,
             reached_step: None,
             drift_after_reach: f64::NAN,
         }
@@ -146,6 +150,11 @@ impl MetricsAccumulator {
     /// Records that this step's plan was the previous step's, kept as a candidate.
     pub fn record_kept_plan(&mut self) {
         self.kept_plans += 1;
+    }
+
+    /// Records that this step's plan was the braking plan, kept as a candidate.
+    pub fn record_braking_plan(&mut self) {
+        self.braking_plans += 1;
     }
 
     /// Records that the planner's anytime budget cut work at this step.
@@ -207,6 +216,7 @@ impl MetricsAccumulator {
             safety_interventions: self.safety_interventions,
             warm_restarts: self.warm_restarts,
             kept_plans: self.kept_plans,
+            braking_plans: self.braking_plans,
             reached_step: self.reached_step,
             drift_after_reach_m: self.drift_after_reach,
         }
@@ -274,6 +284,8 @@ pub struct Summary {
     pub warm_restarts: usize,
     /// Total steps whose plan was the previous step's, kept as a candidate.
     pub kept_plans: usize,
+    /// Total steps whose plan was the braking plan, kept as a candidate.
+    pub braking_plans: usize,
     /// The planner configuration ([`ConfigLabel`]'s text), empty when not recorded.
     pub config: String,
 }
@@ -316,6 +328,7 @@ impl Summary {
             safety_interventions: episodes.iter().map(|e| e.safety_interventions).sum(),
             warm_restarts: episodes.iter().map(|e| e.warm_restarts).sum(),
             kept_plans: episodes.iter().map(|e| e.kept_plans).sum(),
+            braking_plans: episodes.iter().map(|e| e.braking_plans).sum(),
             config: String::new(),
         }
     }
@@ -352,6 +365,9 @@ impl std::fmt::Display for Summary {
         }
         if self.kept_plans > 0 {
             write!(f, " kept_plans={}", self.kept_plans)?;
+        }
+        if self.braking_plans > 0 {
+            write!(f, " braking_plans={}", self.braking_plans)?;
         }
         if !self.config.is_empty() {
             write!(f, " {}", self.config)?;
@@ -465,6 +481,7 @@ mod tests {
             safety_interventions: 0,
             warm_restarts: 0,
             kept_plans: 0,
+            braking_plans: 0,
             reached_step: None,
             drift_after_reach_m: f64::NAN,
         };

@@ -488,3 +488,32 @@ fn keep_previous_plan_reaches_the_cfm_planners_and_the_resolved_text_only_when_o
     let e = PlannerConfig::builtin().with_set("refine.keep_previous_plan=sometimes").unwrap_err().to_string();
     assert!(e.contains("keep_previous_plan"), "{e}");
 }
+
+#[test]
+fn keep_braking_plan_reaches_the_cfm_planners_and_the_resolved_text_only_when_on() {
+    use flowmppi_core::planner::Refinement;
+    let braking = |c: &PlannerConfig, planner: &str, kind| {
+        c.settings(planner, kind).unwrap().cfm(Refinement::ModeSelective).keep_braking_plan
+    };
+    for base in [PlannerConfig::reference(), PlannerConfig::builtin()] {
+        let on = base.with_set("refine.keep_braking_plan=true").unwrap();
+        let off = base.with_set("refine.keep_braking_plan=false").unwrap();
+        for planner in ["cfm-mppi-star", "cfm-mppi", "cfm", "diff-mppi-star"] {
+            for kind in KINDS {
+                assert!(braking(&on, planner, kind), "{planner} {kind:?}");
+                let text = on.resolved_toml(planner, kind).unwrap();
+                assert!(text.contains("keep_braking_plan = true"), "{text}");
+                let back = PlannerConfig::parse("resolved", &text).unwrap().settings(planner, kind).unwrap();
+                let s = on.settings(planner, kind).unwrap();
+                assert_eq!(back.cfm(Refinement::ModeSelective), s.cfm(Refinement::ModeSelective), "{planner}");
+                // Off: the resolved text (every run key and hash) is what it was before.
+                assert!(!braking(&off, planner, kind), "{planner} {kind:?}");
+                let text = off.resolved_toml(planner, kind).unwrap();
+                assert!(!text.contains("keep_braking_plan"), "{text}");
+                assert_eq!(text, base.resolved_toml(planner, kind).unwrap(), "{planner} {kind:?}");
+            }
+        }
+    }
+    let e = PlannerConfig::builtin().with_set("refine.keep_braking_plan=maybe").unwrap_err().to_string();
+    assert!(e.contains("keep_braking_plan"), "{e}");
+}
