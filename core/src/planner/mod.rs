@@ -235,7 +235,9 @@ impl CfmPlannerConfig {
     /// ([`CfmPlannerConfig::keep_previous_plan`]), and on the double integrator guides
     /// every flow step with rewards on the predicted end point (the reference guidance, as
     /// CFM-MPPI's) instead of the tuned default's: chosen per robot on fresh crowd scenes by
-    /// a rule fixed before the runs (results/2026-12-20-keep-plan/).
+    /// a rule fixed before the runs (results/2026-12-20-keep-plan/). On the double
+    /// integrator it also keeps a braking plan among its candidates
+    /// ([`CfmPlannerConfig::keep_braking_plan`]; results/2026-12-22-brake/).
     pub fn mcu(kind: crate::RobotKind, refinement: Refinement) -> Self {
         let mut c = Self::reference(kind, refinement)
             .tune(kind, cfm::MCU_DOUBLE_INTEGRATOR_MODE_SELECTIVE_W_SAFE_SCALE)
@@ -246,6 +248,7 @@ impl CfmPlannerConfig {
                 let reference = crate::guidance::sampler::SamplerConfig::default();
                 c.sampler.flow_reward = reference.flow_reward;
                 c.sampler.flow_guided_steps = reference.flow_guided_steps;
+                c.keep_braking_plan = true;
             }
         }
         c
