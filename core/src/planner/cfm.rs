@@ -133,7 +133,8 @@ pub struct CfmPlannerConfig {
     /// it is: for the velocity-controlled models standing still, for the double integrator
     /// the hardest deceleration to rest the limits allow) takes the place of a guided
     /// candidate before costing and selection: the last one, or the one before it with
-    /// [`CfmPlannerConfig::keep_previous_plan`] (none with `S = 1` then). The costs judge it
+    /// [`CfmPlannerConfig::keep_previous_plan`] (none with `S = 1` then; with `S = 1` alone it
+    /// is the only candidate, so every plan is a refined stop). The costs judge it
     /// like any candidate, and mode-selective MPPI may refine it; its diversity key is where
     /// its controls put the tracked point. When it wins, the next step's warm start is its
     /// tracked point's velocities. `false` (the reference) samples every candidate.
