@@ -677,12 +677,7 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
             *u = self.prev_opt[(k + 1).min(last)];
         }
         if diverse {
-            let mut s = *state;
-            let start = self.robot.tracked_point(&s);
-            for u in &kept[..self.cfg.diversity_steps.min(hs)] {
-                s = self.robot.step(&s, *u);
-            }
-            self.keys[S - 1] = self.robot.tracked_point(&s) - start;
+            self.keys[S - 1] = key_point(&self.robot, state, &kept[..self.cfg.diversity_steps.min(hs)]);
         }
         true
     }
@@ -697,18 +692,14 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         }
         let slot = S.checked_sub(1 + usize::from(self.cfg.keep_previous_plan))?;
         let StepShape { h, hs, .. } = *shape;
-        let key_steps = self.cfg.diversity_steps.min(hs);
-        let start = self.robot.tracked_point(state);
+        let braking = &mut self.controls[slot];
         let mut s = *state;
-        if diverse {
-            self.keys[slot] = Vec2::zeros();
-        }
-        for (k, u) in self.controls[slot][..h].iter_mut().enumerate() {
+        for u in braking[..h].iter_mut() {
             *u = self.robot.brake(&s);
             s = self.robot.step(&s, *u);
-            if diverse && k + 1 == key_steps {
-                self.keys[slot] = self.robot.tracked_point(&s) - start;
-            }
+        }
+        if diverse {
+            self.keys[slot] = key_point(&self.robot, state, &braking[..self.cfg.diversity_steps.min(hs)]);
         }
         Some(slot)
     }
@@ -880,6 +871,17 @@ impl StepShape {
     fn len(&self) -> usize {
         self.nh + self.hs
     }
+}
+
+/// A candidate's diversity key from its controls: where they move `robot`'s tracked point
+/// from `state` (metres, world frame), for the candidates that are not guided samples.
+#[inline(always)]
+fn key_point(robot: &Robot, state: &RobotState, controls: &[Vec2]) -> Vec2 {
+    let mut s = *state;
+    for u in controls {
+        s = robot.step(&s, *u);
+    }
+    robot.tracked_point(&s) - robot.tracked_point(state)
 }
 
 /// The world-frame velocities (m/s) of `robot`'s tracked point under `controls` from
