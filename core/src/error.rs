@@ -103,6 +103,10 @@ pub enum ConfigError {
     CostSpeedLimit,
     /// The speed term's zone must be ≥ 0 (m; infinite: every step).
     CostSpeedZone,
+    /// The prediction margin's gain must be finite and ≥ 0.
+    CostMarginGain,
+    /// The prediction margin's largest value must be finite and ≥ 0 (m).
+    CostMarginMax,
     /// Mode-selective MPPI needs at least one mode (K* ≥ 1).
     Modes,
     /// A shrinking horizon needs an episode of at least one step.
@@ -161,6 +165,8 @@ impl ConfigError {
             ConfigError::CostSpeedWeight => "cost.speed_weight",
             ConfigError::CostSpeedLimit => "cost.speed_limit_mps",
             ConfigError::CostSpeedZone => "cost.speed_zone_m",
+            ConfigError::CostMarginGain => "cost.prediction_margin_gain",
+            ConfigError::CostMarginMax => "cost.prediction_margin_max_m",
             ConfigError::Modes => "refine.modes",
             ConfigError::EpisodeSteps => "horizon.episode_steps",
             ConfigError::ArrivalSpeed => "sampler.arrival_speed",
@@ -197,7 +203,9 @@ impl ConfigError {
             | ConfigError::Diversity
             | ConfigError::RestartClearance
             | ConfigError::CostSpeedWeight
-            | ConfigError::CostSpeedLimit => "must be finite and not negative",
+            | ConfigError::CostSpeedLimit
+            | ConfigError::CostMarginGain
+            | ConfigError::CostMarginMax => "must be finite and not negative",
             ConfigError::MppiSamples
             | ConfigError::MppiIterations
             | ConfigError::Modes

@@ -20,6 +20,13 @@
 //! double integrator has no speed limit, and from 2 m/s at ±2 m/s² it needs about 1 s and
 //! 1 m to stop.
 //!
+//! An optional prediction margin widens the radius per human and step: human `i` at the end
+//! of control `t` (look-ahead `τ_t = (t+1)·dt`) counts with radius
+//! `r + min(m_max, k·s_i·τ_t)`, `s_i` its predicted speed (m/s) and `k` the gain. A
+//! constant-velocity prediction is worse the farther it looks and the faster the human goes,
+//! so the penalty keeps a margin that grows the same way. The reference has none (`k = 0`,
+//! and then the costs are the reference's bit for bit).
+//!
 //! Controls are clamped to the robot's limits before they are rolled out, and a non-finite
 //! control component becomes 0 there ([`crate::ControlLimits::clamp`]), so a NaN control
 //! costs what a zero control does. Any other non-finite value (a NaN position, an overflowing
@@ -66,6 +73,13 @@ pub struct CostParams {
     /// robot's velocity towards one of them) instead of the speed itself: passing or leaving
     /// people costs nothing, driving at them does.
     pub speed_towards_humans: bool,
+    /// Gain `k` of the prediction margin: human `i` at look-ahead `τ` (s) counts with radius
+    /// `radius_m + min(prediction_margin_max_m, k·s_i·τ)`, `s_i` its predicted speed (m/s),
+    /// so `k·s_i·τ` is a fraction `k` of the distance it is predicted to walk. Dimensionless;
+    /// 0 (the reference) leaves the margin out.
+    pub prediction_margin_gain: f32,
+    /// Largest prediction margin, metres.
+    pub prediction_margin_max_m: f32,
 }
 
 impl CostParams {
@@ -110,6 +124,8 @@ impl Default for CostParams {
             speed_limit_mps: 2.0,
             speed_zone_m: f32::INFINITY,
             speed_towards_humans: false,
+            prediction_margin_gain: 0.0,
+            prediction_margin_max_m: 0.3,
         }
     }
 }
@@ -138,7 +154,8 @@ pub fn proximity_capped(d: f32, beta: f32, radius: f32, cap: f32) -> f32 {
 impl CostParams {
     /// Checks every field: the weights finite and ≥ 0, β finite and positive, the radius
     /// finite and ≥ 0, the decay γ in [0, 1], the cap finite and ≥ 1, the speed limit finite
-    /// and ≥ 0, the speed zone ≥ 0 (infinite allowed).
+    /// and ≥ 0, the speed zone ≥ 0 (infinite allowed), the margin's gain and largest value
+    /// finite and ≥ 0.
     ///
     /// # Errors
     /// The first field out of range.
@@ -169,6 +186,12 @@ impl CostParams {
         if self.speed_zone_m.is_nan() || self.speed_zone_m < 0.0 {
             return Err(ConfigError::CostSpeedZone);
         }
+        if !(self.prediction_margin_gain.is_finite() && self.prediction_margin_gain >= 0.0) {
+            return Err(ConfigError::CostMarginGain);
+        }
+        if !(self.prediction_margin_max_m.is_finite() && self.prediction_margin_max_m >= 0.0) {
+            return Err(ConfigError::CostMarginMax);
+        }
         Ok(())
     }
 
@@ -190,15 +213,50 @@ impl CostParams {
             + self.smooth_weight * crate::math::lanes::norm(u - u_prev)
     }
 
-    /// `Σ_i min(c, exp(−β(‖p − q_i‖ − r)))` over the humans predicted at the end of control `t`.
+    /// Whether the prediction margin is on (a positive gain and largest value).
+    #[inline]
+    fn has_margin(&self) -> bool {
+        self.prediction_margin_gain > 0.0 && self.prediction_margin_max_m > 0.0
+    }
+
+    /// The proximity radius of human `i` at the end of control `t`, metres: `radius_m` plus
+    /// the prediction margin `min(m_max, k·s_i·(t+1)·dt)`. The speed `s_i` is read off the
+    /// prediction (its displacement over the first step, `0` with one step predicted); a
+    /// non-finite one gives the largest margin.
+    #[inline]
+    fn margin_radius<const N: usize, const H: usize>(&self, pred: &Prediction<N, H>, t: usize, i: usize) -> f32 {
+        let speed = if H >= 2 {
+            let ((x0, y0), (x1, y1)) = (pred.slots(0), pred.slots(1));
+            let (dx, dy) = (x1[i] - x0[i], y1[i] - y0[i]);
+            crate::math::lanes::sqrt(dx * dx + dy * dy) * (1.0 / crate::DT)
+        } else {
+            0.0
+        };
+        let m = self.prediction_margin_gain * speed * ((t + 1) as f32 * crate::DT);
+        // `min` of NaN is the other operand: a NaN speed takes the largest margin.
+        self.radius_m + if m.is_nan() { self.prediction_margin_max_m } else { m.min(self.prediction_margin_max_m) }
+    }
+
+    /// The farthest any human's proximity term reaches, squared (m²): `r + 30/β` (plus the
+    /// largest margin when it is on); beyond it a term is below e^−30 ≈ 1e-13, under an f32
+    /// ulp of any stage cost. Infinite if that is not a finite positive distance.
+    #[inline]
+    fn reach2(&self, radius: f32) -> f32 {
+        let reach = radius + 30.0 / self.beta;
+        if reach.is_finite() && reach > 0.0 { reach * reach } else { f32::INFINITY }
+    }
+
+    /// `Σ_i min(c, exp(−β(‖p − q_i‖ − r_i)))` over the humans predicted at the end of control
+    /// `t`, with `r_i = r` or, with the prediction margin on, human `i`'s widened radius.
     ///
-    /// Beyond `r + 30/β` a term is below e^−30 ≈ 1e-13, under an f32 ulp of any stage cost,
+    /// Beyond `r_i + 30/β` a term is below e^−30 ≈ 1e-13, under an f32 ulp of any stage cost,
     /// so it is skipped; a first pass asks whether any human is that near (a loop the
     /// compiler vectorises) and most steps end there.
     #[inline]
     pub fn crowd_proximity<const N: usize, const H: usize>(&self, pred: &Prediction<N, H>, t: usize, pos: Vec2) -> f32 {
-        let reach = self.radius_m + 30.0 / self.beta;
-        let reach2 = if reach.is_finite() && reach > 0.0 { reach * reach } else { f32::INFINITY };
+        let margin = self.has_margin();
+        let widest = if margin { self.radius_m + self.prediction_margin_max_m } else { self.radius_m };
+        let reach2 = self.reach2(widest);
         let (xs, ys) = pred.slots(t);
         let mut near = 0u32;
         for i in 0..N {
@@ -210,11 +268,17 @@ impl CostParams {
             return if pos.x.is_nan() || pos.y.is_nan() { f32::NAN } else { 0.0 };
         }
         let mut prox = 0.0;
-        for (x, y) in xs.iter().zip(ys) {
+        for (i, (x, y)) in xs.iter().zip(ys).enumerate() {
             let (dx, dy) = (pos.x - x, pos.y - y);
             let d2 = dx * dx + dy * dy;
+            let (radius, reach2) = if margin {
+                let r = self.margin_radius(pred, t, i);
+                (r, self.reach2(r))
+            } else {
+                (self.radius_m, reach2)
+            };
             if d2 < reach2 {
-                prox += proximity_capped(crate::math::lanes::sqrt(d2), self.beta, self.radius_m, self.proximity_cap);
+                prox += proximity_capped(crate::math::lanes::sqrt(d2), self.beta, radius, self.proximity_cap);
             }
         }
         prox
@@ -429,8 +493,42 @@ impl CostParams {
         d2: &mut [[f32; LANES]; N],
         near_rows: &mut [usize; N],
     ) -> Lanes {
-        let reach = self.radius_m + 30.0 / self.beta;
-        let reach2 = if reach.is_finite() && reach > 0.0 { reach * reach } else { f32::INFINITY };
+        // Two instances, so that the reference's (no margin) keeps its constant radius and
+        // stays inlined into the rollout; the margin's is called.
+        if self.has_margin() {
+            self.crowd_proximity_lanes_margin(pred, t, px, py, d2, near_rows)
+        } else {
+            self.crowd_proximity_lanes_with::<N, H, false>(pred, t, px, py, d2, near_rows)
+        }
+    }
+
+    /// [`CostParams::crowd_proximity_lanes`] with the prediction margin.
+    #[inline(never)]
+    fn crowd_proximity_lanes_margin<const N: usize, const H: usize>(
+        &self,
+        pred: &Prediction<N, H>,
+        t: usize,
+        px: &Lanes,
+        py: &Lanes,
+        d2: &mut [[f32; LANES]; N],
+        near_rows: &mut [usize; N],
+    ) -> Lanes {
+        self.crowd_proximity_lanes_with::<N, H, true>(pred, t, px, py, d2, near_rows)
+    }
+
+    /// [`CostParams::crowd_proximity_lanes`] with (`MARGIN`) or without the prediction margin.
+    #[inline(always)]
+    fn crowd_proximity_lanes_with<const N: usize, const H: usize, const MARGIN: bool>(
+        &self,
+        pred: &Prediction<N, H>,
+        t: usize,
+        px: &Lanes,
+        py: &Lanes,
+        d2: &mut [[f32; LANES]; N],
+        near_rows: &mut [usize; N],
+    ) -> Lanes {
+        let widest = if MARGIN { self.radius_m + self.prediction_margin_max_m } else { self.radius_m };
+        let reach2 = self.reach2(widest);
         let cap = self.proximity_cap;
         let (xs, ys) = pred.slots(t);
         let n = pred.humans().min(N);
@@ -452,19 +550,29 @@ impl CostParams {
         const ROWS: usize = 4;
         let mut prox = [0.0f32; LANES];
         for chunk in near_rows[..count].chunks(ROWS) {
+            // Each row's radius and reach: with the margin its human's, else the constants.
+            let (mut radii, mut reaches) = ([self.radius_m; ROWS], [reach2; ROWS]);
+            if MARGIN {
+                for (r, &i) in chunk.iter().enumerate() {
+                    radii[r] = self.margin_radius(pred, t, i);
+                    reaches[r] = self.reach2(radii[r]);
+                }
+            }
+            let radius = |j: usize| if MARGIN { radii[j / LANES] } else { self.radius_m };
+            let reach = |j: usize| if MARGIN { reaches[j / LANES] } else { reach2 };
             let dd: [f32; ROWS * LANES] = core::array::from_fn(|j| match chunk.get(j / LANES) {
                 Some(&i) => d2[i][j % LANES],
                 None => f32::INFINITY,
             });
             let d = lanes::sqrtf(&dd);
             let arg: [f32; ROWS * LANES] =
-                core::array::from_fn(|j| if dd[j] < reach2 { -self.beta * (d[j] - self.radius_m) } else { 0.0 });
+                core::array::from_fn(|j| if dd[j] < reach(j) { -self.beta * (d[j] - radius(j)) } else { 0.0 });
             let e = lanes::expf(&arg);
             let term: [f32; ROWS * LANES] = core::array::from_fn(|j| {
                 // With the reference's cap of 1 a lane inside the radius is exactly 1 (its
                 // exponential is ≥ 1); a NaN exponential (NaN distance) gives the cap.
-                let term = if d[j] <= self.radius_m && cap <= 1.0 { 1.0 } else { e[j].min(cap) };
-                if dd[j] < reach2 { term } else { 0.0 }
+                let term = if d[j] <= radius(j) && cap <= 1.0 { 1.0 } else { e[j].min(cap) };
+                if dd[j] < reach(j) { term } else { 0.0 }
             });
             for r in 0..chunk.len() {
                 for l in 0..LANES {
@@ -637,7 +745,7 @@ mod tests {
 
     /// The batched rollout equals the scalar one bit for bit: every robot, crowded and empty
     /// scenes, an unwrapped start heading, saturated and non-finite controls, rows of
-    /// another length.
+    /// another length, with and without the prediction margin.
     #[test]
     fn rollout_costs_equal_the_scalar_cost() {
         use crate::rng::Gaussian;
@@ -662,6 +770,9 @@ mod tests {
                 speed_limit_mps: [2.0, 0.5, 0.3, 2.0, 1.0, 0.0][case],
                 speed_zone_m: [f32::INFINITY, f32::INFINITY, 2.0, 1.0, 1.5, 0.0][case],
                 speed_towards_humans: case == 2,
+                // Cases 1, 3, 4 and 5 widen the radius with the prediction margin.
+                prediction_margin_gain: [0.0, 0.3, 0.0, 0.5, 1.0, 0.2][case],
+                prediction_margin_max_m: [0.3, 0.3, 0.3, 0.1, 2.0, 0.25][case],
                 ..CostParams::default()
             };
             for kind in [RobotKind::Unicycle, RobotKind::DoubleIntegrator, RobotKind::SingleIntegrator] {
@@ -685,6 +796,63 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The prediction margin widens a moving human's radius by `k·speed·τ` up to its largest
+    /// value and leaves a standing human's alone; off, the costs are the reference's bit for
+    /// bit; a bad gain or largest value is named.
+    #[test]
+    fn the_prediction_margin_grows_with_the_humans_speed_and_the_look_ahead() {
+        // A human walking at 1 m/s along +x from (0, 1) and one standing at (0, -5).
+        let humans =
+            [Human::new(Vec2::new(0.0, 1.0), Vec2::new(1.0, 0.0)), Human::new(Vec2::new(0.0, -5.0), Vec2::zeros())];
+        let obs = Observation { robot: RobotState::AT_REST_ORIGIN, goal: Vec2::new(3.0, 0.0), humans: &humans };
+        let pred = Prediction::<4, 40>::from_scene(&crate::Scene::<4>::from_observation(&obs).unwrap());
+        let base = CostParams { proximity_cap: 1e4, ..CostParams::default() };
+        let on = CostParams { prediction_margin_gain: 0.2, prediction_margin_max_m: 0.3, ..base };
+        // Radii: 0.5 + min(0.3, 0.2·1·(t+1)·0.1) for the walker, 0.5 for the one standing.
+        for t in [0usize, 4, 9, 14, 20, 39] {
+            let want = 0.5 + (0.02 * (t + 1) as f32).min(0.3);
+            let r = on.margin_radius(&pred, t, 0);
+            assert!((r - want).abs() < 1e-5, "t {t}: radius {r} vs {want}");
+            assert_eq!(on.margin_radius(&pred, t, 1), 0.5, "a standing human keeps the radius");
+            // 0.6 m beside the walker's predicted position: its term is the plain one with
+            // the widened radius.
+            let (xs, ys) = pred.at(t);
+            let pos = Vec2::new(xs[0], ys[0] - 0.6);
+            let got = on.crowd_proximity(&pred, t, pos);
+            let want_term = proximity_capped(0.6, on.beta, want, on.proximity_cap);
+            assert!((got - want_term).abs() <= 1e-5 * want_term.max(1.0), "t {t}: {got} vs {want_term}");
+            assert!(got >= base.crowd_proximity(&pred, t, pos), "the margin never lowers the penalty");
+            // Beside the standing human nothing changes, bit for bit.
+            let (xs, ys) = pred.at(t);
+            let still = Vec2::new(xs[1] + 0.55, ys[1]);
+            assert_eq!(on.crowd_proximity(&pred, t, still).to_bits(), base.crowd_proximity(&pred, t, still).to_bits());
+        }
+        // Off (gain 0, or largest margin 0): the reference's cost of any rollout, bit for bit.
+        let m = RobotKind::Unicycle.model();
+        let controls = [Vec2::new(1.0, 0.4); 40];
+        let c = base.rollout_cost(&m, &pred, &controls, Vec2::zeros());
+        for off in [
+            CostParams { prediction_margin_max_m: 2.0, ..base },
+            CostParams { prediction_margin_gain: 0.5, prediction_margin_max_m: 0.0, ..base },
+        ] {
+            assert_eq!(off.rollout_cost(&m, &pred, &controls, Vec2::zeros()).to_bits(), c.to_bits());
+        }
+        assert!(on.rollout_cost(&m, &pred, &controls, Vec2::zeros()) > c, "driving beside the walker costs more");
+        // With one predicted step there is no speed to read: the radius stays.
+        let short = Prediction::<4, 1>::from_scene(&crate::Scene::<4>::from_observation(&obs).unwrap());
+        assert_eq!(on.margin_radius(&short, 0, 0), 0.5);
+        for (bad, err) in [
+            (CostParams { prediction_margin_gain: -0.1, ..base }, ConfigError::CostMarginGain),
+            (CostParams { prediction_margin_gain: f32::NAN, ..base }, ConfigError::CostMarginGain),
+            (CostParams { prediction_margin_gain: f32::INFINITY, ..base }, ConfigError::CostMarginGain),
+            (CostParams { prediction_margin_max_m: -0.1, ..base }, ConfigError::CostMarginMax),
+            (CostParams { prediction_margin_max_m: f32::INFINITY, ..base }, ConfigError::CostMarginMax),
+        ] {
+            assert_eq!(bad.validate(), Err(err));
+        }
+        assert_eq!(on.validate(), Ok(()));
     }
 
     /// The skipping sum equals, bit for bit, the plain sum over every human within reach,

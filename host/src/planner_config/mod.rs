@@ -384,6 +384,7 @@ impl Settings {
         // The speed term's keys are written only when it is on, as for the safety filter
         // below: every configuration without one keeps its resolved text and hash.
         let speed = (c.speed_weight > 0.0).then_some(c);
+        let margin = (c.prediction_margin_gain > 0.0).then_some(c);
         let restart = self.restart_clearance_m > 0.0;
         let g = &self.sampler.guidance;
         let ddim = match self.sampler.generator {
@@ -485,6 +486,9 @@ impl Settings {
                 speed_limit_mps: speed.map(|c| c.speed_limit_mps),
                 speed_zone_m: speed.map(|c| c.speed_zone_m),
                 speed_towards_humans: speed.map(|c| c.speed_towards_humans),
+                // Only when on, so that every configuration without it keeps its text and hash.
+                prediction_margin_gain: margin.map(|c| c.prediction_margin_gain),
+                prediction_margin_max_m: margin.map(|c| c.prediction_margin_max_m),
             }),
             // Only when on, so that the resolved text (and the sweep's run keys) of every
             // configuration without a filter stays what it was before the filter existed.

@@ -341,6 +341,12 @@ pub struct CostKeys {
     /// Measure the robot's velocity component towards the humans in the zone instead of its
     /// speed: only driving at people costs (false).
     pub speed_towards_humans: Option<bool>,
+    /// Gain k of the prediction margin: human i at look-ahead τ (s) counts with radius
+    /// `radius_m + min(prediction_margin_max_m, k·s_i·τ)`, s_i its predicted speed (m/s).
+    /// Dimensionless; 0 (the reference) leaves the margin out.
+    pub prediction_margin_gain: Option<f32>,
+    /// Largest prediction margin, metres (0.3).
+    pub prediction_margin_max_m: Option<f32>,
 }
 
 /// `[safety]`: the last-resort safety filter ([`flowmppi_core::safety`]).
@@ -651,6 +657,8 @@ impl Layer {
             set(&mut p.speed_limit_mps, c.speed_limit_mps);
             set(&mut p.speed_zone_m, c.speed_zone_m);
             set(&mut p.speed_towards_humans, c.speed_towards_humans);
+            set(&mut p.prediction_margin_gain, c.prediction_margin_gain);
+            set(&mut p.prediction_margin_max_m, c.prediction_margin_max_m);
         }
         if let Some(a) = &self.anytime {
             let p = &mut s.anytime;

@@ -172,6 +172,8 @@ fn invalid_values_name_the_key_and_its_invariant() {
         ("[cost]\nspeed_weight = -1.0", "cost.speed_weight"),
         ("[cost]\nspeed_limit_mps = inf", "cost.speed_limit_mps"),
         ("[cost]\nspeed_zone_m = -1.0", "cost.speed_zone_m"),
+        ("[cost]\nprediction_margin_gain = -0.5", "cost.prediction_margin_gain"),
+        ("[cost]\nprediction_margin_max_m = inf", "cost.prediction_margin_max_m"),
         ("[horizon]\nepisode_steps = 0", "horizon.episode_steps"),
         ("[warm]\ntau = 1.0", "warm.tau"),
         ("[warm]\ntau = 0.5\n[sampler]\nwarm_schedule = [0.5, 1.0]", "warm.tau"),
@@ -375,6 +377,34 @@ fn flow_guidance_keys_reach_the_flow_sampler_and_its_resolved_text() {
     assert!(!undo.resolved_toml("cfm-mppi-star", RobotKind::Unicycle).unwrap().contains("flow_"));
     let err = base.with_set("sampler.flow_reward=sideways").unwrap_err().to_string();
     assert!(err.contains("flow_reward"), "{err}");
+}
+
+#[test]
+fn prediction_margin_keys_reach_every_planners_cost_and_the_resolved_text_only_when_on() {
+    let base = PlannerConfig::builtin();
+    let on = base
+        .with_set("cost.prediction_margin_gain=0.25")
+        .unwrap()
+        .with_set("cost.prediction_margin_max_m=0.2")
+        .unwrap();
+    for planner in ["cfm-mppi-star", "cfm", "mppi", "cfm-mppi"] {
+        for kind in KINDS {
+            let c = on.settings(planner, kind).unwrap().cost;
+            assert_eq!((c.prediction_margin_gain, c.prediction_margin_max_m), (0.25, 0.2), "{planner} {kind:?}");
+            let text = on.resolved_toml(planner, kind).unwrap();
+            assert!(
+                text.contains("prediction_margin_gain = 0.25") && text.contains("prediction_margin_max_m = 0.2"),
+                "{text}"
+            );
+            let back = PlannerConfig::parse("resolved", &text).unwrap();
+            assert_eq!(back.settings(planner, kind).unwrap().cost, c);
+            // Off (the default): the resolved text, and so every run key and hash, is what it
+            // was before the margin existed.
+            let off = base.resolved_toml(planner, kind).unwrap();
+            assert!(!off.contains("prediction_margin"), "{off}");
+            assert_eq!(base.settings(planner, kind).unwrap().cost.prediction_margin_gain, 0.0);
+        }
+    }
 }
 
 #[test]
