@@ -254,9 +254,10 @@ impl CostParams {
     /// compiler vectorises) and most steps end there.
     #[inline]
     pub fn crowd_proximity<const N: usize, const H: usize>(&self, pred: &Prediction<N, H>, t: usize, pos: Vec2) -> f32 {
-        let margin = self.has_margin();
-        let widest = if margin { self.radius_m + self.prediction_margin_max_m } else { self.radius_m };
-        let reach2 = self.reach2(widest);
+        if self.has_margin() {
+            return self.crowd_proximity_margin(pred, t, pos);
+        }
+        let reach2 = self.reach2(self.radius_m);
         let (xs, ys) = pred.slots(t);
         let mut near = 0u32;
         for i in 0..N {
@@ -268,16 +269,35 @@ impl CostParams {
             return if pos.x.is_nan() || pos.y.is_nan() { f32::NAN } else { 0.0 };
         }
         let mut prox = 0.0;
+        for (x, y) in xs.iter().zip(ys) {
+            let (dx, dy) = (pos.x - x, pos.y - y);
+            let d2 = dx * dx + dy * dy;
+            if d2 < reach2 {
+                prox += proximity_capped(crate::math::lanes::sqrt(d2), self.beta, self.radius_m, self.proximity_cap);
+            }
+        }
+        prox
+    }
+
+    /// [`CostParams::crowd_proximity`] with the prediction margin: every human with its own
+    /// radius and reach. Apart, so that the sum without the margin stays what it was.
+    #[inline(never)]
+    fn crowd_proximity_margin<const N: usize, const H: usize>(
+        &self,
+        pred: &Prediction<N, H>,
+        t: usize,
+        pos: Vec2,
+    ) -> f32 {
+        if pos.x.is_nan() || pos.y.is_nan() {
+            return f32::NAN;
+        }
+        let (xs, ys) = pred.at(t);
+        let mut prox = 0.0;
         for (i, (x, y)) in xs.iter().zip(ys).enumerate() {
             let (dx, dy) = (pos.x - x, pos.y - y);
             let d2 = dx * dx + dy * dy;
-            let (radius, reach2) = if margin {
-                let r = self.margin_radius(pred, t, i);
-                (r, self.reach2(r))
-            } else {
-                (self.radius_m, reach2)
-            };
-            if d2 < reach2 {
+            let radius = self.margin_radius(pred, t, i);
+            if d2 < self.reach2(radius) {
                 prox += proximity_capped(crate::math::lanes::sqrt(d2), self.beta, radius, self.proximity_cap);
             }
         }
