@@ -291,14 +291,19 @@ impl CostParams {
         if pos.x.is_nan() || pos.y.is_nan() {
             return f32::NAN;
         }
+        // A human beyond the widest reach adds nothing whatever its margin: its radius is not
+        // computed.
+        let widest = self.reach2(self.radius_m + self.prediction_margin_max_m);
         let (xs, ys) = pred.at(t);
         let mut prox = 0.0;
         for (i, (x, y)) in xs.iter().zip(ys).enumerate() {
             let (dx, dy) = (pos.x - x, pos.y - y);
             let d2 = dx * dx + dy * dy;
-            let radius = self.margin_radius(pred, t, i);
-            if d2 < self.reach2(radius) {
-                prox += proximity_capped(crate::math::lanes::sqrt(d2), self.beta, radius, self.proximity_cap);
+            if d2 < widest {
+                let radius = self.margin_radius(pred, t, i);
+                if d2 < self.reach2(radius) {
+                    prox += proximity_capped(crate::math::lanes::sqrt(d2), self.beta, radius, self.proximity_cap);
+                }
             }
         }
         prox

@@ -381,7 +381,7 @@ fn flow_guidance_keys_reach_the_flow_sampler_and_its_resolved_text() {
 
 #[test]
 fn prediction_margin_keys_reach_every_planners_cost_and_the_resolved_text_only_when_on() {
-    let base = PlannerConfig::builtin();
+    let base = PlannerConfig::reference();
     let on = base
         .with_set("cost.prediction_margin_gain=0.25")
         .unwrap()
@@ -398,11 +398,25 @@ fn prediction_margin_keys_reach_every_planners_cost_and_the_resolved_text_only_w
             );
             let back = PlannerConfig::parse("resolved", &text).unwrap();
             assert_eq!(back.settings(planner, kind).unwrap().cost, c);
-            // Off (the default): the resolved text, and so every run key and hash, is what it
-            // was before the margin existed.
+            // Off (the reference): the resolved text, and so every run key and hash, is what
+            // it was before the margin existed.
             let off = base.resolved_toml(planner, kind).unwrap();
             assert!(!off.contains("prediction_margin"), "{off}");
             assert_eq!(base.settings(planner, kind).unwrap().cost.prediction_margin_gain, 0.0);
+        }
+    }
+    // The built-in default has it on CFM-MPPI*'s unicycle only; the microcontroller's has it nowhere.
+    let builtin = PlannerConfig::builtin();
+    let mcu = PlannerConfig::from_file(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/mcu.toml")).unwrap();
+    for planner in ["cfm-mppi-star", "cfm", "mppi", "cfm-mppi", "diff-mppi-star"] {
+        for kind in KINDS {
+            let want = if planner == "cfm-mppi-star" && kind == RobotKind::Unicycle { 0.15 } else { 0.0 };
+            assert_eq!(
+                builtin.settings(planner, kind).unwrap().cost.prediction_margin_gain,
+                want,
+                "{planner} {kind:?}"
+            );
+            assert_eq!(mcu.settings(planner, kind).unwrap().cost.prediction_margin_gain, 0.0, "mcu {planner} {kind:?}");
         }
     }
 }
