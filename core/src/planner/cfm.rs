@@ -172,14 +172,6 @@ pub const MCU_DOUBLE_INTEGRATOR_MODE_SELECTIVE_W_SAFE_SCALE: f32 = 2.5;
 /// size, where it was not measured.
 pub const MODE_SELECTIVE_RESTART_CLEARANCE_M: f32 = 0.5;
 
-/// The gain of CFM-MPPI\*'s prediction margin on the unicycle in the tuned default
-/// ([`CostParams::prediction_margin_gain`](crate::refine::cost::CostParams::prediction_margin_gain),
-/// `[planner.cfm-mppi-star.robot.unicycle.cost]` of `configs/default.toml`, largest margin
-/// 0.3 m; results/2026-12-22-margin/). Not on the double integrator, whose mean reach in the
-/// crowd it took past 0.5 m (`configs/cautious.toml` has it there), nor at the
-/// microcontroller's size, where it was not measured.
-pub const UNICYCLE_MODE_SELECTIVE_MARGIN_GAIN: f32 = 0.15;
-
 /// Fewest steps a sample plans when [`CfmPlannerConfig::arrival_speed`] shortens it (the
 /// training windows are at least 10 steps long).
 pub const MIN_SAMPLE_STEPS: usize = 10;
@@ -227,8 +219,7 @@ impl CfmPlannerConfig {
     ///
     /// CFM-MPPI\* (flow) also restarts cold when its warm start runs into a human's
     /// prediction ([`MODE_SELECTIVE_RESTART_CLEARANCE_M`]), and on the unicycle keeps its
-    /// last plan as a candidate ([`CfmPlannerConfig::keep_previous_plan`]) and widens its
-    /// proximity radius by the prediction margin ([`UNICYCLE_MODE_SELECTIVE_MARGIN_GAIN`]).
+    /// last plan as a candidate ([`CfmPlannerConfig::keep_previous_plan`]).
     pub fn tuned(kind: RobotKind, refinement: Refinement) -> Self {
         Self::reference(kind, refinement).tune(kind, DOUBLE_INTEGRATOR_MODE_SELECTIVE_W_SAFE_SCALE)
     }
@@ -265,9 +256,6 @@ impl CfmPlannerConfig {
             // results/2026-12-20-keep-plan/: landed on the unicycle, not on the double
             // integrator, at the paper size.
             self.keep_previous_plan = kind == RobotKind::Unicycle;
-            if kind == RobotKind::Unicycle {
-                self.cost.prediction_margin_gain = UNICYCLE_MODE_SELECTIVE_MARGIN_GAIN;
-            }
         }
         self
     }

@@ -229,8 +229,7 @@ impl CfmPlannerConfig {
     /// [`MCU_MODE_SAMPLES`] rollouts per mode; for CFM-MPPI\* on the double integrator,
     /// every `w_safe` × 2.5 instead of the paper size's × 4 (every flow step is guided at
     /// this size; results/2026-12-19-mcu-di/); and no warm-start restart
-    /// (`restart_clearance_m` 0) and no prediction margin (`prediction_margin_gain` 0): neither
-    /// was measured at this size.
+    /// (`restart_clearance_m` 0: not measured at this size).
     ///
     /// CFM-MPPI\* (flow) also keeps its last plan as a candidate
     /// ([`CfmPlannerConfig::keep_previous_plan`]), and on the double integrator guides
@@ -268,7 +267,6 @@ impl CfmPlannerConfig {
         c.modes = MCU_MODES;
         c.mppi.samples = MCU_MODE_SAMPLES;
         c.restart_clearance_m = 0.0;
-        c.cost.prediction_margin_gain = 0.0;
         c
     }
 }

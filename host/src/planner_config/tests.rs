@@ -405,18 +405,23 @@ fn prediction_margin_keys_reach_every_planners_cost_and_the_resolved_text_only_w
             assert_eq!(base.settings(planner, kind).unwrap().cost.prediction_margin_gain, 0.0);
         }
     }
-    // The built-in default has it on CFM-MPPI*'s unicycle only; the microcontroller's has it nowhere.
+    // The built-in default has it nowhere; configs/prediction-margin.toml on CFM-MPPI* only.
     let builtin = PlannerConfig::builtin();
-    let mcu = PlannerConfig::from_file(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/mcu.toml")).unwrap();
+    let margin =
+        PlannerConfig::from_file(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/prediction-margin.toml"))
+            .unwrap();
     for planner in ["cfm-mppi-star", "cfm", "mppi", "cfm-mppi", "diff-mppi-star"] {
         for kind in KINDS {
-            let want = if planner == "cfm-mppi-star" && kind == RobotKind::Unicycle { 0.15 } else { 0.0 };
-            assert_eq!(
-                builtin.settings(planner, kind).unwrap().cost.prediction_margin_gain,
-                want,
-                "{planner} {kind:?}"
-            );
-            assert_eq!(mcu.settings(planner, kind).unwrap().cost.prediction_margin_gain, 0.0, "mcu {planner} {kind:?}");
+            let want = if planner == "cfm-mppi-star" { 0.15 } else { 0.0 };
+            assert_eq!(builtin.settings(planner, kind).unwrap().cost.prediction_margin_gain, 0.0, "{planner} {kind:?}");
+            let m = margin.settings(planner, kind).unwrap();
+            assert_eq!(m.cost.prediction_margin_gain, want, "{planner} {kind:?}");
+            if planner == "cfm-mppi-star" {
+                // Everything else is the default's.
+                let d = builtin.settings(planner, kind).unwrap();
+                assert_eq!(m.cost.radius_m, d.cost.radius_m);
+                assert_eq!(m.keep_previous_plan, d.keep_previous_plan);
+            }
         }
     }
 }
