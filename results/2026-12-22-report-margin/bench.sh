@@ -1,17 +1,22 @@
 #!/usr/bin/env bash
-# Issue 15's speed check, side by side: CFM-MPPI*'s default on the unicycle without the
-# prediction margin (the default before) and with it (the default now), one binary,
-# interleaved rounds on one quiet machine. Each round: `bench --episode` (30 replays of
-# scenario 0's 80 steps) and the full-horizon single step at step 1 (30 iterations).
-# Usage: results/2026-12-22-report-margin/bench.sh BIN [ROUNDS]   (about 4 min)
+# Speed, side by side, interleaved rounds on one quiet machine: CFM-MPPI*'s default with the
+# build before the prediction margin existed (OLD: 81c1a3d, whose bits eb3dbb2 kept) and with
+# this one (NEW), and NEW
+# with the margin on (configs/prediction-margin.toml's k = 0.15), both robots. Each round:
+# the full-horizon step at episode step 1 (`bench --at-step 1`, 30 iterations) and
+# `bench --episode` (30 replays of scenario 0's 80 steps).
+# Usage: results/2026-12-22-report-margin/bench.sh OLD NEW [ROUNDS]   (about 6 min)
 set -euo pipefail
-BIN=$(realpath "$1"); ROUNDS=${2:-3}
-OFF=planner.cfm-mppi-star.robot.unicycle.cost.prediction_margin_gain=0
+OLD=$(realpath "$1"); NEW=$(realpath "$2"); ROUNDS=${3:-3}
+ON=cost.prediction_margin_gain=0.15
 for r in $(seq "$ROUNDS"); do
-  for v in before after; do
-    set_args=()
-    [ "$v" = before ] && set_args=(--set "$OFF")
-    echo "round=$r config=$v $("$BIN" bench --planner cfm-mppi-star --dynamics unicycle --episode "${set_args[@]}" 2>/dev/null | tail -1)"
-    echo "round=$r config=$v $("$BIN" bench --planner cfm-mppi-star --dynamics unicycle --at-step 1 --iters 30 "${set_args[@]}" 2>/dev/null | tail -1)"
+  for d in unicycle double-integrator; do
+    for v in old new new-margin; do
+      bin=$NEW; set_args=()
+      [ "$v" = old ] && bin=$OLD
+      [ "$v" = new-margin ] && set_args=(--set "$ON")
+      echo "round=$r build=$v $("$bin" bench --planner cfm-mppi-star --dynamics "$d" --at-step 1 --iters 30 "${set_args[@]}" 2>/dev/null | tail -1)"
+      echo "round=$r build=$v $("$bin" bench --planner cfm-mppi-star --dynamics "$d" --episode "${set_args[@]}" 2>/dev/null | tail -1)"
+    done
   done
 done
