@@ -237,9 +237,9 @@ impl CostParams {
         self.radius_m + if m.is_nan() { self.prediction_margin_max_m } else { m.min(self.prediction_margin_max_m) }
     }
 
-    /// The farthest any human's proximity term reaches, squared (m²): `r + 30/β` (plus the
-    /// largest margin when it is on); beyond it a term is below e^−30 ≈ 1e-13, under an f32
-    /// ulp of any stage cost. Infinite if that is not a finite positive distance.
+    /// How far a proximity term of radius `radius` (m) reaches, squared (m²): `radius + 30/β`;
+    /// beyond it the term is below e^−30 ≈ 1e-13, under an f32 ulp of any stage cost.
+    /// Infinite if that is not a finite positive distance.
     #[inline]
     fn reach2(&self, radius: f32) -> f32 {
         let reach = radius + 30.0 / self.beta;
