@@ -103,3 +103,46 @@ fn suite_from_a_social_gan_file_is_deterministic() {
     std::fs::write(&q, "0\t1\t0\t0\n10\t1\t1\t0\n").unwrap();
     assert!(suite::build_suite_from_sgan_file(&q, 300, &suite::SuiteRule::default()).is_err());
 }
+
+/// The velocity window: an agent that zig-zags ±5 cm across its line of walk every step is seen
+/// moving across at 1 m/s by the one-step difference and at ≤ 1/3 m/s by a 3-step window; the
+/// window never reaches across a gap in the track, falls back to the forward difference at an
+/// entry, and a window of 1 is the reported protocol bit for bit.
+#[test]
+fn a_velocity_window_smooths_over_the_unbroken_track_only() {
+    let zig = |t: usize| if t.is_multiple_of(2) { 0.05 } else { -0.05 };
+    // Tracked at 0..=30 and 40..=80 (a gap at 31..=39).
+    let pos = (0..=STEPS).map(|t| (!(31..=39).contains(&t)).then(|| [0.1 * t as f64, zig(t)])).collect();
+    let mut s = synthetic_suite();
+    s.scenarios[0].agents = vec![ReplayAgent { id: 7, label: AgentLabel::Pedestrian, pos }];
+    let sc = s.scenarios[0].clone();
+    let mut one = flowmppi_host::env::replay::ReplayEnv::new(sc.clone());
+    let mut win = flowmppi_host::env::replay::ReplayEnv::with_velocity_window(sc.clone(), 3);
+    let mut same = flowmppi_host::env::replay::ReplayEnv::with_velocity_window(sc, 1);
+    let robot = one.robot_start();
+    for t in 0..=STEPS {
+        let (a, b, c) = (one.humans().to_vec(), win.humans().to_vec(), same.humans().to_vec());
+        assert_eq!(a, c, "window 1 = the default, step {t}");
+        assert_eq!(a.len(), b.len());
+        if let (Some(a), Some(b)) = (a.first(), b.first()) {
+            assert_eq!(a.pos, b.pos, "positions are never smoothed");
+            // Steps since the track (re)started: 0 at an entry (forward difference).
+            let since = if t >= 40 { t - 40 } else { t };
+            let j = since.min(3);
+            if j == 0 {
+                assert_eq!(a.vel, b.vel, "step {t}: an entry has no history to smooth over");
+            } else {
+                let want_y = (zig(t) - zig(t - j)) / (j as f64 * 0.1);
+                assert!((b.vel.x - 1.0).abs() < 1e-3, "step {t}: {:?}", b.vel);
+                assert!((f64::from(b.vel.y) - want_y).abs() < 1e-3, "step {t}: {:?} want {want_y}", b.vel);
+                assert!((a.vel.y.abs() - 1.0).abs() < 1e-3, "step {t}: one step sees ±1 m/s across");
+                if j == 3 {
+                    assert!(b.vel.y.abs() < 0.34, "step {t}: {:?}", b.vel);
+                }
+            }
+        }
+        one.step(&robot);
+        win.step(&robot);
+        same.step(&robot);
+    }
+}

@@ -20,7 +20,7 @@ fn replay_runs_and_is_batch_independent() {
     let Some(f) = zara01() else { return };
     let s = suite::build_suite_from_sgan_file(&f, suite::SUITE_SIZE, &suite::SuiteRule::default()).unwrap();
     assert!(s.len() >= 6);
-    let env = EnvSource::Replay { name: "replay", suite: Arc::new(s) };
+    let env = EnvSource::Replay { name: "replay", suite: Arc::new(s), velocity_window: 1 };
     let kind = RobotKind::Unicycle;
     let factory = move |_seed: u64| -> anyhow::Result<Box<dyn Planner + Send>> {
         Ok(Box::new(StraightToGoal::new(kind.model(), 1.2, HORIZON)))

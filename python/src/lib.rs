@@ -448,7 +448,7 @@ fn env_source(name: &str, suite: Option<&Bound<'_, PyAny>>) -> PyResult<EnvSourc
                 Ok(s) => s.get().suite.clone(),
                 Err(_) => Suite::new(s.extract().map_err(|_| value_error("suite must be a Suite or a path"))?)?.suite,
             };
-            Ok(EnvSource::Replay { name: kind.name(), suite })
+            Ok(EnvSource::Replay { name: kind.name(), suite, velocity_window: 1 })
         }
     }
 }
@@ -559,7 +559,10 @@ impl Suite {
     #[pyo3(signature = (i, name = "replay"))]
     fn env(&self, i: usize, name: &str) -> PyResult<Environment> {
         let kind = EnvKind::from_str(name, true).map_err(|_| value_error(format!("unknown environment {name:?}")))?;
-        Environment::from_source(&EnvSource::Replay { name: kind.name(), suite: self.suite.clone() }, i)
+        Environment::from_source(
+            &EnvSource::Replay { name: kind.name(), suite: self.suite.clone(), velocity_window: 1 },
+            i,
+        )
     }
 
     /// The suite's name.

@@ -5,7 +5,10 @@
 //! recorded positions (metres, the source's world frame), in the scenario's agent order. Their
 //! velocity (m/s) is the backward finite difference `(p_t − p_{t−1})/DT` when the agent was
 //! also tracked at `t−1`, else the forward difference `(p_{t+1} − p_t)/DT`, else zero (an agent
-//! tracked at a single instant). The robot starts at rest at the recorded agent's start,
+//! tracked at a single instant). With a [velocity window](ReplayEnv::with_velocity_window) of
+//! `w` steps the backward difference spans the agent's last `j ≤ w` steps of unbroken track,
+//! `(p_t − p_{t−j})/(j·DT)`, as a tracker that smooths over `w·DT` seconds would; `w = 1` is the
+//! default above. The robot starts at rest at the recorded agent's start,
 //! heading along its initial motion; the goal is where that agent was 80 steps later.
 
 use super::Environment;
@@ -21,6 +24,8 @@ pub struct ReplayEnv {
     humans: Vec<Human>,
     /// `agent_index[i]` is the index in `scenario.agents` of `humans[i]`.
     agent_index: Vec<usize>,
+    /// Steps the backward velocity difference spans at most (≥ 1).
+    velocity_window: usize,
 }
 
 fn v2(p: [f64; 2]) -> Vec2 {
@@ -35,7 +40,14 @@ impl ReplayEnv {
 
     /// The environment at step 0 of `scenario`.
     pub fn new(scenario: Scenario) -> Self {
-        let mut e = Self { scenario, t: 0, humans: Vec::new(), agent_index: Vec::new() };
+        Self::with_velocity_window(scenario, 1)
+    }
+
+    /// The environment at step 0 of `scenario`, the observed velocities differenced over up to
+    /// `window` steps of each agent's unbroken track (`window · DT` seconds; 0 counts as 1).
+    pub fn with_velocity_window(scenario: Scenario, window: usize) -> Self {
+        let velocity_window = window.max(1);
+        let mut e = Self { scenario, t: 0, humans: Vec::new(), agent_index: Vec::new(), velocity_window };
         e.refresh();
         e
     }
@@ -62,10 +74,21 @@ impl ReplayEnv {
         let t = self.t;
         for (i, a) in self.scenario.agents.iter().enumerate() {
             let Some(p) = a.pos.get(t).copied().flatten() else { continue };
-            let prev = t.checked_sub(1).and_then(|s| a.pos.get(s).copied().flatten());
+            // The earliest position of the unbroken track within the window, and its distance
+            // in steps.
+            let mut prev = None;
+            for j in 1..=self.velocity_window.min(t) {
+                match a.pos.get(t - j).copied().flatten() {
+                    Some(q) => prev = Some((q, j)),
+                    None => break,
+                }
+            }
             let next = a.pos.get(t + 1).copied().flatten();
             let vel = match (prev, next) {
-                (Some(q), _) => [(p[0] - q[0]) / DT as f64, (p[1] - q[1]) / DT as f64],
+                (Some((q, j)), _) => {
+                    let span = j as f64 * DT as f64;
+                    [(p[0] - q[0]) / span, (p[1] - q[1]) / span]
+                }
                 (None, Some(q)) => [(q[0] - p[0]) / DT as f64, (q[1] - p[1]) / DT as f64],
                 (None, None) => [0.0, 0.0],
             };

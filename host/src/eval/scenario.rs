@@ -2,6 +2,7 @@
 //! observation noise) or a dataset replay suite.
 
 use crate::data::suite::{self, Suite};
+use crate::env::replay::ReplayEnv;
 use crate::env::{Environment, SfmParams, SocialForceEnv};
 use anyhow::{Context, Result, bail};
 use std::path::PathBuf;
@@ -52,6 +53,22 @@ pub struct EnvArgs {
     /// `data::suite::SUITE_SIZE` (300) scenarios is built from it by the suite rule.
     #[arg(long)]
     pub data: Option<PathBuf>,
+    /// Replay only: the observed velocity of an agent is its backward difference over up to
+    /// this many steps of 0.1 s of unbroken track (a tracker smoothing over `N·0.1` s), instead
+    /// of the last step alone. 1, the default, is the reported protocol.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..=40))]
+    pub replay_velocity_window: u16,
+}
+
+/// The label of a replay environment: `name` itself with the reported velocity window (1),
+/// `name-vwK` with a window of K steps, so that results never mix the two.
+pub fn replay_label(name: &'static str, velocity_window: usize) -> &'static str {
+    if velocity_window <= 1 {
+        name
+    } else {
+        // One label per environment for the whole process: leaked, like the model blob.
+        Box::leak(format!("{name}-vw{velocity_window}").into_boxed_str())
+    }
 }
 
 /// Builds the environment of each scenario index.
@@ -72,6 +89,9 @@ pub enum EnvSource {
         name: &'static str,
         /// The scenarios.
         suite: Arc<Suite>,
+        /// Steps the observed velocities are differenced over at most
+        /// ([`ReplayEnv::with_velocity_window`](crate::env::replay::ReplayEnv::with_velocity_window)).
+        velocity_window: usize,
     },
 }
 
@@ -86,10 +106,11 @@ impl EnvSource {
     /// # Errors
     /// A missing flag, a missing or unreadable file.
     pub fn from_args(a: &EnvArgs) -> Result<Self> {
-        let name = a.env.name();
+        let velocity_window = usize::from(a.replay_velocity_window);
+        let name = replay_label(a.env.name(), velocity_window);
         let read = |p: &PathBuf| -> Result<Self> {
             let s = suite::read_suite(p).with_context(|| format!("reading suite {}", p.display()))?;
-            Ok(Self::Replay { name, suite: Arc::new(s) })
+            Ok(Self::Replay { name, suite: Arc::new(s), velocity_window })
         };
         match a.env {
             EnvKind::Sfm => Ok(Self::Sfm { name, params: SfmParams::default() }),
@@ -106,7 +127,7 @@ impl EnvSource {
                 (None, Some(d)) => {
                     let s = suite::build_suite_from_sgan_file(d, suite::SUITE_SIZE, &suite::SuiteRule::default())
                         .with_context(|| format!("building a replay suite from {}", d.display()))?;
-                    Ok(Self::Replay { name, suite: Arc::new(s) })
+                    Ok(Self::Replay { name, suite: Arc::new(s), velocity_window })
                 }
                 (None, None) => bail!("--env replay needs --data FILE (Social-GAN format) or --suite FILE"),
             },
@@ -142,8 +163,8 @@ impl EnvSource {
         match self {
             EnvSource::Sfm { params, .. } => Ok(Box::new(SocialForceEnv::new(*params, i as u64)?)),
             EnvSource::SfmFar => Ok(Box::new(SocialForceEnv::new(SfmParams::far(i as u64), i as u64)?)),
-            EnvSource::Replay { suite, .. } => match crate::env::replay::ReplayEnv::of_suite(suite, i) {
-                Some(e) => Ok(Box::new(e)),
+            EnvSource::Replay { suite, velocity_window, .. } => match suite.scenarios.get(i) {
+                Some(s) => Ok(Box::new(ReplayEnv::with_velocity_window(s.clone(), *velocity_window))),
                 None => bail!("scenario {i} is past the end of {}", self.name()),
             },
         }

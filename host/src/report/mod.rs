@@ -212,6 +212,7 @@ pub fn run(a: ReportArgs) -> Result<()> {
         a.envs.iter().map(|e| env_arg(e, &a.out.join("suites"), a.data.as_deref())).collect::<Result<_>>()?;
     let sweep_args = SweepArgs {
         env: envs,
+        replay_velocity_window: 1,
         dynamics: a.dynamics.clone(),
         planner: a.planners.clone(),
         scenarios: a.scenarios,

@@ -24,7 +24,7 @@ use crate::eval::journal::Journal;
 use crate::eval::metrics::{quantile, wilson95};
 use crate::eval::paper;
 use crate::eval::runner::{Episode, EpisodeConfig, EvalSpec, RunControl, run_scenarios_with};
-use crate::eval::scenario::EnvSource;
+use crate::eval::scenario::{EnvSource, replay_label};
 use crate::output::interrupt;
 use crate::planner_config::PlannerConfig;
 use crate::plot::front::{FrontPanel, FrontPoint, FrontSeries, render_front};
@@ -42,6 +42,10 @@ pub struct SweepArgs {
     /// suite labelled NAME (e.g. `ucy-clear=ucy-clear.suite`).
     #[arg(long, value_delimiter = ',', default_value = "sfm")]
     pub env: Vec<String>,
+    /// Replay suites only: observed velocities differenced over up to this many steps of
+    /// 0.1 s (see `flowmppi eval --replay-velocity-window`); the labels become `NAME-vwK`.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..=40))]
+    pub replay_velocity_window: u16,
     /// Robot models, comma-separated.
     #[arg(long, value_enum, value_delimiter = ',', default_value = "unicycle,double-integrator")]
     pub dynamics: Vec<Dynamics>,
@@ -180,11 +184,13 @@ pub struct SweepEnv {
     pub identity: String,
 }
 
-/// Parses `sfm`, `sfm-noisy` or `NAME=SUITE_FILE`.
+/// Parses `sfm`, `sfm-noisy` or `NAME=SUITE_FILE`, a replay suite's observed velocities
+/// differenced over up to `velocity_window` steps (1: the reported protocol; otherwise the
+/// label is `NAME-vwK` and the identity says so).
 ///
 /// # Errors
 /// An unknown name or an unreadable suite.
-pub fn parse_env(s: &str) -> Result<SweepEnv> {
+pub fn parse_env(s: &str, velocity_window: usize) -> Result<SweepEnv> {
     match s.split_once('=') {
         None => match s {
             "sfm" => Ok(SweepEnv {
@@ -203,11 +209,15 @@ pub fn parse_env(s: &str) -> Result<SweepEnv> {
             let bytes = std::fs::read(file).with_context(|| format!("reading suite {file}"))?;
             let suite = suite::read_suite(Path::new(file)).with_context(|| format!("reading suite {file}"))?;
             // One label per environment for the whole process: leaked, like the model blob.
-            let label: &'static str = Box::leak(name.to_owned().into_boxed_str());
+            let label = replay_label(Box::leak(name.to_owned().into_boxed_str()), velocity_window);
+            let mut identity = hex(&Sha256::digest(&bytes));
+            if velocity_window > 1 {
+                identity.push_str(&format!(";velocity_window={velocity_window}"));
+            }
             Ok(SweepEnv {
-                name: name.into(),
-                source: EnvSource::Replay { name: label, suite: Arc::new(suite) },
-                identity: hex(&Sha256::digest(&bytes)),
+                name: label.into(),
+                source: EnvSource::Replay { name: label, suite: Arc::new(suite), velocity_window },
+                identity,
             })
         }
     }
@@ -415,7 +425,8 @@ pub fn run_points(a: &SweepArgs) -> Result<Option<Vec<PointResult>>> {
             })
             .collect();
     }
-    let envs: Vec<SweepEnv> = a.env.iter().map(|e| parse_env(e)).collect::<Result<_>>()?;
+    let window = usize::from(a.replay_velocity_window);
+    let envs: Vec<SweepEnv> = a.env.iter().map(|e| parse_env(e, window)).collect::<Result<_>>()?;
     let needs = a.planner.iter().any(|p| planners::needs_model(p));
     let model = if needs { planners::model_arg(a.model.as_deref())? } else { None };
     // Every configuration resolved before anything runs, so a bad point fails at once.

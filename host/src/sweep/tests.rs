@@ -51,6 +51,7 @@ fn stats_count_rates_intervals_and_the_tail() {
 fn small_mppi_sweep(out: PathBuf, set: &[&str]) -> SweepArgs {
     SweepArgs {
         env: vec!["sfm".into()],
+        replay_velocity_window: 1,
         dynamics: vec![Dynamics::DoubleIntegrator],
         planner: vec!["mppi".into()],
         scenarios: 2,
