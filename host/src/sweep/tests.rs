@@ -179,3 +179,27 @@ fn reused_points_stand_for_runs_that_are_not_kept() {
     std::fs::write(&doctored, table.replacen("point,", "pt,", 1)).unwrap();
     assert!(format!("{:#}", read_points(&[&doctored]).unwrap_err()).contains("doctored.csv:1"));
 }
+
+/// A replay suite with a velocity window: labelled `NAME-vwK`, its identity says so (so that its
+/// runs never share a key with window 1's), and window 1 keeps the plain label and identity.
+#[test]
+fn a_velocity_window_labels_the_replay_environment_and_its_runs() {
+    let dir = crate::scratch::ScratchDir::new("sweep-window").unwrap();
+    let p = dir.join("tiny.suite");
+    let suite = crate::data::suite::Suite {
+        name: "tiny".into(),
+        rule: "none".into(),
+        selection: "none".into(),
+        candidates: 0,
+        scenarios: vec![],
+    };
+    suite.write(&p).unwrap();
+    let arg = format!("s={}", p.display());
+    let one = parse_env(&arg, 1).unwrap();
+    let four = parse_env(&arg, 4).unwrap();
+    assert_eq!((one.name.as_str(), four.name.as_str()), ("s", "s-vw4"));
+    assert_eq!(four.identity, format!("{};velocity_window=4", one.identity));
+    assert!(matches!(four.source, EnvSource::Replay { velocity_window: 4, .. }));
+    assert!(matches!(one.source, EnvSource::Replay { velocity_window: 1, .. }));
+    assert!(parse_env("sfm", 4).is_ok_and(|e| e.name == "sfm"), "the crowds have no window");
+}
