@@ -199,6 +199,9 @@ pub struct Prediction<const N: usize, const H: usize> {
     n: usize,
     x: [[f32; N]; H],
     y: [[f32; N]; H],
+    /// Each human's predicted speed, m/s: its displacement over the first predicted step
+    /// (slots 0 to 1) over `dt`; 0 with fewer than two steps and in unused slots.
+    speed: [f32; N],
 }
 
 impl<const N: usize, const H: usize> Default for Prediction<N, H> {
@@ -216,6 +219,7 @@ impl<const N: usize, const H: usize> Prediction<N, H> {
             n: 0,
             x: [[FAR_AWAY; N]; H],
             y: [[FAR_AWAY; N]; H],
+            speed: [0.0; N],
         }
     }
 
@@ -235,6 +239,20 @@ impl<const N: usize, const H: usize> Prediction<N, H> {
             xs[self.n..].fill(FAR_AWAY);
             ys[self.n..].fill(FAR_AWAY);
         }
+        self.speed = [0.0; N];
+        if let (Some((x0, y0)), Some((x1, y1))) = (self.x.first().zip(self.y.first()), self.x.get(1).zip(self.y.get(1)))
+        {
+            for (i, s) in self.speed.iter_mut().enumerate().take(self.n) {
+                let (dx, dy) = (x1[i] - x0[i], y1[i] - y0[i]);
+                *s = crate::math::lanes::sqrt(dx * dx + dy * dy) * (1.0 / DT);
+            }
+        }
+    }
+
+    /// Human `i`'s predicted speed (m/s; see the field), 0 past [`Prediction::humans`].
+    #[inline]
+    pub fn speed(&self, i: usize) -> f32 {
+        self.speed.get(i).copied().unwrap_or(0.0)
     }
 
     /// All `N` slots at the end of control `t`; slots past [`Prediction::humans`] hold
@@ -344,5 +362,25 @@ mod tests {
         let p = h.predict(10);
         assert!((p - Vec2::new(1.5, 1.0)).norm() < 1e-6);
         assert_eq!(h.predict(0), h.pos);
+    }
+
+    /// The predicted speeds: each human's displacement over the first step, computed once per
+    /// update; 0 for unused slots, for a standing human and with a single predicted step.
+    #[test]
+    fn prediction_speeds_are_the_first_steps_displacement() {
+        let hs =
+            [Human::new(Vec2::new(1.0, 2.0), Vec2::new(0.6, -0.8)), Human::new(Vec2::new(-3.0, 0.0), Vec2::zeros())];
+        let scene = Scene::<4>::from_observation(&obs(&hs)).unwrap();
+        let p = Prediction::<4, 5>::from_scene(&scene);
+        assert!((p.speed(0) - 1.0).abs() < 1e-5, "{}", p.speed(0));
+        assert_eq!((p.speed(1), p.speed(2), p.speed(3), p.speed(9)), (0.0, 0.0, 0.0, 0.0));
+        let ((x0, y0), (x1, y1)) = (p.slots(0), p.slots(1));
+        let want = crate::math::lanes::sqrt((x1[0] - x0[0]).powi(2) + (y1[0] - y0[0]).powi(2)) * (1.0 / DT);
+        assert_eq!(p.speed(0).to_bits(), want.to_bits());
+        assert_eq!(Prediction::<4, 1>::from_scene(&scene).speed(0), 0.0, "one step predicted: no speed");
+        // An update with fewer humans clears the speeds of the slots it no longer uses.
+        let mut q = p.clone();
+        q.update(&Scene::<4>::from_observation(&obs(&hs[1..])).unwrap());
+        assert_eq!(q.speed(0), 0.0);
     }
 }

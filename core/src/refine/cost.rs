@@ -220,19 +220,12 @@ impl CostParams {
     }
 
     /// The proximity radius of human `i` at the end of control `t`, metres: `radius_m` plus
-    /// the prediction margin `min(m_max, k·s_i·(t+1)·dt)`. The speed `s_i` is read off the
-    /// prediction (its displacement over the first step, `0` with one step predicted); a
-    /// non-finite one gives the largest margin.
+    /// the prediction margin `min(m_max, k·s_i·(t+1)·dt)`. The speed `s_i` is the
+    /// prediction's ([`Prediction::speed`]: its displacement over the first step, `0` with one
+    /// step predicted), computed once per prediction; a non-finite one gives the largest margin.
     #[inline]
     fn margin_radius<const N: usize, const H: usize>(&self, pred: &Prediction<N, H>, t: usize, i: usize) -> f32 {
-        let speed = if H >= 2 {
-            let ((x0, y0), (x1, y1)) = (pred.slots(0), pred.slots(1));
-            let (dx, dy) = (x1[i] - x0[i], y1[i] - y0[i]);
-            crate::math::lanes::sqrt(dx * dx + dy * dy) * (1.0 / crate::DT)
-        } else {
-            0.0
-        };
-        let m = self.prediction_margin_gain * speed * ((t + 1) as f32 * crate::DT);
+        let m = self.prediction_margin_gain * pred.speed(i) * ((t + 1) as f32 * crate::DT);
         // `min` of NaN is the other operand: a NaN speed takes the largest margin.
         self.radius_m + if m.is_nan() { self.prediction_margin_max_m } else { m.min(self.prediction_margin_max_m) }
     }
