@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# cfm-mcu (configs/mcu.toml), unicycle: how many of its few flow steps the guidance bends
+# (issue 19). Two sets of fresh crowd scenes, sfm and sfm-noisy, 300 each; four variants.
+# About 6 min on two cores. Usage: results/2026-12-22-mcu-guided-steps/run.sh [BIN]
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+BIN=$(realpath "${1:-target/release/flowmppi}")
+OUT=results/2026-12-22-mcu-guided-steps
+for set in 41000 42000; do
+  "$BIN" sweep --planner-config configs/mcu.toml --planner cfm-mppi-star --dynamics unicycle \
+    --env sfm,sfm-noisy --scenarios 300 --seed-offset "$set" --threads 2 \
+    --variant "" --variant "sampler.flow_guided_steps=3" --variant "sampler.flow_guided_steps=2" \
+    --variant "sampler.flow_guided_steps=1" \
+    --title "cfm-mcu, unicycle, guided flow steps, scenes $set" --out "$OUT/set-$set"
+done
