@@ -166,6 +166,13 @@ pub const DOUBLE_INTEGRATOR_MODE_SELECTIVE_W_SAFE_SCALE: f32 = 4.0;
 /// guided, and × 4 made it too cautious (results/2026-12-19-mcu-di/).
 pub const MCU_DOUBLE_INTEGRATOR_MODE_SELECTIVE_W_SAFE_SCALE: f32 = 2.5;
 
+/// How many of the last flow steps the microcontroller's CFM-MPPI\* guides on the unicycle
+/// ([`CfmPlannerConfig::mcu`], `configs/mcu.toml`): 2 of its 3 warm (4 cold) steps, where the
+/// paper size's [`UNICYCLE_FLOW_GUIDED_STEPS`] would guide them all. 2 collisions in 1,200
+/// fresh crowd episodes against 9, mean reach 0.35 against 0.24 m, chosen by a rule fixed
+/// before the runs (results/2026-12-22-mcu-guided-steps/).
+pub const MCU_UNICYCLE_MODE_SELECTIVE_FLOW_GUIDED_STEPS: usize = 2;
+
 /// CFM-MPPI\*'s tuned warm-start restart clearance, metres
 /// ([`CfmPlannerConfig::restart_clearance_m`], `[planner.cfm-mppi-star.warm]` of
 /// `configs/default.toml`; results/2026-12-20-warm-strength/). Not at the microcontroller's

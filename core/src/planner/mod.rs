@@ -237,7 +237,9 @@ impl CfmPlannerConfig {
     /// CFM-MPPI's) instead of the tuned default's: chosen per robot on fresh crowd scenes by
     /// a rule fixed before the runs (results/2026-12-20-keep-plan/). On the double
     /// integrator it also keeps a braking plan among its candidates
-    /// ([`CfmPlannerConfig::keep_braking_plan`]; results/2026-12-22-brake/).
+    /// ([`CfmPlannerConfig::keep_braking_plan`]; results/2026-12-22-brake/). On the unicycle
+    /// it guides only the last [`cfm::MCU_UNICYCLE_MODE_SELECTIVE_FLOW_GUIDED_STEPS`] flow
+    /// steps (results/2026-12-22-mcu-guided-steps/).
     pub fn mcu(kind: crate::RobotKind, refinement: Refinement) -> Self {
         let mut c = Self::reference(kind, refinement)
             .tune(kind, cfm::MCU_DOUBLE_INTEGRATOR_MODE_SELECTIVE_W_SAFE_SCALE)
@@ -249,6 +251,8 @@ impl CfmPlannerConfig {
                 c.sampler.flow_reward = reference.flow_reward;
                 c.sampler.flow_guided_steps = reference.flow_guided_steps;
                 c.keep_braking_plan = true;
+            } else if kind == crate::RobotKind::Unicycle {
+                c.sampler.flow_guided_steps = Some(cfm::MCU_UNICYCLE_MODE_SELECTIVE_FLOW_GUIDED_STEPS);
             }
         }
         c
