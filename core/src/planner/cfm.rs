@@ -173,6 +173,12 @@ pub const MCU_DOUBLE_INTEGRATOR_MODE_SELECTIVE_W_SAFE_SCALE: f32 = 2.5;
 /// before the runs (results/2026-12-22-mcu-guided-steps/).
 pub const MCU_UNICYCLE_MODE_SELECTIVE_FLOW_GUIDED_STEPS: usize = 2;
 
+/// The sampler's goal guidance weight of the microcontroller's CFM-MPPI\* on the unicycle
+/// ([`CfmPlannerConfig::mcu`], `configs/mcu.toml`): twice the tuned default's 0.3. 5
+/// collisions in 1,200 fresh crowd episodes against 10, mean reach 0.25 against 0.31 m, chosen
+/// by a rule fixed before the runs (results/2026-12-22-mcu-reach/).
+pub const MCU_UNICYCLE_MODE_SELECTIVE_GOAL_WEIGHT: f32 = 0.6;
+
 /// CFM-MPPI\*'s tuned warm-start restart clearance, metres
 /// ([`CfmPlannerConfig::restart_clearance_m`], `[planner.cfm-mppi-star.warm]` of
 /// `configs/default.toml`; results/2026-12-20-warm-strength/). Not at the microcontroller's

@@ -239,7 +239,8 @@ impl CfmPlannerConfig {
     /// integrator it also keeps a braking plan among its candidates
     /// ([`CfmPlannerConfig::keep_braking_plan`]; results/2026-12-22-brake/). On the unicycle
     /// it guides only the last [`cfm::MCU_UNICYCLE_MODE_SELECTIVE_FLOW_GUIDED_STEPS`] flow
-    /// steps (results/2026-12-22-mcu-guided-steps/).
+    /// steps (results/2026-12-22-mcu-guided-steps/), with the goal guidance weight
+    /// [`cfm::MCU_UNICYCLE_MODE_SELECTIVE_GOAL_WEIGHT`] (results/2026-12-22-mcu-reach/).
     pub fn mcu(kind: crate::RobotKind, refinement: Refinement) -> Self {
         let mut c = Self::reference(kind, refinement)
             .tune(kind, cfm::MCU_DOUBLE_INTEGRATOR_MODE_SELECTIVE_W_SAFE_SCALE)
@@ -253,6 +254,7 @@ impl CfmPlannerConfig {
                 c.keep_braking_plan = true;
             } else if kind == crate::RobotKind::Unicycle {
                 c.sampler.flow_guided_steps = Some(cfm::MCU_UNICYCLE_MODE_SELECTIVE_FLOW_GUIDED_STEPS);
+                c.sampler.goal_weight = cfm::MCU_UNICYCLE_MODE_SELECTIVE_GOAL_WEIGHT;
             }
         }
         c
