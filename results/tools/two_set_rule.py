@@ -1,12 +1,18 @@
 #!/usr/bin/env python3
-"""Reads set-41000/ and set-42000/ points.csv and applies the rule of README.md. Prints rule.txt."""
-import csv, math, os
-here = os.path.dirname(os.path.abspath(__file__))
+"""The two-set adoption rule of a sweep folder: the candidate is the lowest rule value (Σ over
+sfm and sfm-noisy of collision % + mean reach m) on set 1 among the variants that collide no
+more often than shipped (the `""` variant) there; it is adopted only if on set 2 its rule value
+is lower than shipped's too and over both sets it collides no more often.
+
+usage: two_set_rule.py DIR SET1 SET2   (reads DIR/set-SET1/points.csv and DIR/set-SET2/points.csv)
+"""
+import csv, math, os, sys
+here, first, second = sys.argv[1], sys.argv[2], sys.argv[3]
 def wilson(k, n, z=1.96):
     p = k / n; d = 1 + z * z / n; c = (p + z * z / (2 * n)) / d; h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
     return 100 * (c - h), 100 * (c + h)
 sets = {}
-for s in ['41000', '42000']:
+for s in [first, second]:
     by = {}
     for r in csv.DictReader(open(os.path.join(here, f'set-{s}/points.csv'))):
         by.setdefault(r['sets'] or 'shipped', {})[r['env']] = r
@@ -19,7 +25,7 @@ for s, by in sets.items():
     for v, d in by.items():
         cells = ' | '.join(f"{float(d[e]['collision_pct']):.2f} / {float(d[e]['reach_mean_m']):.3f} ({float(d[e]['reach_median_m']):.3f})" for e in ['sfm', 'sfm-noisy'])
         print(f"| {s} | {v} | {cells} | {coll(d)} | {sigma(d):.3f} |")
-s1, s2 = sets['41000'], sets['42000']
+s1, s2 = sets[first], sets[second]
 ok = [v for v in s1 if coll(s1[v]) <= coll(s1['shipped'])]
 cand = min(ok, key=lambda v: sigma(s1[v]))
 print(f"\ncandidate from set 1: {cand} (rule value {sigma(s1[cand]):.3f} against shipped {sigma(s1['shipped']):.3f})")
