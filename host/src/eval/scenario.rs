@@ -104,9 +104,16 @@ impl EnvSource {
     /// on `--scenarios` or `--seed-offset`).
     ///
     /// # Errors
-    /// A missing flag, a missing or unreadable file.
+    /// A missing flag, a missing or unreadable file, a velocity window with a crowd.
     pub fn from_args(a: &EnvArgs) -> Result<Self> {
         let velocity_window = usize::from(a.replay_velocity_window);
+        let replay = matches!(a.env, EnvKind::Ucy | EnvKind::Sdd | EnvKind::Replay);
+        if velocity_window > 1 && !replay {
+            bail!(
+                "--replay-velocity-window applies to the replay environments (ucy, sdd, replay), not --env {}",
+                a.env.name()
+            );
+        }
         let name = replay_label(a.env.name(), velocity_window);
         let read = |p: &PathBuf| -> Result<Self> {
             let s = suite::read_suite(p).with_context(|| format!("reading suite {}", p.display()))?;
@@ -168,5 +175,23 @@ impl EnvSource {
                 None => bail!("scenario {i} is past the end of {}", self.name()),
             },
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A velocity window is a replay setting: asked of a crowd it is an error that names the
+    /// flag, not a label that claims a smoothing that never happens.
+    #[test]
+    fn a_velocity_window_on_a_crowd_is_an_error() {
+        let args = |env, w| EnvArgs { env, suite: None, data: None, replay_velocity_window: w };
+        let e = EnvSource::from_args(&args(EnvKind::Sfm, 4)).unwrap_err().to_string();
+        assert!(e.contains("--replay-velocity-window") && e.contains("sfm"), "{e}");
+        assert!(EnvSource::from_args(&args(EnvKind::SfmNoisy, 2)).is_err());
+        assert_eq!(EnvSource::from_args(&args(EnvKind::Sfm, 1)).unwrap().name(), "sfm");
+        assert_eq!(replay_label("sdd", 1), "sdd");
+        assert_eq!(replay_label("sdd", 4), "sdd-vw4");
     }
 }
