@@ -107,6 +107,8 @@ pub enum ConfigError {
     CostMarginGain,
     /// The prediction margin's largest value must be finite and ≥ 0 (m).
     CostMarginMax,
+    /// The prediction margin's least speed must be finite and ≥ 0 (m/s).
+    CostMarginMinSpeed,
     /// Mode-selective MPPI needs at least one mode (K* ≥ 1).
     Modes,
     /// A shrinking horizon needs an episode of at least one step.
@@ -167,6 +169,7 @@ impl ConfigError {
             ConfigError::CostSpeedZone => "cost.speed_zone_m",
             ConfigError::CostMarginGain => "cost.prediction_margin_gain",
             ConfigError::CostMarginMax => "cost.prediction_margin_max_m",
+            ConfigError::CostMarginMinSpeed => "cost.prediction_margin_min_speed_mps",
             ConfigError::Modes => "refine.modes",
             ConfigError::EpisodeSteps => "horizon.episode_steps",
             ConfigError::ArrivalSpeed => "sampler.arrival_speed",
@@ -205,7 +208,8 @@ impl ConfigError {
             | ConfigError::CostSpeedWeight
             | ConfigError::CostSpeedLimit
             | ConfigError::CostMarginGain
-            | ConfigError::CostMarginMax => "must be finite and not negative",
+            | ConfigError::CostMarginMax
+            | ConfigError::CostMarginMinSpeed => "must be finite and not negative",
             ConfigError::MppiSamples
             | ConfigError::MppiIterations
             | ConfigError::Modes

@@ -22,10 +22,11 @@
 //!
 //! An optional prediction margin widens the radius per human and step: human `i` at the end
 //! of control `t` (look-ahead `τ_t = (t+1)·dt`) counts with radius
-//! `r + min(m_max, k·s_i·τ_t)`, `s_i` its predicted speed (m/s) and `k` the gain. A
-//! constant-velocity prediction is worse the farther it looks and the faster the human goes,
-//! so the penalty keeps a margin that grows the same way. The reference has none (`k = 0`,
-//! and then the costs are the reference's bit for bit).
+//! `r + min(m_max, k·max(0, s_i − s_0)·τ_t)`, `s_i` its predicted speed (m/s), `k` the gain
+//! and `s_0` a speed below which a human gets no margin (0 by default: every moving human
+//! gets one). A constant-velocity prediction is worse the farther it looks and the faster
+//! the human goes, so the penalty keeps a margin that grows the same way. The reference has
+//! none (`k = 0`, and then the costs are the reference's bit for bit).
 //!
 //! Controls are clamped to the robot's limits before they are rolled out, and a non-finite
 //! control component becomes 0 there ([`crate::ControlLimits::clamp`]), so a NaN control
@@ -80,6 +81,11 @@ pub struct CostParams {
     pub prediction_margin_gain: f32,
     /// Largest prediction margin, metres.
     pub prediction_margin_max_m: f32,
+    /// Speed `s_0` (m/s, world frame) that a human's predicted speed must exceed before the
+    /// prediction margin applies; the margin grows with the excess, `k·max(0, s_i − s_0)·τ`.
+    /// 0 (the default) gives every moving human a margin; 2 leaves walkers (about 1.3 m/s)
+    /// without one and gives it to runners and cyclists.
+    pub prediction_margin_min_speed_mps: f32,
 }
 
 impl CostParams {
@@ -126,6 +132,7 @@ impl Default for CostParams {
             speed_towards_humans: false,
             prediction_margin_gain: 0.0,
             prediction_margin_max_m: 0.3,
+            prediction_margin_min_speed_mps: 0.0,
         }
     }
 }
@@ -154,8 +161,8 @@ pub fn proximity_capped(d: f32, beta: f32, radius: f32, cap: f32) -> f32 {
 impl CostParams {
     /// Checks every field: the weights finite and ≥ 0, β finite and positive, the radius
     /// finite and ≥ 0, the decay γ in [0, 1], the cap finite and ≥ 1, the speed limit finite
-    /// and ≥ 0, the speed zone ≥ 0 (infinite allowed), the margin's gain and largest value
-    /// finite and ≥ 0.
+    /// and ≥ 0, the speed zone ≥ 0 (infinite allowed), the margin's gain, largest value and
+    /// least speed finite and ≥ 0.
     ///
     /// # Errors
     /// The first field out of range.
@@ -192,6 +199,10 @@ impl CostParams {
         if !(self.prediction_margin_max_m.is_finite() && self.prediction_margin_max_m >= 0.0) {
             return Err(ConfigError::CostMarginMax);
         }
+        let s0 = self.prediction_margin_min_speed_mps;
+        if !(s0.is_finite() && s0 >= 0.0) {
+            return Err(ConfigError::CostMarginMinSpeed);
+        }
         Ok(())
     }
 
@@ -220,12 +231,16 @@ impl CostParams {
     }
 
     /// The proximity radius of human `i` at the end of control `t`, metres: `radius_m` plus
-    /// the prediction margin `min(m_max, k·s_i·(t+1)·dt)`. The speed `s_i` is the
-    /// prediction's ([`Prediction::speed`]: its displacement over the first step, `0` with one
-    /// step predicted), computed once per prediction; a non-finite one gives the largest margin.
+    /// the prediction margin `min(m_max, k·max(0, s_i − s_0)·(t+1)·dt)`. The speed `s_i` is
+    /// the prediction's ([`Prediction::speed`]: its displacement over the first step, `0` with
+    /// one step predicted), computed once per prediction; a non-finite one gives the largest
+    /// margin. With `s_0 = 0` the excess is `s_i` itself, bit for bit.
     #[inline]
     fn margin_radius<const N: usize, const H: usize>(&self, pred: &Prediction<N, H>, t: usize, i: usize) -> f32 {
-        let m = self.prediction_margin_gain * pred.speed(i) * ((t + 1) as f32 * crate::DT);
+        let excess = pred.speed(i) - self.prediction_margin_min_speed_mps;
+        // Not `max(0.0)`: that would turn a NaN speed into no margin instead of the largest.
+        let excess = if excess < 0.0 { 0.0 } else { excess };
+        let m = self.prediction_margin_gain * excess * ((t + 1) as f32 * crate::DT);
         // `min` of NaN is the other operand: a NaN speed takes the largest margin.
         self.radius_m + if m.is_nan() { self.prediction_margin_max_m } else { m.min(self.prediction_margin_max_m) }
     }
@@ -791,6 +806,7 @@ mod tests {
                 // Cases 1, 3, 4 and 5 widen the radius with the prediction margin.
                 prediction_margin_gain: [0.0, 0.3, 0.0, 0.5, 1.0, 0.2][case],
                 prediction_margin_max_m: [0.3, 0.3, 0.3, 0.1, 2.0, 0.25][case],
+                prediction_margin_min_speed_mps: [0.0, 0.0, 0.0, 0.4, 0.0, 0.6][case],
                 ..CostParams::default()
             };
             for kind in [RobotKind::Unicycle, RobotKind::DoubleIntegrator, RobotKind::SingleIntegrator] {
@@ -867,10 +883,54 @@ mod tests {
             (CostParams { prediction_margin_gain: f32::INFINITY, ..base }, ConfigError::CostMarginGain),
             (CostParams { prediction_margin_max_m: -0.1, ..base }, ConfigError::CostMarginMax),
             (CostParams { prediction_margin_max_m: f32::INFINITY, ..base }, ConfigError::CostMarginMax),
+            (CostParams { prediction_margin_min_speed_mps: -0.5, ..base }, ConfigError::CostMarginMinSpeed),
+            (CostParams { prediction_margin_min_speed_mps: f32::NAN, ..base }, ConfigError::CostMarginMinSpeed),
+            (CostParams { prediction_margin_min_speed_mps: f32::INFINITY, ..base }, ConfigError::CostMarginMinSpeed),
         ] {
             assert_eq!(bad.validate(), Err(err));
         }
         assert_eq!(on.validate(), Ok(()));
+    }
+
+    /// With a least speed `s_0`, the margin grows with the excess `max(0, s_i − s_0)`: a walker
+    /// below it keeps the plain radius (its costs the margin-free ones, bit for bit), a
+    /// cyclist above it gets `k·(s_i − s_0)·τ`; `s_0 = 0` is the plain margin, bit for bit.
+    #[test]
+    fn the_prediction_margin_spares_humans_slower_than_its_least_speed() {
+        // A walker at 1.2 m/s from (0, 1), a cyclist at 4 m/s from (0, -2), both along +x.
+        let humans = [
+            Human::new(Vec2::new(0.0, 1.0), Vec2::new(1.2, 0.0)),
+            Human::new(Vec2::new(0.0, -2.0), Vec2::new(4.0, 0.0)),
+        ];
+        let obs = Observation { robot: RobotState::AT_REST_ORIGIN, goal: Vec2::new(3.0, 0.0), humans: &humans };
+        let pred = Prediction::<4, 40>::from_scene(&crate::Scene::<4>::from_observation(&obs).unwrap());
+        let base = CostParams { proximity_cap: 1e4, ..CostParams::default() };
+        let plain = CostParams { prediction_margin_gain: 0.15, prediction_margin_max_m: 0.3, ..base };
+        let fast = CostParams { prediction_margin_min_speed_mps: 2.0, ..plain };
+        assert_eq!(fast.validate(), Ok(()));
+        for t in [0usize, 3, 9, 19, 39] {
+            let tau = (t + 1) as f32 * 0.1;
+            assert_eq!(fast.margin_radius(&pred, t, 0), 0.5, "t {t}: the walker has no margin");
+            let want = 0.5 + (0.15 * (pred.speed(1) - 2.0) * tau).min(0.3);
+            let r = fast.margin_radius(&pred, t, 1);
+            assert!((r - want).abs() < 1e-5, "t {t}: the cyclist's radius {r} vs {want}");
+            assert!(r > 0.5, "t {t}: the cyclist has a margin");
+            assert!(plain.margin_radius(&pred, t, 0) > 0.5, "t {t}: without s_0 the walker has one");
+            let (xs, ys) = pred.at(t);
+            let beside_walker = Vec2::new(xs[0], ys[0] + 0.55);
+            assert_eq!(
+                fast.crowd_proximity(&pred, t, beside_walker).to_bits(),
+                base.crowd_proximity(&pred, t, beside_walker).to_bits(),
+                "t {t}: beside the walker the costs are the margin-free ones"
+            );
+        }
+        // Just under the walker's speed, the margin is the excess's: k·(1.2 − 1.0)·τ.
+        let slow = CostParams { prediction_margin_min_speed_mps: 1.0, ..plain };
+        for t in [0usize, 9, 39] {
+            let want = 0.5 + 0.15 * (pred.speed(0) - 1.0) * (t + 1) as f32 * 0.1;
+            let r = slow.margin_radius(&pred, t, 0);
+            assert!((r - want).abs() < 1e-5 && r > 0.5, "t {t}: {r} vs {want}");
+        }
     }
 
     /// The skipping sum equals, bit for bit, the plain sum over every human within reach,

@@ -489,6 +489,11 @@ impl Settings {
                 // Only when on, so that every configuration without it keeps its text and hash.
                 prediction_margin_gain: margin.map(|c| c.prediction_margin_gain),
                 prediction_margin_max_m: margin.map(|c| c.prediction_margin_max_m),
+                // Only when set, so that the margin's configurations from before the key keep
+                // their text and hash.
+                prediction_margin_min_speed_mps: margin
+                    .map(|c| c.prediction_margin_min_speed_mps)
+                    .filter(|s0| *s0 > 0.0),
             }),
             // Only when on, so that the resolved text (and the sweep's run keys) of every
             // configuration without a filter stays what it was before the filter existed.

@@ -347,6 +347,9 @@ pub struct CostKeys {
     pub prediction_margin_gain: Option<f32>,
     /// Largest prediction margin, metres (0.3).
     pub prediction_margin_max_m: Option<f32>,
+    /// Predicted speed (m/s) a human must exceed before the margin applies; the margin then
+    /// grows with the excess, `k·max(0, s_i − s_0)·τ` (0: every moving human).
+    pub prediction_margin_min_speed_mps: Option<f32>,
 }
 
 /// `[safety]`: the last-resort safety filter ([`flowmppi_core::safety`]).
@@ -659,6 +662,7 @@ impl Layer {
             set(&mut p.speed_towards_humans, c.speed_towards_humans);
             set(&mut p.prediction_margin_gain, c.prediction_margin_gain);
             set(&mut p.prediction_margin_max_m, c.prediction_margin_max_m);
+            set(&mut p.prediction_margin_min_speed_mps, c.prediction_margin_min_speed_mps);
         }
         if let Some(a) = &self.anytime {
             let p = &mut s.anytime;

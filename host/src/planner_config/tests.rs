@@ -174,6 +174,7 @@ fn invalid_values_name_the_key_and_its_invariant() {
         ("[cost]\nspeed_zone_m = -1.0", "cost.speed_zone_m"),
         ("[cost]\nprediction_margin_gain = -0.5", "cost.prediction_margin_gain"),
         ("[cost]\nprediction_margin_max_m = inf", "cost.prediction_margin_max_m"),
+        ("[cost]\nprediction_margin_min_speed_mps = -1", "cost.prediction_margin_min_speed_mps"),
         ("[horizon]\nepisode_steps = 0", "horizon.episode_steps"),
         ("[warm]\ntau = 1.0", "warm.tau"),
         ("[warm]\ntau = 0.5\n[sampler]\nwarm_schedule = [0.5, 1.0]", "warm.tau"),
@@ -398,6 +399,15 @@ fn prediction_margin_keys_reach_every_planners_cost_and_the_resolved_text_only_w
             );
             let back = PlannerConfig::parse("resolved", &text).unwrap();
             assert_eq!(back.settings(planner, kind).unwrap().cost, c);
+            // The least speed is written only when set, so that the margin's configurations
+            // from before the key keep their hashes; set, it reaches the cost and reads back.
+            assert!(!text.contains("prediction_margin_min_speed_mps"), "{text}");
+            let fast = on.with_set("cost.prediction_margin_min_speed_mps=2").unwrap();
+            let cf = fast.settings(planner, kind).unwrap().cost;
+            assert_eq!(cf.prediction_margin_min_speed_mps, 2.0, "{planner} {kind:?}");
+            let text = fast.resolved_toml(planner, kind).unwrap();
+            assert!(text.contains("prediction_margin_min_speed_mps = 2.0"), "{text}");
+            assert_eq!(PlannerConfig::parse("resolved", &text).unwrap().settings(planner, kind).unwrap().cost, cf);
             // Off (the reference): the resolved text, and so every run key and hash, is what
             // it was before the margin existed.
             let off = base.resolved_toml(planner, kind).unwrap();
