@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # README.md's plan: CFM-MPPI* (built-in default), both robots. Set 1 runs shipped, A and B on
 # sfm, sfm-noisy 38000-38299 and sdd-off075; set 2 runs shipped and the variant that set 1
-# chose per robot (rule.py --chosen ROBOT) on sfm, sfm-noisy 39000-39299 and sdd-entry-off025.
+# chose per robot (rule.sh --chosen ROBOT) on sfm, sfm-noisy 39000-39299 and sdd-entry-off025.
 # Resumable (the sweeps reuse runs/).
 # Usage: results/2026-12-22-margin/run.sh BIN SET   (SET = 1 or 2)
 set -euo pipefail
@@ -20,7 +20,7 @@ for D in double-integrator unicycle; do
     V=(--variant "" --variant "cost.prediction_margin_gain=0.15" --variant "cost.prediction_margin_gain=0.3")
   else
     K=39000 S=sdd-entry-off025
-    C=$(python3 "$O/rule.py" --chosen "$D")
+    C=$(bash "$O/rule.sh" --chosen "$D")
     [ -n "$C" ] || { echo "$D: nothing chosen on set 1, set 2 not run"; continue; }
     V=(--variant "" --variant "$C")
   fi

@@ -8,7 +8,8 @@ mean reach m).
    nothing lands for that robot and set 2 is not run for it.
 2. Set 2: the chosen variant lands if its pooled collisions are ≤ shipped's and its Σ is
    lower, and its crowd cells keep issue 15's bounds (sfm: collision ≤ 1.0 %, sfm-noisy:
-   ≤ 2.0 %, both mean reach ≤ 0.5 m).
+   ≤ 2.0 %, both mean reach ≤ 0.5 m); `--no-crowd-bounds` drops that last condition (the
+   rule as 2026-12-22-margin/ pre-registered it, before its amendment).
 
 Sweep folders are DIR/ROBOT-CELL (each with a points.csv, one row per variant and env).
 
@@ -32,6 +33,7 @@ ap.add_argument("--set1", required=True)
 ap.add_argument("--set2", required=True)
 ap.add_argument("--variants", nargs="+", required=True)
 ap.add_argument("--chosen")
+ap.add_argument("--no-crowd-bounds", action="store_true")
 a = ap.parse_args()
 SETS = {1: a.set1.split(","), 2: a.set2.split(",")}
 
@@ -108,6 +110,7 @@ for robot in ROBOTS:
         print(f"{robot}: set 2 pending\n")
         continue
     print(f"{robot} set 2 shipped: {s[2]}; collisions {s[0]}, Σ {s[1]:.2f}")
-    print(f"{robot} set 2 {c}: {b[2]}; collisions {b[0]}, Σ {b[1]:.2f}, crowd bounds {'kept' if b[3] else 'BROKEN'}")
-    lands = b[0] <= s[0] and b[1] < s[1] and b[3]
+    bounds = "" if a.no_crowd_bounds else f", crowd bounds {'kept' if b[3] else 'BROKEN'}"
+    print(f"{robot} set 2 {c}: {b[2]}; collisions {b[0]}, Σ {b[1]:.2f}{bounds}")
+    lands = b[0] <= s[0] and b[1] < s[1] and (b[3] or a.no_crowd_bounds)
     print(f"{robot}: {c} {'lands' if lands else 'does not land'}\n")
