@@ -15,20 +15,14 @@ mkdir -p "$O/suites"
 suite() { [ -f "$O/suites/$1.suite" ] || "$BIN" data build-suite "${@:2}" --out "$O/suites/$1.suite"; }
 if [ "$SET" = 1 ]; then
   suite sdd-off0625 --env sdd --pick-offset 0.625
-  K=51000 S=(sdd-off0625)
-  V=(--variant "" --variant "guidance.alpha=0.5" --variant "guidance.alpha=0.7")
+  K=51000 S=sdd-off0625 V=("" "guidance.alpha=0.5" "guidance.alpha=0.7")
 else
   suite sdd-entry-off0875 --env sdd --min-path-clearance 0.5 --min-entry-clearance 1 --pick-offset 0.875
   suite ucy-off01875 --env ucy --pick-offset 0.1875
-  K=52000 S=(sdd-entry-off0875 ucy-off01875)
+  K=52000 S=sdd-entry-off0875,ucy-off01875
   C=$("${RULE[@]}" --chosen "$D")
   [ -n "$C" ] || { echo "$D: nothing chosen on set 1, set 2 not run"; "${RULE[@]}" | tee "$O/rule.txt"; exit 0; }
-  V=(--variant "" --variant "$C")
+  V=("" "$C")
 fi
-"$BIN" sweep --env sfm,sfm-noisy --planner cfm-mppi-star --dynamics "$D" --scenarios 300 \
-  --seed-offset "$K" "${V[@]}" --threads 2 --out "$O/$D-$K"
-for s in "${S[@]}"; do
-  "$BIN" sweep --env "$s=$O/suites/$s.suite" --planner cfm-mppi-star --dynamics "$D" \
-    --scenarios 300 "${V[@]}" --threads 2 --out "$O/$D-$s"
-done
+results/tools/sweep_set.sh "$BIN" "$O" "$D" "$K" "$S" "${V[@]}"
 "${RULE[@]}" | tee "$O/rule.txt"

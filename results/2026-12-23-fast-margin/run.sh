@@ -20,19 +20,13 @@ suite sdd-entry-off0375 --env sdd --min-path-clearance 0.5 --min-entry-clearance
 suite ucy-off00625 --env ucy --pick-offset 0.0625
 for D in double-integrator unicycle; do
   if [ "$SET" = 1 ]; then
-    K=49000 S=(sdd-off0125)
-    V=(--variant "" --variant "$F1" --variant "$F2")
+    K=49000 S=sdd-off0125 V=("" "$F1" "$F2")
   else
-    K=50000 S=(sdd-entry-off0375 ucy-off00625)
+    K=50000 S=sdd-entry-off0375,ucy-off00625
     C=$("${RULE[@]}" --chosen "$D")
     [ -n "$C" ] || { echo "$D: nothing chosen on set 1, set 2 not run"; continue; }
-    V=(--variant "" --variant "$C")
+    V=("" "$C")
   fi
-  "$BIN" sweep --env sfm,sfm-noisy --planner cfm-mppi-star --dynamics "$D" --scenarios 300 \
-    --seed-offset "$K" "${V[@]}" --threads 2 --out "$O/$D-$K"
-  for s in "${S[@]}"; do
-    "$BIN" sweep --env "$s=$O/suites/$s.suite" --planner cfm-mppi-star --dynamics "$D" \
-      --scenarios 300 "${V[@]}" --threads 2 --out "$O/$D-$s"
-  done
+  results/tools/sweep_set.sh "$BIN" "$O" "$D" "$K" "$S" "${V[@]}"
 done
 "${RULE[@]}" | tee "$O/rule.txt"
