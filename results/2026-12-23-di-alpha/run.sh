@@ -9,7 +9,7 @@ BIN=$(realpath "$1")
 SET=$2
 O=results/2026-12-23-di-alpha
 D=double-integrator
-RULE=(python3 results/tools/pooled_rule.py "$O" --set1 51000,sdd-off0625
+RULE=(python3 results/tools/pooled_rule.py "$O" --robots "$D" --set1 51000,sdd-off0625
   --set2 52000,sdd-entry-off0875,ucy-off01875 --variants "guidance.alpha=0.5" "guidance.alpha=0.7")
 mkdir -p "$O/suites"
 suite() { [ -f "$O/suites/$1.suite" ] || "$BIN" data build-suite "${@:2}" --out "$O/suites/$1.suite"; }

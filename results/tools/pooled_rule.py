@@ -14,8 +14,8 @@ mean reach m).
 Sweep folders are DIR/ROBOT-CELL (each with a points.csv, one row per variant and env).
 
 usage:
-  pooled_rule.py DIR --set1 CELL,CELL --set2 CELL,CELL --variants V1 V2 ...
-      print every verdict
+  pooled_rule.py DIR --set1 CELL,CELL --set2 CELL,CELL --variants V1 V2 ... [--robots R,R]
+      print every verdict (for both robots unless --robots names fewer)
   pooled_rule.py DIR --set1 ... --set2 ... --variants ... --chosen ROBOT
       print set 1's chosen variant for ROBOT (empty: none)
 """
@@ -24,7 +24,6 @@ import csv
 import os
 import sys
 
-ROBOTS = ["double-integrator", "unicycle"]
 BOUNDS = {"sfm": (1.0, 0.5), "sfm-noisy": (2.0, 0.5)}
 
 ap = argparse.ArgumentParser()
@@ -34,6 +33,7 @@ ap.add_argument("--set2", required=True)
 ap.add_argument("--variants", nargs="+", required=True)
 ap.add_argument("--chosen")
 ap.add_argument("--no-crowd-bounds", action="store_true")
+ap.add_argument("--robots", default="double-integrator,unicycle", help="robots the check runs")
 a = ap.parse_args()
 SETS = {1: a.set1.split(","), 2: a.set2.split(",")}
 
@@ -95,7 +95,7 @@ if a.chosen:
     print(c)
     sys.exit(0)
 
-for robot in ROBOTS:
+for robot in a.robots.split(","):
     c = chosen(robot, verbose=True)
     if c is None:
         print(f"{robot}: set 1 pending\n")
