@@ -6,10 +6,5 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 BIN=$(realpath "${1:-target/release/flowmppi}")
 OUT=results/2026-12-22-mcu-guided-steps
-for set in 41000 42000; do
-  "$BIN" sweep --planner-config configs/mcu.toml --planner cfm-mppi-star --dynamics unicycle \
-    --env sfm,sfm-noisy --scenarios 300 --seed-offset "$set" --threads 2 \
-    --variant "" --variant "sampler.flow_guided_steps=3" --variant "sampler.flow_guided_steps=2" \
-    --variant "sampler.flow_guided_steps=1" \
-    --title "cfm-mcu, unicycle, guided flow steps, scenes $set" --out "$OUT/set-$set"
-done
+results/tools/mcu_unicycle_sets.sh "$BIN" "$OUT" "cfm-mcu, unicycle, guided flow steps" 41000,42000 \
+  "" "sampler.flow_guided_steps=3" "sampler.flow_guided_steps=2" "sampler.flow_guided_steps=1"

@@ -8,11 +8,6 @@ cd "$(dirname "$0")/../.."
 BIN=$(realpath "${1:-target/release/flowmppi}")
 OUT=results/2026-12-22-mcu-reach2
 P=planner.cfm-mppi-star.robot.unicycle
-for set in 47000 48000; do
-  "$BIN" sweep --planner-config configs/mcu.toml --planner cfm-mppi-star --dynamics unicycle \
-    --env sfm,sfm-noisy --scenarios 300 --seed-offset "$set" --threads 2 \
-    --variant "" \
-    --variant "$P.cost.goal_weight=2.4;$P.cost.terminal_weight=2.4" \
-    --variant "$P.sampler.warm_schedule=[0.8, 0.87, 0.93, 0.97, 1.0]" \
-    --title "cfm-mcu, unicycle, reach levers on the pair, scenes $set" --out "$OUT/set-$set"
-done
+results/tools/mcu_unicycle_sets.sh "$BIN" "$OUT" "cfm-mcu, unicycle, reach levers on the pair" 47000,48000 \
+  "" "$P.cost.goal_weight=2.4;$P.cost.terminal_weight=2.4" \
+  "$P.sampler.warm_schedule=[0.8, 0.87, 0.93, 0.97, 1.0]"

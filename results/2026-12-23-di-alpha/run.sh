@@ -8,21 +8,13 @@ cd "$(dirname "$0")/../.."
 BIN=$(realpath "$1")
 SET=$2
 O=results/2026-12-23-di-alpha
-D=double-integrator
-RULE=(python3 results/tools/pooled_rule.py "$O" --robots "$D" --set1 51000,sdd-off0625
-  --set2 52000,sdd-entry-off0875,ucy-off01875 --variants "guidance.alpha=0.5" "guidance.alpha=0.7")
 mkdir -p "$O/suites"
 suite() { [ -f "$O/suites/$1.suite" ] || "$BIN" data build-suite "${@:2}" --out "$O/suites/$1.suite"; }
 if [ "$SET" = 1 ]; then
   suite sdd-off0625 --env sdd --pick-offset 0.625
-  K=51000 S=sdd-off0625 V=("" "guidance.alpha=0.5" "guidance.alpha=0.7")
 else
   suite sdd-entry-off0875 --env sdd --min-path-clearance 0.5 --min-entry-clearance 1 --pick-offset 0.875
   suite ucy-off01875 --env ucy --pick-offset 0.1875
-  K=52000 S=sdd-entry-off0875,ucy-off01875
-  C=$("${RULE[@]}" --chosen "$D")
-  [ -n "$C" ] || { echo "$D: nothing chosen on set 1, set 2 not run"; "${RULE[@]}" | tee "$O/rule.txt"; exit 0; }
-  V=("" "$C")
 fi
-results/tools/sweep_set.sh "$BIN" "$O" "$D" "$K" "$S" "${V[@]}"
-"${RULE[@]}" | tee "$O/rule.txt"
+results/tools/two_set_check.sh "$BIN" "$O" "$SET" double-integrator \
+  51000 sdd-off0625 52000 sdd-entry-off0875,ucy-off01875 "guidance.alpha=0.5" "guidance.alpha=0.7"

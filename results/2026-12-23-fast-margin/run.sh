@@ -11,22 +11,10 @@ SET=$2
 O=results/2026-12-23-fast-margin
 F1="cost.prediction_margin_gain=0.15;cost.prediction_margin_min_speed_mps=2"
 F2="cost.prediction_margin_gain=0.3;cost.prediction_margin_min_speed_mps=2"
-RULE=(python3 results/tools/pooled_rule.py "$O" --set1 49000,sdd-off0125
-  --set2 50000,sdd-entry-off0375,ucy-off00625 --variants "$F1" "$F2")
 mkdir -p "$O/suites"
 suite() { [ -f "$O/suites/$1.suite" ] || "$BIN" data build-suite "${@:2}" --out "$O/suites/$1.suite"; }
 suite sdd-off0125 --env sdd --pick-offset 0.125
 suite sdd-entry-off0375 --env sdd --min-path-clearance 0.5 --min-entry-clearance 1 --pick-offset 0.375
 suite ucy-off00625 --env ucy --pick-offset 0.0625
-for D in double-integrator unicycle; do
-  if [ "$SET" = 1 ]; then
-    K=49000 S=sdd-off0125 V=("" "$F1" "$F2")
-  else
-    K=50000 S=sdd-entry-off0375,ucy-off00625
-    C=$("${RULE[@]}" --chosen "$D")
-    [ -n "$C" ] || { echo "$D: nothing chosen on set 1, set 2 not run"; continue; }
-    V=("" "$C")
-  fi
-  results/tools/sweep_set.sh "$BIN" "$O" "$D" "$K" "$S" "${V[@]}"
-done
-"${RULE[@]}" | tee "$O/rule.txt"
+results/tools/two_set_check.sh "$BIN" "$O" "$SET" double-integrator,unicycle \
+  49000 sdd-off0125 50000 sdd-entry-off0375,ucy-off00625 "$F1" "$F2"

@@ -8,14 +8,7 @@ cd "$(dirname "$0")/../.."
 BIN=$(realpath "${1:-target/release/flowmppi}")
 OUT=results/2026-12-23-mcu-refine
 P=planner.cfm-mppi-star.robot.unicycle.refine
-for set in 53000 54000; do
-  "$BIN" sweep --planner-config configs/mcu.toml --planner cfm-mppi-star --dynamics unicycle \
-    --env sfm,sfm-noisy --scenarios 300 --seed-offset "$set" --threads 2 \
-    --variant "" \
-    --variant "$P.samples=48" \
-    --variant "$P.samples=64" \
-    --variant "$P.iterations=2" \
-    --title "cfm-mcu, unicycle, MPPI refinement per mode, scenes $set" --out "$OUT/set-$set"
-done
+results/tools/mcu_unicycle_sets.sh "$BIN" "$OUT" "cfm-mcu, unicycle, MPPI refinement per mode" 53000,54000 \
+  "" "$P.samples=48" "$P.samples=64" "$P.iterations=2"
 python3 results/tools/two_set_rule.py "$OUT" 53000 54000 > "$OUT/rule.txt"
 cat "$OUT/rule.txt"
