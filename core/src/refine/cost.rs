@@ -36,6 +36,7 @@
 use crate::{
     ConfigError, LaneStates, RobotModel, RobotState, Vec2,
     math::lanes::{self, LANES, Lanes},
+    math::wide::F32x8,
     scene::Prediction,
 };
 
@@ -567,16 +568,36 @@ impl CostParams {
         let n = pred.humans().min(N);
         // Squared distances of every (human, lane) pair, and which humans some lane is near.
         let mut count = 0;
-        for i in 0..n {
-            let mut row_near = 0u32;
-            for l in 0..LANES {
-                let (dx, dy) = (px[l] - xs[i], py[l] - ys[i]);
-                let d = dx * dx + dy * dy;
-                d2[i][l] = d;
-                row_near |= (d < reach2) as u32;
+        if LANES.is_multiple_of(8) {
+            // Whole registers: the distances of eight lanes, and one mask for "any lane near".
+            let (pxc, _) = px.as_chunks::<8>();
+            let (pyc, _) = py.as_chunks::<8>();
+            let reach = F32x8::splat(reach2);
+            for i in 0..n {
+                let (qx, qy) = (F32x8::splat(xs[i]), F32x8::splat(ys[i]));
+                let (row, _) = d2[i].as_chunks_mut::<8>();
+                let mut near = 0u32;
+                for (k, r) in row.iter_mut().enumerate() {
+                    let (dx, dy) = (F32x8::from_array(&pxc[k]) - qx, F32x8::from_array(&pyc[k]) - qy);
+                    let d = dx * dx + dy * dy;
+                    *r = d.to_array();
+                    near |= d.lt_mask(reach);
+                }
+                near_rows[count] = i;
+                count += (near != 0) as usize;
             }
-            near_rows[count] = i;
-            count += row_near as usize;
+        } else {
+            for i in 0..n {
+                let mut row_near = 0u32;
+                for l in 0..LANES {
+                    let (dx, dy) = (px[l] - xs[i], py[l] - ys[i]);
+                    let d = dx * dx + dy * dy;
+                    d2[i][l] = d;
+                    row_near |= (d < reach2) as u32;
+                }
+                near_rows[count] = i;
+                count += row_near as usize;
+            }
         }
         // The exponentials of ROWS near humans at a time (independent chains overlap), summed
         // per lane in human order; out-of-reach lanes get argument 0 and add nothing.
@@ -593,10 +614,11 @@ impl CostParams {
             }
             let radius = |j: usize| if MARGIN { radii[j / LANES] } else { self.radius_m };
             let reach = |j: usize| if MARGIN { reaches[j / LANES] } else { reach2 };
-            let dd: [f32; ROWS * LANES] = core::array::from_fn(|j| match chunk.get(j / LANES) {
-                Some(&i) => d2[i][j % LANES],
-                None => f32::INFINITY,
-            });
+            // Whole rows copied (a short last chunk's missing rows are out of reach).
+            let mut dd = [f32::INFINITY; ROWS * LANES];
+            for (row, &i) in dd.chunks_exact_mut(LANES).zip(chunk) {
+                row.copy_from_slice(&d2[i]);
+            }
             let d = lanes::sqrtf(&dd);
             let arg: [f32; ROWS * LANES] =
                 core::array::from_fn(|j| if dd[j] < reach(j) { -self.beta * (d[j] - radius(j)) } else { 0.0 });

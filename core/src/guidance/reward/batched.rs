@@ -13,6 +13,7 @@ use crate::{
     Error, Vec2,
     math::lanes::{LANES, Lanes},
     math::lowest::LowestK,
+    math::wide::F32x8,
 };
 
 /// The CBF rewards of `u[l][..len]` for every lane `l`, and their gradients, written to
@@ -45,8 +46,9 @@ pub fn cbf_reward_grad_lanes<const N: usize>(
     Ok(cbf_lanes(scene, u, len, grad))
 }
 
-// The violation masks below hold one bit per lane.
-const _: () = assert!(LANES <= 32);
+// The violation masks below hold one bit per lane, and the lanes are whole `F32x8`s.
+const _: () = assert!(LANES <= 32 && (LANES == 1 || LANES.is_multiple_of(8)));
+const CHUNKS: usize = LANES / 8;
 
 fn cbf_lanes<const N: usize>(
     scene: &GuidanceScene<N>,
@@ -57,6 +59,7 @@ fn cbf_lanes<const N: usize>(
     let (dt, alpha) = (scene.dt, scene.alpha);
     let r2 = scene.radius * scene.radius;
     let two_alpha = 2.0 * alpha;
+    let (zero, two, r2v, alphav) = (F32x8::splat(0.0), F32x8::splat(2.0), F32x8::splat(r2), F32x8::splat(alpha));
     let (mut px, mut py) = ([scene.origin.x; LANES], [scene.origin.y; LANES]);
     let mut total = [0.0f32; LANES];
     // Prefix sums of ∂R_t/∂p_t over t < k, and finally S_total (module docs of `reward`).
@@ -75,23 +78,33 @@ fn cbf_lanes<const N: usize>(
         // for all lanes at once; only a human that some lane violates is offered (a scan of
         // every (lane, human) pair would cost more than the constraints themselves).
         worst.iter_mut().for_each(LowestK::clear);
+        let wide = |a: &Lanes| -> [F32x8; CHUNKS] {
+            let (chunks, _) = a.as_chunks::<8>();
+            core::array::from_fn(|k| F32x8::from_array(&chunks[k]))
+        };
+        let (pxv, pyv, uxv, uyv) = (wide(&px), wide(&py), wide(&ux), wide(&uy));
         for i in 0..scene.n {
             let (vx, vy) = (scene.vx[i], scene.vy[i]);
             let (qx, qy) = (scene.qx[i] + vx * tau, scene.qy[i] + vy * tau);
-            let mut c = [0.0f32; LANES];
+            let (qx, qy, vx, vy) = (F32x8::splat(qx), F32x8::splat(qy), F32x8::splat(vx), F32x8::splat(vy));
+            let mut c = [zero; CHUNKS];
             // Bit `l` set: lane `l` violates this human's constraint.
             let mut violated: u32 = 0;
-            for l in 0..LANES {
-                let (dx, dy) = (px[l] - qx, py[l] - qy);
-                let hv = dx * dx + dy * dy - r2;
-                let hdot = 2.0 * (dx * (ux[l] - vx) + dy * (uy[l] - vy));
-                c[l] = hdot + alpha * hv;
-                violated |= ((c[l] < 0.0) as u32) << l;
+            for k in 0..CHUNKS {
+                let (dx, dy) = (pxv[k] - qx, pyv[k] - qy);
+                let hv = dx * dx + dy * dy - r2v;
+                let hdot = two * (dx * (uxv[k] - vx) + dy * (uyv[k] - vy));
+                c[k] = hdot + alphav * hv;
+                violated |= c[k].lt_mask(zero) << (8 * k);
             }
+            if violated == 0 {
+                continue;
+            }
+            let c: [[f32; 8]; CHUNKS] = c.map(F32x8::to_array);
             // Only the violating lanes are visited (usually one or two of them).
             while violated != 0 {
                 let l = violated.trailing_zeros() as usize;
-                worst[l].offer(c[l], i);
+                worst[l].offer(c[l / 8][l % 8], i);
                 violated &= violated - 1;
             }
         }

@@ -1,0 +1,208 @@
+//! [`F32x8`]: eight `f32` lanes that are one 256-bit register where the target has AVX.
+//!
+//! The lane loops of the batched rewards and costs leave vectorisation to the compiler, and
+//! for loops that carry many values at once (the CBF constraint of one human across the
+//! lanes of a step) it splits the eight lanes into scalar and 128-bit pieces and spills them
+//! to the stack. This type states the vector operations. With AVX (`target_feature = "avx"`,
+//! the desktop builds of `.cargo/config.toml`) every operation is one instruction; elsewhere
+//! it is an array and a loop, the same code as before. Either way each operation is one
+//! correctly rounded IEEE-754 operation per lane (no fused multiply-add, the default
+//! rounding and no flush-to-zero), so the results are the same bits as scalar `f32` code on
+//! every target.
+
+use core::ops::{Add, Mul, Sub};
+
+/// Eight `f32` lanes.
+#[derive(Clone, Copy, Debug)]
+pub struct F32x8(imp::Repr);
+
+impl F32x8 {
+    /// Every lane `x`.
+    #[inline(always)]
+    pub fn splat(x: f32) -> Self {
+        Self(imp::splat(x))
+    }
+
+    /// The lanes of `a`, lane `l` = `a[l]`.
+    #[inline(always)]
+    pub fn from_array(a: &[f32; 8]) -> Self {
+        Self(imp::load(a))
+    }
+
+    /// The lanes as an array.
+    #[inline(always)]
+    pub fn to_array(self) -> [f32; 8] {
+        imp::store(self.0)
+    }
+
+    /// Bit `l` set where lane `l` of `self` is less than lane `l` of `other` (`false` where
+    /// either is NaN, as `<` on `f32`).
+    #[inline(always)]
+    pub fn lt_mask(self, other: Self) -> u32 {
+        imp::lt_mask(self.0, other.0)
+    }
+}
+
+impl Add for F32x8 {
+    type Output = Self;
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        Self(imp::add(self.0, o.0))
+    }
+}
+
+impl Sub for F32x8 {
+    type Output = Self;
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        Self(imp::sub(self.0, o.0))
+    }
+}
+
+impl Mul for F32x8 {
+    type Output = Self;
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        Self(imp::mul(self.0, o.0))
+    }
+}
+
+#[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+#[allow(unsafe_code)]
+mod imp {
+    use core::arch::x86_64::{
+        __m256, _CMP_LT_OQ, _mm256_add_ps, _mm256_cmp_ps, _mm256_loadu_ps, _mm256_movemask_ps, _mm256_mul_ps,
+        _mm256_set1_ps, _mm256_storeu_ps, _mm256_sub_ps,
+    };
+
+    pub type Repr = __m256;
+
+    // SAFETY (every `unsafe` below): this module is compiled only where the build enables
+    // AVX, so the CPU has the instructions; the loads and stores touch exactly the eight
+    // `f32` of their array, at any alignment.
+    #[inline(always)]
+    pub fn splat(x: f32) -> Repr {
+        unsafe { _mm256_set1_ps(x) }
+    }
+
+    #[inline(always)]
+    pub fn load(a: &[f32; 8]) -> Repr {
+        unsafe { _mm256_loadu_ps(a.as_ptr()) }
+    }
+
+    #[inline(always)]
+    pub fn store(v: Repr) -> [f32; 8] {
+        let mut out = [0.0f32; 8];
+        unsafe { _mm256_storeu_ps(out.as_mut_ptr(), v) };
+        out
+    }
+
+    #[inline(always)]
+    pub fn lt_mask(a: Repr, b: Repr) -> u32 {
+        // Ordered, quiet less-than: false where either lane is NaN, as `<`.
+        unsafe { _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LT_OQ>(a, b)) as u32 }
+    }
+
+    #[inline(always)]
+    pub fn add(a: Repr, b: Repr) -> Repr {
+        unsafe { _mm256_add_ps(a, b) }
+    }
+
+    #[inline(always)]
+    pub fn sub(a: Repr, b: Repr) -> Repr {
+        unsafe { _mm256_sub_ps(a, b) }
+    }
+
+    #[inline(always)]
+    pub fn mul(a: Repr, b: Repr) -> Repr {
+        unsafe { _mm256_mul_ps(a, b) }
+    }
+}
+
+#[cfg(not(all(target_arch = "x86_64", target_feature = "avx")))]
+mod imp {
+    pub type Repr = [f32; 8];
+
+    #[inline(always)]
+    pub fn splat(x: f32) -> Repr {
+        [x; 8]
+    }
+
+    #[inline(always)]
+    pub fn load(a: &[f32; 8]) -> Repr {
+        *a
+    }
+
+    #[inline(always)]
+    pub fn store(v: Repr) -> [f32; 8] {
+        v
+    }
+
+    #[inline(always)]
+    pub fn lt_mask(a: Repr, b: Repr) -> u32 {
+        let mut m = 0;
+        for l in 0..8 {
+            m |= ((a[l] < b[l]) as u32) << l;
+        }
+        m
+    }
+
+    #[inline(always)]
+    pub fn add(a: Repr, b: Repr) -> Repr {
+        core::array::from_fn(|l| a[l] + b[l])
+    }
+
+    #[inline(always)]
+    pub fn sub(a: Repr, b: Repr) -> Repr {
+        core::array::from_fn(|l| a[l] - b[l])
+    }
+
+    #[inline(always)]
+    pub fn mul(a: Repr, b: Repr) -> Repr {
+        core::array::from_fn(|l| a[l] * b[l])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every operation is the scalar one on each lane, bit for bit, including signed zeros,
+    /// subnormals, infinities and NaN (compared by value class: a NaN's payload may differ).
+    #[test]
+    fn lanes_are_scalar_ops() {
+        let vals = [
+            0.0f32,
+            -0.0,
+            1.5,
+            -2.25,
+            f32::MIN_POSITIVE / 3.0,
+            -f32::MIN_POSITIVE / 7.0,
+            f32::MAX,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            1e-30,
+            3.0e30,
+            0.1,
+            -7.77,
+            123.456,
+            f32::EPSILON,
+        ];
+        let same = |x: f32, y: f32| x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan());
+        for s in 0..vals.len() {
+            let a: [f32; 8] = core::array::from_fn(|l| vals[(s + l) % vals.len()]);
+            let b: [f32; 8] = core::array::from_fn(|l| vals[(3 * s + 5 * l + 1) % vals.len()]);
+            let (va, vb) = (F32x8::from_array(&a), F32x8::from_array(&b));
+            let (sum, diff, prod) = ((va + vb).to_array(), (va - vb).to_array(), (va * vb).to_array());
+            let mask = va.lt_mask(vb);
+            for l in 0..8 {
+                assert!(same(sum[l], a[l] + b[l]), "{} + {}", a[l], b[l]);
+                assert!(same(diff[l], a[l] - b[l]), "{} - {}", a[l], b[l]);
+                assert!(same(prod[l], a[l] * b[l]), "{} * {}", a[l], b[l]);
+                assert_eq!((mask >> l) & 1 == 1, a[l] < b[l], "{} < {}", a[l], b[l]);
+            }
+            assert_eq!(F32x8::splat(vals[s]).to_array().map(f32::to_bits), [vals[s].to_bits(); 8]);
+        }
+    }
+}
