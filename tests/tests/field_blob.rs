@@ -250,9 +250,9 @@ fn the_shipped_model_sizes_are_known_at_compile_time() {
     let Field::Transformer(tf) = &t else { panic!("tf-d32 is a transformer") };
     assert_eq!(t.scratch_len(80), tf.hparams().scratch_len(80));
     // The microcontroller planner's scratch, derived from the field's sample group: the sizes
-    // its docs and memory-budget.md give (8 Ki floats on the M7; 16 Ki with AVX-512's 16-wide
-    // group).
-    let want = if cfg!(target_feature = "avx512f") { 16384 } else { 8192 };
+    // its docs and memory-budget.md give (8 Ki floats on the M7; 16 Ki where AVX or AVX-512
+    // evaluates 16 samples together).
+    let want = if cfg!(any(target_feature = "avx512f", target_feature = "avx")) { 16384 } else { 8192 };
     assert_eq!(flowmppi_core::planner::MCU_FIELD_SCRATCH, want);
 }
 

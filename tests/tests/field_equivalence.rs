@@ -36,7 +36,7 @@ fn check(arch: Arch, name: &str) {
     let mut worst = 0.0f32;
     let mut worst8 = 0.0f32;
     for (k, (len, b, tau)) in
-        [(80, 11, 0.0), (80, 2, 0.93), (37, 9, 0.5), (10, 17, 0.98), (1, 3, 1.0)].into_iter().enumerate()
+        [(80, 11, 0.0), (80, 2, 0.93), (37, 9, 0.5), (10, 17, 0.98), (1, 3, 1.0), (24, 27, 0.7)].into_iter().enumerate()
     {
         let (z, goal) = inputs(len, b, 100 + k as u64);
         let reference = candle_eval(&arch, &net, &z, len, goal, tau).unwrap();
@@ -44,13 +44,15 @@ fn check(arch: Arch, name: &str) {
         let e = rel_err(&ours, &reference);
         worst = worst.max(e);
         assert!(e <= 1e-5, "{name} L={len} τ={tau}: core f32 vs candle relative error {e:e}");
-        // The batch form (groups of samples plus a remainder) equals one-by-one evaluation bit
-        // for bit.
+        // The batch form (groups of 8 or 16 samples, groups of 8, then single samples: 27 is
+        // all three where a group is 16) equals one-by-one evaluation bit for bit, f32 and int8.
+        let q = core_eval(&i8m, &z, len, goal, tau);
         for (s, chunk) in z.chunks_exact(len).enumerate() {
             let one = core_eval(&f32m, chunk, len, goal, tau);
             assert_eq!(one, ours[s * len..(s + 1) * len], "{name}: batch vs single");
+            let one8 = core_eval(&i8m, chunk, len, goal, tau);
+            assert_eq!(one8, q[s * len..(s + 1) * len], "{name}: int8 batch vs single");
         }
-        let q = core_eval(&i8m, &z, len, goal, tau);
         let e8 = rel_err(&q, &reference);
         worst8 = worst8.max(e8);
         assert!(e8 <= 0.08, "{name} L={len}: int8 vs f32 relative error {e8}");

@@ -200,7 +200,7 @@ pub type CfmMcu<'m> = CfmPlanner<Field<'m>, 16, 40, HORIZON, 4, MCU_FIELD_SCRATC
 /// Field scratch of [`CfmMcu`] in `f32` words: room for [`MLP_H128`] at the full horizon,
 /// rounded up to a power of two. It follows the field's sample group
 /// (the MLP kernel's `GROUP`): 8192 (32 KiB) on the Cortex-M7 and wherever the field
-/// evaluates 8 samples together, 16384 where AVX-512 evaluates 16 together (a wider group
+/// evaluates 8 samples together, 16384 where AVX or AVX-512 evaluates 16 together (a wider group
 /// needs wider buffers, not other bits).
 pub const MCU_FIELD_SCRATCH: usize = MLP_H128.scratch_len(HORIZON).next_power_of_two();
 /// CFM-MPPI* in the paper configuration: 32 humans, 200 samples, 10 modes.

@@ -204,7 +204,7 @@ impl MlpHparams {
     /// Floats of scratch an evaluation at sequence length `len` needs (the planner's `W`
     /// must be at least this at `len = min(max_len, H)`): per-layer biases and gains,
     /// conditioning features, skip coefficients, then for a group of samples evaluated
-    /// together (8, or 16 with AVX-512) the input, two hidden buffers, the output and the
+    /// together (8, or 16 with AVX or AVX-512) the input, two hidden buffers, the output and the
     /// `int8` layers' packed `i16` inputs.
     pub const fn scratch_len(&self, len: usize) -> usize {
         let group = super::mlp::GROUP;

@@ -104,9 +104,11 @@ impl<'a> Mlp<'a> {
 
 /// Samples evaluated together: each weight is loaded once per group and multiplies the
 /// group's inputs as one vector (inputs and activations are stored sample-interleaved,
-/// `x[i·G + s]`). 16 with AVX-512 (one 512-bit register of `f32`), 8 elsewhere; a sample's
-/// result is the same bits for either.
-pub(crate) const GROUP: usize = if cfg!(target_feature = "avx512f") { 16 } else { 8 };
+/// `x[i·G + s]`). 16 with AVX-512 (one 512-bit register of `f32`) and with AVX (two 256-bit
+/// registers: 8 independent sums per block of rows instead of 4, which leaves the adders
+/// less idle), 8 elsewhere (the Cortex-M7's buffers); a sample's result is the same bits for
+/// any group.
+pub(crate) const GROUP: usize = if cfg!(any(target_feature = "avx512f", target_feature = "avx")) { 16 } else { 8 };
 
 /// Rows computed together (independent accumulators).
 const ROWS: usize = 4;
@@ -291,11 +293,20 @@ impl VelocityField for Mlp<'_> {
         let mut bufs = Bufs { cb, gn, sk, x, ha, hb, y, q };
         let n = batch * len;
         let (z, out) = (&z[..n], &mut out[..n]);
+        // Whole groups, then (where a group is wider than 8) groups of 8, then single samples:
+        // a single sample runs at a fraction of a group's speed, and 200 samples leave 8 after
+        // groups of 16.
         let groups = batch / GROUP;
-        let (zg, z1) = z.split_at(groups * GROUP * len);
-        let (og, o1) = out.split_at_mut(groups * GROUP * len);
+        let (zg, z8) = z.split_at(groups * GROUP * len);
+        let (og, o8) = out.split_at_mut(groups * GROUP * len);
         for (zs, os) in zg.chunks_exact(GROUP * len).zip(og.chunks_exact_mut(GROUP * len)) {
             self.forward_group::<GROUP>(len, zs, os, &mut bufs);
+        }
+        let eights = if GROUP > 8 { z8.len() / (8 * len) } else { 0 };
+        let (z8, z1) = z8.split_at(eights * 8 * len);
+        let (o8, o1) = o8.split_at_mut(eights * 8 * len);
+        for (zs, os) in z8.chunks_exact(8 * len).zip(o8.chunks_exact_mut(8 * len)) {
+            self.forward_group::<8>(len, zs, os, &mut bufs);
         }
         for (zs, os) in z1.chunks_exact(len).zip(o1.chunks_exact_mut(len)) {
             self.forward_group::<1>(len, zs, os, &mut bufs);
