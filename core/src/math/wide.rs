@@ -16,6 +16,18 @@ use core::ops::{Add, Mul, Sub};
 #[derive(Clone, Copy, Debug)]
 pub struct F32x8(imp::Repr);
 
+/// A per-lane condition of an [`F32x8`] comparison, for [`F32x8::select`].
+#[derive(Clone, Copy, Debug)]
+pub struct Mask8(imp::MaskRepr);
+
+impl Mask8 {
+    /// Bit `l` set where lane `l` holds.
+    #[inline(always)]
+    pub fn bits(self) -> u32 {
+        imp::mask_bits(self.0)
+    }
+}
+
 impl F32x8 {
     /// Every lane `x`.
     #[inline(always)]
@@ -39,7 +51,20 @@ impl F32x8 {
     /// either is NaN, as `<` on `f32`).
     #[inline(always)]
     pub fn lt_mask(self, other: Self) -> u32 {
-        imp::lt_mask(self.0, other.0)
+        self.lt(other).bits()
+    }
+
+    /// Lane `l` holds where lane `l` of `self` is less than lane `l` of `other` (not where
+    /// either is NaN).
+    #[inline(always)]
+    pub fn lt(self, other: Self) -> Mask8 {
+        Mask8(imp::lt(self.0, other.0))
+    }
+
+    /// Lane `l` of `self` where `m` holds in lane `l`, else lane `l` of `other`.
+    #[inline(always)]
+    pub fn select(m: Mask8, yes: Self, no: Self) -> Self {
+        Self(imp::select(m.0, yes.0, no.0))
     }
 }
 
@@ -71,11 +96,13 @@ impl Mul for F32x8 {
 #[allow(unsafe_code)]
 mod imp {
     use core::arch::x86_64::{
-        __m256, _CMP_LT_OQ, _mm256_add_ps, _mm256_cmp_ps, _mm256_loadu_ps, _mm256_movemask_ps, _mm256_mul_ps,
-        _mm256_set1_ps, _mm256_storeu_ps, _mm256_sub_ps,
+        __m256, _CMP_LT_OQ, _mm256_add_ps, _mm256_blendv_ps, _mm256_cmp_ps, _mm256_loadu_ps, _mm256_movemask_ps,
+        _mm256_mul_ps, _mm256_set1_ps, _mm256_storeu_ps, _mm256_sub_ps,
     };
 
     pub type Repr = __m256;
+    /// All ones in a lane that holds, zeros elsewhere.
+    pub type MaskRepr = __m256;
 
     // SAFETY (every `unsafe` below): this module is compiled only where the build enables
     // AVX, so the CPU has the instructions; the loads and stores touch exactly the eight
@@ -98,9 +125,20 @@ mod imp {
     }
 
     #[inline(always)]
-    pub fn lt_mask(a: Repr, b: Repr) -> u32 {
+    pub fn lt(a: Repr, b: Repr) -> MaskRepr {
         // Ordered, quiet less-than: false where either lane is NaN, as `<`.
-        unsafe { _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LT_OQ>(a, b)) as u32 }
+        unsafe { _mm256_cmp_ps::<_CMP_LT_OQ>(a, b) }
+    }
+
+    #[inline(always)]
+    pub fn mask_bits(m: MaskRepr) -> u32 {
+        unsafe { _mm256_movemask_ps(m) as u32 }
+    }
+
+    #[inline(always)]
+    pub fn select(m: MaskRepr, yes: Repr, no: Repr) -> Repr {
+        // Takes `yes` where the mask lane's sign bit is set (all ones).
+        unsafe { _mm256_blendv_ps(no, yes, m) }
     }
 
     #[inline(always)]
@@ -122,6 +160,7 @@ mod imp {
 #[cfg(not(all(target_arch = "x86_64", target_feature = "avx")))]
 mod imp {
     pub type Repr = [f32; 8];
+    pub type MaskRepr = [bool; 8];
 
     #[inline(always)]
     pub fn splat(x: f32) -> Repr {
@@ -139,12 +178,22 @@ mod imp {
     }
 
     #[inline(always)]
-    pub fn lt_mask(a: Repr, b: Repr) -> u32 {
-        let mut m = 0;
-        for l in 0..8 {
-            m |= ((a[l] < b[l]) as u32) << l;
+    pub fn lt(a: Repr, b: Repr) -> MaskRepr {
+        core::array::from_fn(|l| a[l] < b[l])
+    }
+
+    #[inline(always)]
+    pub fn mask_bits(m: MaskRepr) -> u32 {
+        let mut bits = 0;
+        for (l, &h) in m.iter().enumerate() {
+            bits |= (h as u32) << l;
         }
-        m
+        bits
+    }
+
+    #[inline(always)]
+    pub fn select(m: MaskRepr, yes: Repr, no: Repr) -> Repr {
+        core::array::from_fn(|l| if m[l] { yes[l] } else { no[l] })
     }
 
     #[inline(always)]
@@ -196,11 +245,14 @@ mod tests {
             let (va, vb) = (F32x8::from_array(&a), F32x8::from_array(&b));
             let (sum, diff, prod) = ((va + vb).to_array(), (va - vb).to_array(), (va * vb).to_array());
             let mask = va.lt_mask(vb);
+            let picked = F32x8::select(va.lt(vb), va, vb).to_array();
             for l in 0..8 {
                 assert!(same(sum[l], a[l] + b[l]), "{} + {}", a[l], b[l]);
                 assert!(same(diff[l], a[l] - b[l]), "{} - {}", a[l], b[l]);
                 assert!(same(prod[l], a[l] * b[l]), "{} * {}", a[l], b[l]);
                 assert_eq!((mask >> l) & 1 == 1, a[l] < b[l], "{} < {}", a[l], b[l]);
+                let want = if a[l] < b[l] { a[l] } else { b[l] };
+                assert_eq!(picked[l].to_bits(), want.to_bits(), "select({} < {})", a[l], b[l]);
             }
             assert_eq!(F32x8::splat(vals[s]).to_array().map(f32::to_bits), [vals[s].to_bits(); 8]);
         }

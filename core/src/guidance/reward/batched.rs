@@ -1,18 +1,19 @@
 //! The CBF reward and gradient of [`LANES`] sequences at once, bit for bit as
 //! [`cbf_reward_grad`](super::cbf_reward_grad) computes each one in `f32`.
 //!
-//! The sequences sit side by side in lanes, so the constraint values of one human at one
-//! step are one vector operation for all of them, and a human that no lane violates (about
-//! nine in ten in the simulated crowd) costs no scan at all. Every value is formed with the
-//! same operations in the same order as the scalar code, each lane offers its violated
-//! humans to its own [`LowestK`] in human order, and the sums run over the kept humans worst
-//! first, so each lane's results are those of the scalar call.
+//! The sequences sit side by side in lanes ([`F32x8`] registers), so the constraint values
+//! of one human at one step are a few vector operations for all of them, and a human that no
+//! lane violates (about nine in ten in the simulated crowd) costs nothing more. Every value is
+//! formed with the same operations in the same order as the scalar code; each lane's
+//! [`TOP_K`] most violated humans are kept in sorted slots across the lanes (a vector
+//! insertion that keeps what the scalar code's [`LowestK`](crate::math::lowest::LowestK)
+//! keeps: ascending, stable on ties, humans offered in order), and the sums run over the kept
+//! humans worst first, so each lane's results are those of the scalar call.
 
 use super::{GuidanceScene, TOP_K, check};
 use crate::{
     Error, Vec2,
     math::lanes::{LANES, Lanes},
-    math::lowest::LowestK,
     math::wide::F32x8,
 };
 
@@ -60,12 +61,12 @@ fn cbf_lanes<const N: usize>(
     let r2 = scene.radius * scene.radius;
     let two_alpha = 2.0 * alpha;
     let (zero, two, r2v, alphav) = (F32x8::splat(0.0), F32x8::splat(2.0), F32x8::splat(r2), F32x8::splat(alpha));
+    let two_alphav = F32x8::splat(two_alpha);
     let (mut px, mut py) = ([scene.origin.x; LANES], [scene.origin.y; LANES]);
     let mut total = [0.0f32; LANES];
     // Prefix sums of ∂R_t/∂p_t over t < k, and finally S_total (module docs of `reward`).
     let (mut prex, mut prey) = ([0.0f32; LANES], [0.0f32; LANES]);
-    // Cleared at every step, not rebuilt: filling the slots would cost more than the offers.
-    let mut worst = [LowestK::<f32, TOP_K>::new(0.0); LANES];
+    let inf = F32x8::splat(f32::INFINITY);
     for t in 0..len {
         let ux: Lanes = core::array::from_fn(|l| u[l][t].x);
         let uy: Lanes = core::array::from_fn(|l| u[l][t].y);
@@ -74,58 +75,82 @@ fn cbf_lanes<const N: usize>(
             py[l] += uy[l] * dt;
         }
         let tau = dt * (t + 1) as f32;
-        // The TOP_K most violated humans of each lane. Their constraint values are computed
-        // for all lanes at once; only a human that some lane violates is offered (a scan of
-        // every (lane, human) pair would cost more than the constraints themselves).
-        worst.iter_mut().for_each(LowestK::clear);
         let wide = |a: &Lanes| -> [F32x8; CHUNKS] {
             let (chunks, _) = a.as_chunks::<8>();
             core::array::from_fn(|k| F32x8::from_array(&chunks[k]))
         };
         let (pxv, pyv, uxv, uyv) = (wide(&px), wide(&py), wide(&ux), wide(&uy));
+        // The TOP_K most violated humans of each lane, as `LowestK` keeps them (ascending,
+        // stable on ties), for all lanes at once: slot `j` of every lane in `keys[j]`, +inf
+        // where a lane holds fewer, and the human's index (exact in `f32`) in `who[j]`. Only
+        // a human that some lane violates is inserted; a lane that does not violate it
+        // inserts +inf, which changes nothing.
+        let mut keys = [[inf; CHUNKS]; TOP_K];
+        let mut who = [[zero; CHUNKS]; TOP_K];
         for i in 0..scene.n {
             let (vx, vy) = (scene.vx[i], scene.vy[i]);
             let (qx, qy) = (scene.qx[i] + vx * tau, scene.qy[i] + vy * tau);
             let (qx, qy, vx, vy) = (F32x8::splat(qx), F32x8::splat(qy), F32x8::splat(vx), F32x8::splat(vy));
-            let mut c = [zero; CHUNKS];
-            // Bit `l` set: lane `l` violates this human's constraint.
-            let mut violated: u32 = 0;
+            let index = F32x8::splat(i as f32);
             for k in 0..CHUNKS {
                 let (dx, dy) = (pxv[k] - qx, pyv[k] - qy);
                 let hv = dx * dx + dy * dy - r2v;
                 let hdot = two * (dx * (uxv[k] - vx) + dy * (uyv[k] - vy));
-                c[k] = hdot + alphav * hv;
-                violated |= c[k].lt_mask(zero) << (8 * k);
-            }
-            if violated == 0 {
-                continue;
-            }
-            let c: [[f32; 8]; CHUNKS] = c.map(F32x8::to_array);
-            // Only the violating lanes are visited (usually one or two of them).
-            while violated != 0 {
-                let l = violated.trailing_zeros() as usize;
-                worst[l].offer(c[l / 8][l % 8], i);
-                violated &= violated - 1;
+                let c = hdot + alphav * hv;
+                let violated = c.lt(zero);
+                if violated.bits() == 0 {
+                    continue;
+                }
+                let c = F32x8::select(violated, c, inf);
+                // Insertion into the sorted slots from the back: slot j takes slot j − 1's
+                // entry where c is below it, else c where c is below slot j's.
+                for j in (1..TOP_K).rev() {
+                    let (before, here) = (c.lt(keys[j - 1][k]), c.lt(keys[j][k]));
+                    keys[j][k] = F32x8::select(before, keys[j - 1][k], F32x8::select(here, c, keys[j][k]));
+                    who[j][k] = F32x8::select(before, who[j - 1][k], F32x8::select(here, index, who[j][k]));
+                }
+                let first = c.lt(keys[0][k]);
+                keys[0][k] = F32x8::select(first, c, keys[0][k]);
+                who[0][k] = F32x8::select(first, index, who[0][k]);
             }
         }
-        // Rewards and gradients of the kept humans, worst first, lane by lane (as the scalar
-        // code forms them: `p − q` and `u − v` recomputed with the same operations).
-        for (l, g) in grad.iter_mut().enumerate() {
-            let (mut gux, mut guy, mut gpx, mut gpy) = (0.0f32, 0.0f32, 0.0f32, 0.0f32);
-            for (&(c, i), &w) in worst[l].as_slice().iter().zip(&scene.weights) {
-                let (vx, vy) = (scene.vx[i], scene.vy[i]);
-                let dx = px[l] - (scene.qx[i] + vx * tau);
-                let dy = py[l] - (scene.qy[i] + vy * tau);
-                let w2 = 2.0 * w;
-                total[l] += w * c;
-                gux += dx * w2;
-                guy += dy * w2;
-                gpx += ((ux[l] - vx) * 2.0 + dx * two_alpha) * w;
-                gpy += ((uy[l] - vy) * 2.0 + dy * two_alpha) * w;
+        // Rewards and gradients of the kept humans, worst first, as the scalar code forms
+        // them (`p − q` and `u − v` recomputed with the same operations). A lane without a
+        // human in slot j adds +0.0, which leaves its sums as they are (a sum that starts at
+        // +0.0 is never −0.0).
+        for k in 0..CHUNKS {
+            let mut tot = F32x8::from_array(&total.as_chunks::<8>().0[k]);
+            let (mut gux, mut guy, mut gpx, mut gpy) = (zero, zero, zero, zero);
+            for (j, &w) in scene.weights.iter().enumerate() {
+                let kept = keys[j][k].lt(inf);
+                if kept.bits() == 0 {
+                    // Slots fill from the front: none of the later ones holds anything.
+                    break;
+                }
+                let who = who[j][k].to_array();
+                let gather = |a: &[f32; N]| {
+                    F32x8::from_array(&core::array::from_fn(|l| a.get(who[l] as usize).copied().unwrap_or(0.0)))
+                };
+                let (vx, vy, qx, qy) = (gather(&scene.vx), gather(&scene.vy), gather(&scene.qx), gather(&scene.qy));
+                let tauv = F32x8::splat(tau);
+                let dx = pxv[k] - (qx + vx * tauv);
+                let dy = pyv[k] - (qy + vy * tauv);
+                let (wv, w2) = (F32x8::splat(w), F32x8::splat(2.0 * w));
+                let keep = |x: F32x8| F32x8::select(kept, x, zero);
+                tot = tot + keep(wv * keys[j][k]);
+                gux = gux + keep(dx * w2);
+                guy = guy + keep(dy * w2);
+                gpx = gpx + keep(((uxv[k] - vx) * two + dx * two_alphav) * wv);
+                gpy = gpy + keep(((uyv[k] - vy) * two + dy * two_alphav) * wv);
             }
-            g[t] = Vec2::new(gux - prex[l] * dt, guy - prey[l] * dt);
-            prex[l] += gpx;
-            prey[l] += gpy;
+            total.as_chunks_mut::<8>().0[k] = tot.to_array();
+            let (gux, guy, gpx, gpy) = (gux.to_array(), guy.to_array(), gpx.to_array(), gpy.to_array());
+            for s in 0..8 {
+                let l = 8 * k + s;
+                grad[l][t] = Vec2::new(gux[s] - prex[l] * dt, guy[s] - prey[l] * dt);
+                prex[l] += gpx[s];
+                prey[l] += gpy[s];
+            }
         }
     }
     for (l, g) in grad.iter_mut().enumerate() {
