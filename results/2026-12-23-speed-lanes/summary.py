@@ -1,10 +1,11 @@
 #!/usr/bin/env python3
 """Medians over rounds of each run's median and p90 step time (ms), per planner, robot and
-build, and new/old of the medians, from bench.txt (run.sh)."""
-import collections, pathlib, re, statistics
+build, and new/old of the medians, from bench.txt (run.sh) or the file named."""
+import collections, pathlib, re, statistics, sys
 
 rows = collections.defaultdict(list)
-for line in (pathlib.Path(__file__).parent / "bench.txt").read_text().splitlines():
+src = pathlib.Path(__file__).parent / (sys.argv[1] if len(sys.argv) > 1 else "bench.txt")
+for line in src.read_text().splitlines():
     f = dict(re.findall(r"(\w+)=(\S+)", line))
     rows[(f["planner"], f["dynamics"], f["build"])].append((float(f["step_ms_median"]), float(f["step_ms_p90"])))
 print("| planner | robot | old median (p90) | new median (p90) | new / old | rounds |")
