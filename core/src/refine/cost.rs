@@ -40,6 +40,9 @@ use crate::{
     scene::Prediction,
 };
 
+// The lane path's rows are whole `F32x8`s (`crowd_proximity_lanes_with`).
+const _: () = assert!(LANES == 1 || LANES.is_multiple_of(8));
+
 /// Weights and shape of the MPPI costs. [`Default`] gives the reference values.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CostParams {
@@ -568,36 +571,24 @@ impl CostParams {
         let n = pred.humans().min(N);
         // Squared distances of every (human, lane) pair, and which humans some lane is near.
         let mut count = 0;
-        if LANES.is_multiple_of(8) {
-            // Whole registers: the distances of eight lanes, and one mask for "any lane near".
-            let (pxc, _) = px.as_chunks::<8>();
-            let (pyc, _) = py.as_chunks::<8>();
-            let reach = F32x8::splat(reach2);
-            for i in 0..n {
-                let (qx, qy) = (F32x8::splat(xs[i]), F32x8::splat(ys[i]));
-                let (row, _) = d2[i].as_chunks_mut::<8>();
-                let mut near = 0u32;
-                for (k, r) in row.iter_mut().enumerate() {
-                    let (dx, dy) = (F32x8::from_array(&pxc[k]) - qx, F32x8::from_array(&pyc[k]) - qy);
-                    let d = dx * dx + dy * dy;
-                    *r = d.to_array();
-                    near |= d.lt_mask(reach);
-                }
-                near_rows[count] = i;
-                count += (near != 0) as usize;
+        // Whole registers (LANES is 8 or 16 here: with one lane `rollout_costs` takes the
+        // scalar path and never calls this): the distances of eight lanes, and one mask for
+        // "any lane near".
+        let (pxc, _) = px.as_chunks::<8>();
+        let (pyc, _) = py.as_chunks::<8>();
+        let reach = F32x8::splat(reach2);
+        for i in 0..n {
+            let (qx, qy) = (F32x8::splat(xs[i]), F32x8::splat(ys[i]));
+            let (row, _) = d2[i].as_chunks_mut::<8>();
+            let mut near = 0u32;
+            for (k, r) in row.iter_mut().enumerate() {
+                let (dx, dy) = (F32x8::from_array(&pxc[k]) - qx, F32x8::from_array(&pyc[k]) - qy);
+                let d = dx * dx + dy * dy;
+                *r = d.to_array();
+                near |= d.lt_mask(reach);
             }
-        } else {
-            for i in 0..n {
-                let mut row_near = 0u32;
-                for l in 0..LANES {
-                    let (dx, dy) = (px[l] - xs[i], py[l] - ys[i]);
-                    let d = dx * dx + dy * dy;
-                    d2[i][l] = d;
-                    row_near |= (d < reach2) as u32;
-                }
-                near_rows[count] = i;
-                count += row_near as usize;
-            }
+            near_rows[count] = i;
+            count += (near != 0) as usize;
         }
         // The exponentials of ROWS near humans at a time (independent chains overlap), summed
         // per lane in human order; out-of-reach lanes get argument 0 and add nothing.

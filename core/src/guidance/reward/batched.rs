@@ -80,6 +80,7 @@ fn cbf_lanes<const N: usize>(
             core::array::from_fn(|k| F32x8::from_array(&chunks[k]))
         };
         let (pxv, pyv, uxv, uyv) = (wide(&px), wide(&py), wide(&ux), wide(&uy));
+        let tauv = F32x8::splat(tau);
         // The TOP_K most violated humans of each lane, as `LowestK` keeps them (ascending,
         // stable on ties), for all lanes at once: slot `j` of every lane in `keys[j]`, +inf
         // where a lane holds fewer, and the human's index (exact in `f32`) in `who[j]`. Only
@@ -132,7 +133,6 @@ fn cbf_lanes<const N: usize>(
                     F32x8::from_array(&core::array::from_fn(|l| a.get(who[l] as usize).copied().unwrap_or(0.0)))
                 };
                 let (vx, vy, qx, qy) = (gather(&scene.vx), gather(&scene.vy), gather(&scene.qx), gather(&scene.qy));
-                let tauv = F32x8::splat(tau);
                 let dx = pxv[k] - (qx + vx * tauv);
                 let dy = pyv[k] - (qy + vy * tauv);
                 let (wv, w2) = (F32x8::splat(w), F32x8::splat(2.0 * w));
