@@ -121,6 +121,8 @@ pub enum ConfigError {
     DiversitySteps,
     /// The warm start's restart clearance must be finite and ≥ 0 (m).
     RestartClearance,
+    /// The goal plan's speed must be finite and ≥ 0 (m/s).
+    GoalPlanSpeed,
     /// The warm start's restart check needs at least one step.
     RestartSteps,
     /// The safety filter's radius must be finite and ≥ 0 (m).
@@ -176,6 +178,7 @@ impl ConfigError {
             ConfigError::Diversity => "refine.diversity_m",
             ConfigError::DiversitySteps => "refine.diversity_steps",
             ConfigError::RestartClearance => "warm.restart_clearance_m",
+            ConfigError::GoalPlanSpeed => "refine.goal_plan_speed",
             ConfigError::RestartSteps => "warm.restart_steps",
             ConfigError::SafetyRadius => "safety.radius_m",
             ConfigError::SafetyLookahead => "safety.lookahead_steps",
@@ -205,6 +208,7 @@ impl ConfigError {
             | ConfigError::ArrivalSpeed
             | ConfigError::Diversity
             | ConfigError::RestartClearance
+            | ConfigError::GoalPlanSpeed
             | ConfigError::CostSpeedWeight
             | ConfigError::CostSpeedLimit
             | ConfigError::CostMarginGain

@@ -588,3 +588,95 @@ fn a_braking_plan_is_kept_among_the_candidates() {
         }
     }
 }
+
+/// The goal plan ([`CfmPlannerConfig::goal_plan_speed`]): at every step, the candidate before
+/// the kept and braking plans' places is the robot's closed-loop tracking of its tracked point
+/// going straight to the goal at the configured speed, landing on it and holding still; it can
+/// win, and then the next warm start is its tracked point's velocities; a reset forgets that it
+/// won. Off, no candidate is the goal plan; a negative or non-finite speed is refused by name.
+#[test]
+fn a_goal_plan_is_kept_among_the_candidates() {
+    const S: usize = 40;
+    const SPEED: f32 = 1.2;
+    let dt = flowmppi_core::DT;
+    let straight = |robot: &flowmppi_core::Robot, s: RobotState, goal: Vec2, h: usize| {
+        let mut p = robot.tracked_point(&s);
+        let mut v = Vec::new();
+        for _ in 0..h {
+            let r = goal - p;
+            let d = r.norm();
+            let w = if d > SPEED * dt { r * (SPEED / d) } else { r / dt };
+            p += w * dt;
+            v.push(w);
+        }
+        let mut c = vec![Vec2::zeros(); h];
+        robot.track(&s, &v, &mut c).unwrap();
+        (c, p)
+    };
+    for kind in [RobotKind::Unicycle, RobotKind::DoubleIntegrator] {
+        let robot = kind.model();
+        for (r, keep, brake) in [
+            (Refinement::None, false, false),
+            (Refinement::None, true, true),
+            (Refinement::ModeSelective, true, false),
+            (Refinement::Joint, false, true),
+        ] {
+            let planner = |speed: f32| {
+                let mut cfg = CfmPlannerConfig::reference(kind, r);
+                cfg.mppi.samples = 20;
+                cfg.keep_previous_plan = keep;
+                cfg.keep_braking_plan = brake;
+                cfg.goal_plan_speed = speed;
+                Box::new(Small::new(field(), robot, cfg, 3).unwrap())
+            };
+            let (mut on, mut off) = (planner(SPEED), planner(0.0));
+            let slot = S - 1 - usize::from(keep) - usize::from(brake);
+            // The goal lies behind the robot and to its left, past a human standing well aside:
+            // the field's samples head the other way, the goal plan goes straight there.
+            let goal = Vec2::new(-3.0, 2.0);
+            let mut s = RobotState::AT_REST_ORIGIN;
+            let humans = [Human::new(Vec2::new(2.0, -4.0), Vec2::zeros())];
+            let mut won = 0;
+            for t in 0..20 {
+                let obs = Observation { robot: s, goal, humans: &humans };
+                let step = on.plan(&obs).unwrap();
+                let (u, seq) = (step.control, step.sequence.to_vec());
+                let (want, end) = straight(&robot, s, goal, seq.len());
+                assert_eq!(on.sample_controls(slot).unwrap(), &want[..], "{kind:?} {r:?} step {t}");
+                if seq.len() >= 40 {
+                    assert!((end - goal).norm() < 1e-4, "{kind:?} step {t}: the tracked point lands on the goal");
+                }
+                assert!(!off.plan(&obs).unwrap().control.x.is_nan());
+                assert!(!off.goal_plan_won(), "{kind:?} {r:?}: off, no goal plan");
+                if on.goal_plan_won() {
+                    won += 1;
+                    if r == Refinement::None {
+                        assert_eq!(seq, want, "{kind:?} step {t}: the winning goal plan is executed as it is");
+                    }
+                    let mut x = s;
+                    let mut v = Vec::new();
+                    for c in &want {
+                        let p = robot.tracked_point(&x);
+                        x = robot.step(&x, *c);
+                        v.push((robot.tracked_point(&x) - p) / dt);
+                    }
+                    assert_eq!(on.warm_start(), &v[..], "{kind:?} {r:?} step {t}: the warm start is the goal plan's");
+                }
+                s = robot.step(&s, u);
+            }
+            if r == Refinement::None {
+                assert!(won > 0, "{kind:?} {r:?} {keep} {brake}: with the way clear, the straight plan wins");
+            }
+            on.reset(3);
+            assert!(!on.goal_plan_won(), "{kind:?} {r:?}: a reset forgets it");
+        }
+    }
+    for bad in [-0.5, f32::NAN, f32::INFINITY] {
+        let mut cfg = CfmPlannerConfig::reference(RobotKind::Unicycle, Refinement::ModeSelective);
+        cfg.goal_plan_speed = bad;
+        assert_eq!(cfg.validate(), Err(ConfigError::GoalPlanSpeed), "{bad}");
+        assert_eq!(ConfigError::GoalPlanSpeed.field(), "refine.goal_plan_speed");
+        let e = Small::new(field(), RobotKind::Unicycle.model(), cfg, 3).err();
+        assert_eq!(e, Some(Error::InvalidConfig(ConfigError::GoalPlanSpeed)), "{bad}");
+    }
+}

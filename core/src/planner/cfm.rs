@@ -139,6 +139,16 @@ pub struct CfmPlannerConfig {
     /// its controls put the tracked point. When it wins, the next step's warm start is its
     /// tracked point's velocities. `false` (the reference) samples every candidate.
     pub keep_braking_plan: bool,
+    /// Keep the straight way to the goal in the running: when positive, at every step a goal
+    /// plan takes the place of a guided candidate before costing and selection (the one
+    /// before the braking plan's and the kept plan's places, when those are on; none when
+    /// `S` leaves no place). Its tracked point heads straight for the goal (world frame) at
+    /// this speed (m/s), slows to land on it, then holds still; the robot tracks it in closed
+    /// loop ([`crate::robot::RobotModel::track`]) from where it is. The costs judge it like any
+    /// candidate, and mode-selective MPPI may refine it; its diversity key is where its
+    /// controls put the tracked point. When it wins, the next step's warm start is its
+    /// tracked point's velocities. 0 (the reference) samples every candidate.
+    pub goal_plan_speed: f32,
     /// How the planner's Gaussian draws (the prior's initial noise, the refinement's
     /// perturbations) are made ([`NormalMethod::Polar`] in the reference and every shipped
     /// configuration).
@@ -212,6 +222,7 @@ impl CfmPlannerConfig {
             restart_steps: 20,
             keep_previous_plan: false,
             keep_braking_plan: false,
+            goal_plan_speed: 0.0,
             normals: NormalMethod::Polar,
         }
     }
@@ -326,6 +337,9 @@ impl CfmPlannerConfig {
         if self.restart_steps == 0 {
             return Err(ConfigError::RestartSteps);
         }
+        if !(self.goal_plan_speed.is_finite() && self.goal_plan_speed >= 0.0) {
+            return Err(ConfigError::GoalPlanSpeed);
+        }
         if matches!(self.sampler.generator, Generator::Ddim(_)) && self.warm.is_some() {
             return Err(ConfigError::DdimWarmStart);
         }
@@ -365,6 +379,8 @@ pub struct CfmPlanner<V, const N: usize, const S: usize, const H: usize, const K
     kept_won: bool,
     /// The braking plan won the last step.
     brake_won: bool,
+    /// The goal plan won the last step.
+    goal_won: bool,
 }
 
 impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS: usize, const W: usize>
@@ -456,6 +472,7 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
             restarted: false,
             kept_won: false,
             brake_won: false,
+            goal_won: false,
         }
     }
 
@@ -505,6 +522,12 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         self.brake_won
     }
 
+    /// Whether the last step's plan came from the goal plan
+    /// ([`CfmPlannerConfig::goal_plan_speed`]), rather than from a guided sample.
+    pub fn goal_plan_won(&self) -> bool {
+        self.goal_won
+    }
+
     /// The guided sampler of the last step (model-frame sequences).
     pub fn sampler(&self) -> &GuidedSampler<S, H> {
         &self.sampler
@@ -545,6 +568,7 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         self.restarted = false;
         self.kept_won = false;
         self.brake_won = false;
+        self.goal_won = false;
         let shape = self.observe(obs)?;
         self.generate(&shape, budget)?;
         self.cut = self.sampler.was_cut();
@@ -553,12 +577,13 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         self.track_candidates(&shape, &state, diverse)?;
         let kept = self.keep_previous(&shape, &state, diverse);
         let braking = self.keep_braking(&shape, &state, diverse);
+        let goal = self.keep_goal(&shape, &state, diverse)?;
         let h = shape.h;
         let (winner, plan_cost) = match self.cfg.refinement {
             Refinement::None | Refinement::Joint => self.refine_jointly(h),
             Refinement::ModeSelective => self.refine_modes(h, diverse, budget)?,
         };
-        self.remember(&shape, &state, winner, kept, braking)?;
+        self.remember(&shape, &state, winner, kept, braking, goal)?;
         Ok(plan_cost)
     }
 
@@ -717,6 +742,37 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         Some(slot)
     }
 
+    /// Stage 3's goal part, [`CfmPlannerConfig::goal_plan_speed`]: the goal plan, tracked
+    /// from `state`, into its candidate's place (its key point too with `diverse`). Returns
+    /// that place: none when off, or when the kept and braking plans hold every place.
+    #[inline(always)]
+    fn keep_goal(&mut self, shape: &StepShape, state: &RobotState, diverse: bool) -> Result<Option<usize>, Error> {
+        let speed = self.cfg.goal_plan_speed;
+        if speed <= 0.0 {
+            return Ok(None);
+        }
+        let taken = 1 + usize::from(self.cfg.keep_previous_plan) + usize::from(self.cfg.keep_braking_plan);
+        let Some(slot) = S.checked_sub(taken) else {
+            return Ok(None);
+        };
+        let StepShape { h, hs, .. } = *shape;
+        let goal = self.scene.goal();
+        let mut p = self.robot.tracked_point(state);
+        let stride = speed * DT;
+        for v in self.tmp[..h].iter_mut() {
+            let r = goal - p;
+            let d = crate::math::lanes::norm(r);
+            // Full speed, then the last bit exactly onto the goal, then still.
+            *v = if d > stride { r * (speed / d) } else { r / DT };
+            p += *v * DT;
+        }
+        self.robot.track(state, &self.tmp[..h], &mut self.controls[slot][..h])?;
+        if diverse {
+            self.keys[slot] = key_point(&self.robot, state, &self.controls[slot][..self.cfg.diversity_steps.min(hs)]);
+        }
+        Ok(Some(slot))
+    }
+
     /// Stage 4 without modes: every candidate costed, then the cheapest executed
     /// ([`Refinement::None`]) or one MPPI-weighted mean over all of them
     /// ([`Refinement::Joint`]). Returns the winning candidate and the plan's cost.
@@ -824,7 +880,8 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
     /// Stage 6's memory for the next step: the plan (the next selection score's reference)
     /// and the warm start, from the refined plan or the winning sample. `kept`: the last
     /// candidate held the previous plan ([`CfmPlanner::keep_previous`]); `braking`: the
-    /// braking plan's candidate ([`CfmPlanner::keep_braking`]).
+    /// braking plan's candidate ([`CfmPlanner::keep_braking`]); `goal`: the goal plan's
+    /// ([`CfmPlanner::keep_goal`]).
     #[inline(always)]
     fn remember(
         &mut self,
@@ -833,18 +890,20 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         winner: usize,
         kept: bool,
         braking: Option<usize>,
+        goal: Option<usize>,
     ) -> Result<(), Error> {
         let StepShape { nh, h, w2m, .. } = *shape;
         self.prev_opt[..h].copy_from_slice(&self.solution[..h]);
         self.prev_opt_len = h;
         self.kept_won = kept && winner == S - 1;
         self.brake_won = braking == Some(winner);
+        self.goal_won = goal == Some(winner);
         match self.cfg.warm {
             Some(WarmSource::Refined) => {
                 tracked_velocities(&self.robot, state, &self.solution[..h], &mut self.prev_world[..h]);
             }
-            // The braking plan won: its tracked point's velocities.
-            _ if self.brake_won => {
+            // The braking or the goal plan won: its tracked point's velocities.
+            _ if self.brake_won || self.goal_won => {
                 tracked_velocities(&self.robot, state, &self.controls[winner][..h], &mut self.prev_world[..h]);
             }
             // The kept plan won: its sample is the last warm start, shifted (each read is
@@ -958,6 +1017,7 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         self.restarted = false;
         self.kept_won = false;
         self.brake_won = false;
+        self.goal_won = false;
     }
 
     fn name(&self) -> &'static str {

@@ -155,6 +155,7 @@ pub fn reference_settings(kind: RobotKind) -> Settings {
         restart_steps: c.restart_steps,
         keep_previous_plan: c.keep_previous_plan,
         keep_braking_plan: c.keep_braking_plan,
+        goal_plan_speed: c.goal_plan_speed,
         mppi: m.mppi,
         cost: c.cost,
         safety: flowmppi_core::safety::SafetyConfig::default(),
@@ -362,6 +363,7 @@ impl Settings {
             restart_steps: self.restart_steps,
             keep_previous_plan: self.keep_previous_plan,
             keep_braking_plan: self.keep_braking_plan,
+            goal_plan_speed: self.goal_plan_speed,
             normals: self.normals,
         }
     }
@@ -465,6 +467,7 @@ impl Settings {
                 // text and hash.
                 keep_previous_plan: self.keep_previous_plan.then_some(true),
                 keep_braking_plan: self.keep_braking_plan.then_some(true),
+                goal_plan_speed: (self.goal_plan_speed > 0.0).then_some(self.goal_plan_speed),
             }),
             mppi: Some(MppiKeys {
                 samples: Some(self.mppi.samples),

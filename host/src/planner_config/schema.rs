@@ -291,6 +291,9 @@ pub struct RefineKeys {
     /// A braking plan (stop as hard as the limits allow, then stand) replaces a guided
     /// candidate at every step (false in the reference).
     pub keep_braking_plan: Option<bool>,
+    /// A goal plan (the tracked point straight to the goal at this speed, m/s, then still)
+    /// replaces a guided candidate at every step; 0 (the reference) keeps none.
+    pub goal_plan_speed: Option<f32>,
 }
 
 /// `[mppi]`.
@@ -416,6 +419,8 @@ pub struct Settings {
     pub keep_previous_plan: bool,
     /// The braking plan kept as a candidate.
     pub keep_braking_plan: bool,
+    /// The goal plan's speed, m/s (0: no goal plan).
+    pub goal_plan_speed: f32,
     /// The plain MPPI planner.
     pub mppi: MppiParams,
     /// Costs.
@@ -636,6 +641,7 @@ impl Layer {
             set(&mut s.diversity_steps, r.diversity_steps);
             set(&mut s.keep_previous_plan, r.keep_previous_plan);
             set(&mut s.keep_braking_plan, r.keep_braking_plan);
+            set(&mut s.goal_plan_speed, r.goal_plan_speed);
         }
         if let Some(m) = &self.mppi {
             set(&mut s.mppi.samples, m.samples);

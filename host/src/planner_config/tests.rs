@@ -576,3 +576,35 @@ fn keep_braking_plan_reaches_the_cfm_planners_and_the_resolved_text_only_when_on
     let e = PlannerConfig::builtin().with_set("refine.keep_braking_plan=maybe").unwrap_err().to_string();
     assert!(e.contains("keep_braking_plan"), "{e}");
 }
+
+#[test]
+fn goal_plan_speed_reaches_the_cfm_planners_and_the_resolved_text_only_when_on() {
+    use flowmppi_core::planner::Refinement;
+    let speed = |c: &PlannerConfig, planner: &str, kind| {
+        c.settings(planner, kind).unwrap().cfm(Refinement::ModeSelective).goal_plan_speed
+    };
+    for base in [PlannerConfig::reference(), PlannerConfig::builtin()] {
+        let on = base.with_set("refine.goal_plan_speed=1.2").unwrap();
+        let off = base.with_set("refine.goal_plan_speed=0").unwrap();
+        for planner in ["cfm-mppi-star", "cfm-mppi", "cfm", "diff-mppi-star"] {
+            for kind in KINDS {
+                assert_eq!(speed(&on, planner, kind), 1.2, "{planner} {kind:?}");
+                let text = on.resolved_toml(planner, kind).unwrap();
+                assert!(text.contains("goal_plan_speed = 1.2"), "{text}");
+                let back = PlannerConfig::parse("resolved", &text).unwrap().settings(planner, kind).unwrap();
+                let s = on.settings(planner, kind).unwrap();
+                assert_eq!(back.cfm(Refinement::ModeSelective), s.cfm(Refinement::ModeSelective), "{planner}");
+                // Off: the resolved text (every run key and hash) is what it was before.
+                assert_eq!(speed(&off, planner, kind), 0.0, "{planner} {kind:?}");
+                let text = off.resolved_toml(planner, kind).unwrap();
+                assert!(!text.contains("goal_plan_speed"), "{text}");
+                assert_eq!(text, base.resolved_toml(planner, kind).unwrap(), "{planner} {kind:?}");
+            }
+        }
+    }
+    for bad in ["refine.goal_plan_speed=fast", "refine.goal_plan_speed=-1"] {
+        let e = PlannerConfig::builtin().with_set(bad).and_then(|c| c.settings("cfm-mppi-star", KINDS[0]).map(|_| ()));
+        let e = e.unwrap_err().to_string();
+        assert!(e.contains("goal_plan_speed"), "{bad}: {e}");
+    }
+}
