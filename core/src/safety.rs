@@ -268,6 +268,10 @@ impl<P: Planner, const H: usize> Planner for SafetyFiltered<P, H> {
         self.inner.last_step_braking_plan()
     }
 
+    fn last_step_goal_plan(&self) -> bool {
+        self.inner.last_step_goal_plan()
+    }
+
     fn prior_work(&self) -> crate::planner::PriorWork {
         self.inner.prior_work()
     }

@@ -258,6 +258,10 @@ impl<P: Planner> Planner for Anytime<P> {
         self.inner.last_step_braking_plan()
     }
 
+    fn last_step_goal_plan(&self) -> bool {
+        self.inner.last_step_goal_plan()
+    }
+
     fn prior_work(&self) -> flowmppi_core::planner::PriorWork {
         self.inner.prior_work()
     }

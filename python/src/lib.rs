@@ -343,6 +343,13 @@ impl Planner {
         lock(&self.state).planner.last_step_braking_plan()
     }
 
+    /// Whether the last step's plan was the goal plan, kept as a candidate and refined
+    /// (`refine.goal_plan_speed`).
+    #[getter]
+    fn last_step_goal_plan(&self) -> bool {
+        lock(&self.state).planner.last_step_goal_plan()
+    }
+
     fn __repr__(&self) -> String {
         format!("Planner({:?}, dynamics={:?})", self.name, self.kind.name())
     }

@@ -183,6 +183,25 @@ def test_a_braking_plan_can_be_kept_as_a_candidate():
         assert any(won), dynamics
 
 
+def test_a_goal_plan_can_be_kept_as_a_candidate():
+    # Off it never wins; on, with the way to a goal behind the robot clear, the straight plan is
+    # the cheapest candidate of CFM (which executes its cheapest candidate unrefined) at times.
+    none = np.zeros((0, 4), np.float32)
+    goal = STATE[:2] + np.array([-3.0, 2.0], np.float32)
+    for dynamics in ("unicycle", "double-integrator"):
+        robot = flowmppi.Robot(dynamics)
+        off = flowmppi.Planner("cfm", dynamics=dynamics, seed=3)
+        on = flowmppi.Planner("cfm", dynamics=dynamics, seed=3, overrides=["refine.goal_plan_speed=1.2"])
+        s, won = STATE, []
+        for _ in range(10):
+            off.plan(s, goal, none)
+            assert not off.last_step_goal_plan
+            u, _ = on.plan(s, goal, none)
+            won.append(on.last_step_goal_plan)
+            s = robot.step(s, u)
+        assert any(won), dynamics
+
+
 def test_robot_model():
     r = flowmppi.Robot("unicycle")
     s = r.step(STATE, [1.0, 0.0])

@@ -648,6 +648,7 @@ fn a_goal_plan_is_kept_among_the_candidates() {
                 }
                 assert!(!off.plan(&obs).unwrap().control.x.is_nan());
                 assert!(!off.goal_plan_won(), "{kind:?} {r:?}: off, no goal plan");
+                assert_eq!(on.last_step_goal_plan(), on.goal_plan_won(), "the trait reports what the planner did");
                 if on.goal_plan_won() {
                     won += 1;
                     if r == Refinement::None {

@@ -1045,6 +1045,10 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
         self.brake_won
     }
 
+    fn last_step_goal_plan(&self) -> bool {
+        self.goal_won
+    }
+
     fn prior_work(&self) -> super::PriorWork {
         let n = S as u32;
         super::PriorWork {

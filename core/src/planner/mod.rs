@@ -87,6 +87,13 @@ pub trait Planner {
         false
     }
 
+    /// Whether the last step's plan was the goal plan, kept as a candidate
+    /// (`CfmPlannerConfig::goal_plan_speed`) and refined, rather than a guided sample;
+    /// `false` for planners that do not keep it.
+    fn last_step_goal_plan(&self) -> bool {
+        false
+    }
+
     /// What the generative prior did in the last step ([`PriorWork`]); nothing for planners
     /// without one.
     fn prior_work(&self) -> PriorWork {
@@ -141,6 +148,9 @@ impl<P: Planner + ?Sized> Planner for std::boxed::Box<P> {
     }
     fn last_step_braking_plan(&self) -> bool {
         (**self).last_step_braking_plan()
+    }
+    fn last_step_goal_plan(&self) -> bool {
+        (**self).last_step_goal_plan()
     }
     fn prior_work(&self) -> PriorWork {
         (**self).prior_work()

@@ -68,6 +68,8 @@ pub struct EpisodeMetrics {
     pub kept_plans: usize,
     /// Steps whose plan was the braking plan, kept as a candidate (`refine.keep_braking_plan`).
     pub braking_plans: usize,
+    /// Steps whose plan was the goal plan, kept as a candidate (`refine.goal_plan_speed`).
+    pub goal_plans: usize,
     /// The first instant `k` (time `k·dt`) with the robot within [`GOAL_TOLERANCE_M`] of its
     /// goal, if any: the time to goal is `k·dt`.
     pub reached_step: Option<usize>,
@@ -95,6 +97,7 @@ pub struct MetricsAccumulator {
     warm_restarts: usize,
     kept_plans: usize,
     braking_plans: usize,
+    goal_plans: usize,
     reached_step: Option<usize>,
     drift_after_reach: f64,
 }
@@ -119,6 +122,7 @@ impl MetricsAccumulator {
             warm_restarts: 0,
             kept_plans: 0,
             braking_plans: 0,
+            goal_plans: 0,
             reached_step: None,
             drift_after_reach: f64::NAN,
         }
@@ -155,6 +159,11 @@ impl MetricsAccumulator {
     /// Records that this step's plan was the braking plan, kept as a candidate.
     pub fn record_braking_plan(&mut self) {
         self.braking_plans += 1;
+    }
+
+    /// Records that this step's plan was the goal plan, kept as a candidate.
+    pub fn record_goal_plan(&mut self) {
+        self.goal_plans += 1;
     }
 
     /// Records that the planner's anytime budget cut work at this step.
@@ -217,6 +226,7 @@ impl MetricsAccumulator {
             warm_restarts: self.warm_restarts,
             kept_plans: self.kept_plans,
             braking_plans: self.braking_plans,
+            goal_plans: self.goal_plans,
             reached_step: self.reached_step,
             drift_after_reach_m: self.drift_after_reach,
         }
@@ -286,6 +296,8 @@ pub struct Summary {
     pub kept_plans: usize,
     /// Total steps whose plan was the braking plan, kept as a candidate.
     pub braking_plans: usize,
+    /// Total steps whose plan was the goal plan, kept as a candidate.
+    pub goal_plans: usize,
     /// The planner configuration ([`ConfigLabel`]'s text), empty when not recorded.
     pub config: String,
 }
@@ -329,6 +341,7 @@ impl Summary {
             warm_restarts: episodes.iter().map(|e| e.warm_restarts).sum(),
             kept_plans: episodes.iter().map(|e| e.kept_plans).sum(),
             braking_plans: episodes.iter().map(|e| e.braking_plans).sum(),
+            goal_plans: episodes.iter().map(|e| e.goal_plans).sum(),
             config: String::new(),
         }
     }
@@ -368,6 +381,9 @@ impl std::fmt::Display for Summary {
         }
         if self.braking_plans > 0 {
             write!(f, " braking_plans={}", self.braking_plans)?;
+        }
+        if self.goal_plans > 0 {
+            write!(f, " goal_plans={}", self.goal_plans)?;
         }
         if !self.config.is_empty() {
             write!(f, " {}", self.config)?;
@@ -482,6 +498,7 @@ mod tests {
             warm_restarts: 0,
             kept_plans: 0,
             braking_plans: 0,
+            goal_plans: 0,
             reached_step: None,
             drift_after_reach_m: f64::NAN,
         };
