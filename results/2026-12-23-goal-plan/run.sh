@@ -8,7 +8,7 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 BIN=$(realpath "${1:-target/release/flowmppi}")
 OUT=results/2026-12-23-goal-plan
-run() { # SIZE CONFIG-ARGS... -- ROBOT SET1 SET2
+run() { # SIZE (mcu or default) ROBOT SET1 SET2
   local size=$1 robot=$2 s1=$3 s2=$4 cfg=()
   [ "$size" = mcu ] && cfg=(--planner-config configs/mcu.toml)
   for set in "$s1" "$s2"; do
