@@ -161,6 +161,13 @@ mod cfm;
 mod mppi;
 
 pub use self::cfm::{CfmPlanner, CfmPlannerConfig, FrameAxis, MAX_HISTORY, MIN_SAMPLE_STEPS, Refinement, WarmSource};
+/// The tuned values that [`CfmPlannerConfig::tuned`] and [`CfmPlannerConfig::mcu`] write.
+pub use self::cfm::{
+    DOUBLE_INTEGRATOR_MODE_SELECTIVE_GUIDED_STEPS, DOUBLE_INTEGRATOR_MODE_SELECTIVE_W_SAFE_SCALE,
+    MCU_DOUBLE_INTEGRATOR_MODE_SELECTIVE_W_SAFE_SCALE, MCU_UNICYCLE_MODE_SELECTIVE_FLOW_GUIDED_STEPS,
+    MCU_UNICYCLE_MODE_SELECTIVE_GOAL_WEIGHT, MODE_SELECTIVE_RESTART_CLEARANCE_M, TUNED_W_SAFE_SCALE,
+    UNICYCLE_FLOW_GUIDED_STEPS,
+};
 pub use self::mppi::{MppiPlanner, MppiPlannerConfig};
 
 use crate::HORIZON;
@@ -248,9 +255,9 @@ impl CfmPlannerConfig {
     /// a rule fixed before the runs (results/2026-12-20-keep-plan/). On the double
     /// integrator it also keeps a braking plan among its candidates
     /// ([`CfmPlannerConfig::keep_braking_plan`]; results/2026-12-22-brake/). On the unicycle
-    /// it guides only the last [`cfm::MCU_UNICYCLE_MODE_SELECTIVE_FLOW_GUIDED_STEPS`] flow
+    /// it guides only the last [`MCU_UNICYCLE_MODE_SELECTIVE_FLOW_GUIDED_STEPS`] flow
     /// steps (results/2026-12-22-mcu-guided-steps/), with the goal guidance weight
-    /// [`cfm::MCU_UNICYCLE_MODE_SELECTIVE_GOAL_WEIGHT`] (results/2026-12-22-mcu-reach/).
+    /// [`MCU_UNICYCLE_MODE_SELECTIVE_GOAL_WEIGHT`] (results/2026-12-22-mcu-reach/).
     pub fn mcu(kind: crate::RobotKind, refinement: Refinement) -> Self {
         let mut c = Self::reference(kind, refinement)
             .tune(kind, cfm::MCU_DOUBLE_INTEGRATOR_MODE_SELECTIVE_W_SAFE_SCALE)
