@@ -163,43 +163,42 @@ def test_the_previous_plan_can_be_kept_as_a_candidate():
         assert any(kept), dynamics
 
 
-def test_a_braking_plan_can_be_kept_as_a_candidate():
-    # Off it never wins; on, a robot standing at its goal keeps standing: the braking plan wins.
+def _candidate_wins(planner, override, goal, won_attr):
+    """Steps a robot for 10 steps towards `goal` in an empty scene, with and without `override`;
+    returns, per dynamics, whether the candidate the override keeps ever won (it never may
+    without it)."""
     none = np.zeros((0, 4), np.float32)
-    goal = STATE[:2].copy()
+    wins = {}
     for dynamics in ("unicycle", "double-integrator"):
         robot = flowmppi.Robot(dynamics)
-        off = flowmppi.Planner("cfm-mppi-star", dynamics=dynamics, seed=3, overrides=["refine.samples=8"])
-        on = flowmppi.Planner(
-            "cfm-mppi-star", dynamics=dynamics, seed=3, overrides=["refine.samples=8", "refine.keep_braking_plan=true"]
-        )
+        base = ["refine.samples=8"] if planner == "cfm-mppi-star" else []
+        off = flowmppi.Planner(planner, dynamics=dynamics, seed=3, overrides=base)
+        on = flowmppi.Planner(planner, dynamics=dynamics, seed=3, overrides=base + [override])
         s, won = STATE, []
         for _ in range(10):
             off.plan(s, goal, none)
-            assert not off.last_step_braking_plan
+            assert not getattr(off, won_attr)
             u, _ = on.plan(s, goal, none)
-            won.append(on.last_step_braking_plan)
+            won.append(getattr(on, won_attr))
             s = robot.step(s, u)
-        assert any(won), dynamics
+        wins[dynamics] = any(won)
+    return wins
+
+
+def test_a_braking_plan_can_be_kept_as_a_candidate():
+    # A robot standing at its goal keeps standing: the braking plan wins.
+    wins = _candidate_wins(
+        "cfm-mppi-star", "refine.keep_braking_plan=true", STATE[:2].copy(), "last_step_braking_plan"
+    )
+    assert all(wins.values()), wins
 
 
 def test_a_goal_plan_can_be_kept_as_a_candidate():
-    # Off it never wins; on, with the way to a goal behind the robot clear, the straight plan is
-    # the cheapest candidate of CFM (which executes its cheapest candidate unrefined) at times.
-    none = np.zeros((0, 4), np.float32)
+    # With the way to a goal behind the robot clear, the straight plan is the cheapest candidate
+    # of CFM (which executes its cheapest candidate unrefined) at times.
     goal = STATE[:2] + np.array([-3.0, 2.0], np.float32)
-    for dynamics in ("unicycle", "double-integrator"):
-        robot = flowmppi.Robot(dynamics)
-        off = flowmppi.Planner("cfm", dynamics=dynamics, seed=3)
-        on = flowmppi.Planner("cfm", dynamics=dynamics, seed=3, overrides=["refine.goal_plan_speed=1.2"])
-        s, won = STATE, []
-        for _ in range(10):
-            off.plan(s, goal, none)
-            assert not off.last_step_goal_plan
-            u, _ = on.plan(s, goal, none)
-            won.append(on.last_step_goal_plan)
-            s = robot.step(s, u)
-        assert any(won), dynamics
+    wins = _candidate_wins("cfm", "refine.goal_plan_speed=1.2", goal, "last_step_goal_plan")
+    assert all(wins.values()), wins
 
 
 def test_robot_model():
