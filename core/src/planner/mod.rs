@@ -246,7 +246,9 @@ impl CfmPlannerConfig {
     /// [`MCU_MODE_SAMPLES`] rollouts per mode; for CFM-MPPI\* on the double integrator,
     /// every `w_safe` × 2.5 instead of the paper size's × 4 (every flow step is guided at
     /// this size; results/2026-12-19-mcu-di/); and no warm-start restart
-    /// (`restart_clearance_m` 0: not measured at this size).
+    /// (`restart_clearance_m` 0; results/2026-12-20-mcu-restart/) but for CFM-MPPI\* on the
+    /// double integrator, which restarts as the paper size does
+    /// ([`MODE_SELECTIVE_RESTART_CLEARANCE_M`]; results/2026-12-24-mcu-restart/).
     ///
     /// CFM-MPPI\* (flow) also keeps its last plan as a candidate
     /// ([`CfmPlannerConfig::keep_previous_plan`]), and on the double integrator guides
@@ -269,6 +271,7 @@ impl CfmPlannerConfig {
                 c.sampler.flow_reward = reference.flow_reward;
                 c.sampler.flow_guided_steps = reference.flow_guided_steps;
                 c.keep_braking_plan = true;
+                c.restart_clearance_m = cfm::MODE_SELECTIVE_RESTART_CLEARANCE_M;
             } else if kind == crate::RobotKind::Unicycle {
                 c.sampler.flow_guided_steps = Some(cfm::MCU_UNICYCLE_MODE_SELECTIVE_FLOW_GUIDED_STEPS);
                 c.sampler.goal_weight = cfm::MCU_UNICYCLE_MODE_SELECTIVE_GOAL_WEIGHT;
