@@ -49,6 +49,8 @@ fn default_cases(target: &str) -> usize {
         "plan-cfm-paper" => 1_000,
         "plan-cfm-mcu" | "plan-mppi-paper" => 5_000,
         "plan-host-default" => 10_000,
+        // Two paper-sized CFM-MPPI* planners.
+        "plan-host-all-candidates" => 1_000,
         "plan-mppi-mcu" => 100_000,
         _ => 100_000,
     }
@@ -244,6 +246,26 @@ fn fuzz_plan_host_default() {
                 };
                 fuzz_planner(&target, p.as_mut(), kind, all.start..all.start + share.max(1));
             }
+        }
+    });
+}
+
+/// CFM-MPPI* of the built-in default with every candidate that is not a guided sample kept
+/// (the last plan, a braking plan, a goal plan at 2 m/s), on both robots: what those
+/// candidates compute from a hostile observation (a goal on the robot, a human on it, huge
+/// but finite coordinates) is an error or a finite plan, never a panic.
+#[test]
+fn fuzz_plan_host_all_candidates() {
+    on_big_stack(|| {
+        let cfg = flowmppi_host::planner_config::PlannerConfig::builtin();
+        let cfg = ["refine.keep_previous_plan=true", "refine.keep_braking_plan=true", "refine.goal_plan_speed=2"]
+            .iter()
+            .fold(cfg, |c, set| c.with_set(set).unwrap());
+        let all = cases("plan-host-all-candidates");
+        for kind in [RobotKind::Unicycle, RobotKind::DoubleIntegrator] {
+            let mut p = flowmppi_host::planners::build_with("cfm-mppi-star", kind.model(), 1, None, &cfg).unwrap();
+            let target = format!("plan-host-all-candidates/{}", kind.name());
+            fuzz_planner(&target, p.as_mut(), kind, all.clone());
         }
     });
 }
