@@ -170,8 +170,8 @@ pub const MCU_UNICYCLE_MODE_SELECTIVE_GOAL_WEIGHT: f32 = 0.6;
 
 /// CFM-MPPI\*'s tuned warm-start restart clearance, metres
 /// ([`CfmPlannerConfig::restart_clearance_m`], `[planner.cfm-mppi-star.warm]` of
-/// `configs/default.toml`; results/2026-12-20-warm-strength/). Not at the microcontroller's
-/// size but on the double integrator (results/2026-12-20-mcu-restart/,
+/// `configs/default.toml`; results/2026-12-20-warm-strength/). At the microcontroller's size
+/// only on the double integrator (results/2026-12-20-mcu-restart/,
 /// results/2026-12-24-mcu-restart/).
 pub const MODE_SELECTIVE_RESTART_CLEARANCE_M: f32 = 0.5;
 
