@@ -87,8 +87,17 @@ impl SafetyFilter {
     /// # Errors
     /// [`Error::InvalidConfig`] when `cfg` does not validate.
     pub fn new(kind: RobotKind, cfg: SafetyConfig) -> Result<Self, Error> {
+        Self::for_robot(kind.model(), cfg)
+    }
+
+    /// A filter for this robot model (its own limits, e.g. a double integrator's
+    /// `max_speed`), which should be the one the planner plans for.
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] when `cfg` does not validate.
+    pub fn for_robot(robot: Robot, cfg: SafetyConfig) -> Result<Self, Error> {
         cfg.validate()?;
-        Ok(Self { robot: kind.model(), kind, cfg })
+        Ok(Self { robot, kind: robot.kind(), cfg })
     }
 
     /// The configuration.

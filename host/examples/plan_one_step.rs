@@ -13,7 +13,9 @@ fn main() -> anyhow::Result<()> {
     // `PlannerConfig::from_file("my.toml")` reads a configuration file instead.
     let config = PlannerConfig::builtin();
     let model = planners::load_model(None)?;
-    let mut planner = planners::build_with("cfm-mppi-star", kind.model(), 0, Some(model), &config)?;
+    // The robot the configuration describes (its `dynamics` keys over the reference model).
+    let robot = config.robot("cfm-mppi-star", kind)?;
+    let mut planner = planners::build_with("cfm-mppi-star", robot, 0, Some(model), &config)?;
     // World frame, metres and m/s: the robot at rest at the origin, two people ahead.
     let humans =
         [Human::new(Vec2::new(2.0, 0.3), Vec2::new(-0.8, 0.0)), Human::new(Vec2::new(3.0, -1.0), Vec2::new(0.0, 0.6))];

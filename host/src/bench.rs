@@ -116,7 +116,7 @@ fn setup(
     steps: usize,
 ) -> Result<(Box<dyn flowmppi_core::Planner + Send>, Vec2, Recording)> {
     ensure!(a.iters > 0, "--iters must be at least 1");
-    let robot = a.dynamics.kind().model();
+    let robot = config.robot(name, a.dynamics.kind())?;
     let mut env = SocialForceEnv::new(SfmParams::default(), a.scenario)?;
     let goal = env.goal();
     let mut planner = planners::build_with(name, robot, a.scenario, model, config)?;

@@ -8,7 +8,7 @@
 
 use crate::planner_config::PlannerConfig;
 use crate::planner_config::schema::SizeKey;
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result, bail, ensure};
 use flowmppi_core::safety::{SafetyFilter, SafetyFiltered};
 use flowmppi_core::{
     Planner, Robot,
@@ -151,10 +151,13 @@ impl WarmArg {
 }
 
 /// Builds the planner called `name` for `robot` in configuration `config`; the CFM planners
-/// use `model` (a blob) or, when `None`, the shipped default model.
+/// use `model` (a blob) or, when `None`, the shipped default model. `robot` must be the
+/// configuration's robot ([`PlannerConfig::robot`]: the reference model with the file's
+/// `dynamics` keys), the one the simulated or real robot is.
 ///
 /// # Errors
-/// An unknown name, an invalid configuration (the key is named), or a model that does not load.
+/// An unknown name, an invalid configuration (the key is named), a robot model other than the
+/// configuration's, or a model that does not load.
 pub fn build_with(
     name: &str,
     robot: Robot,
@@ -166,10 +169,16 @@ pub fn build_with(
         bail!("unknown planner {name:?}; known: {NAMES:?}");
     }
     let settings = config.settings(name, robot.kind())?;
+    ensure!(
+        robot == settings.robot(robot.kind()),
+        "the robot model given ({robot:?}) is not the one configuration {} sets ({:?}); build it with PlannerConfig::robot",
+        config.label().name,
+        settings.robot(robot.kind())
+    );
     let mut planner = build_planner(name, robot, seed, model, &settings)?;
     if settings.safety.enabled {
         let filter =
-            SafetyFilter::new(robot.kind(), settings.safety).map_err(|e| anyhow::anyhow!("safety filter: {e}"))?;
+            SafetyFilter::for_robot(robot, settings.safety).map_err(|e| anyhow::anyhow!("safety filter: {e}"))?;
         planner = Box::new(SafetyFiltered::<_, { flowmppi_core::HORIZON }>::new(planner, filter));
     }
     if settings.anytime.is_on() {

@@ -31,7 +31,15 @@ fn csv(kind: RobotKind, noisy: bool, first: usize, count: usize, threads: usize)
     } else {
         EnvSource::Sfm { name: "sfm", params: SfmParams::default() }
     };
-    let spec = EvalSpec { env, robot: kind, first, count, threads, episode: EpisodeConfig::default(), progress: false };
+    let spec = EvalSpec {
+        env,
+        robot: kind.model(),
+        first,
+        count,
+        threads,
+        episode: EpisodeConfig::default(),
+        progress: false,
+    };
     let eps = run_scenarios(&spec, &small_mppi(kind)).unwrap();
     let m: Vec<_> = eps.into_iter().map(|e| e.metrics).collect();
     let mut out = Vec::new();

@@ -27,7 +27,7 @@ fn replay_runs_and_is_batch_independent() {
     };
     let spec = |first, count, threads| EvalSpec {
         env: env.clone(),
-        robot: kind,
+        robot: kind.model(),
         first,
         count,
         threads,

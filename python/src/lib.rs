@@ -248,7 +248,8 @@ impl Planner {
         let kind = robot_kind(dynamics)?;
         let blob = model_blob(model)?;
         let cfg = planner_config(config, overrides)?;
-        let planner = planners::build_with(name, kind.model(), seed, blob, &cfg).map_err(chain_error)?;
+        let robot = cfg.robot(name, kind).map_err(chain_error)?;
+        let planner = planners::build_with(name, robot, seed, blob, &cfg).map_err(chain_error)?;
         Ok(Self { state: Mutex::new(PlannerState { planner, last_cost: f32::NAN }), name: name.to_owned(), kind })
     }
 
@@ -703,14 +704,15 @@ fn eval_episode<'py>(
     let name = planner.to_owned();
     let run = || -> anyhow::Result<_> {
         let mut e = source.build(scenario)?;
-        let mut p = planners::build_with(&name, kind.model(), seed, blob, &cfg)?;
+        let robot = cfg.robot(&name, kind)?;
+        let mut p = planners::build_with(&name, robot, seed, blob, &cfg)?;
         let ec = EpisodeConfig {
             deadline_ms,
             record: Record { trajectory: true, plan_steps: Vec::new() },
             max_steps,
             ..EpisodeConfig::default()
         };
-        Ok(run_episode(scenario, e.as_mut(), kind.model(), p.as_mut(), &ec, None))
+        Ok(run_episode(scenario, e.as_mut(), robot, p.as_mut(), &ec, None))
     };
     // On a thread of the evaluation's stack size, without the GIL.
     let episode = py

@@ -181,3 +181,61 @@ fn brake_brings_each_model_closest_to_rest() {
     let bad = RobotState { vel: Vec2::new(f32::NAN, f32::INFINITY), ..s };
     assert!(di.brake(&bad).iter().all(|c| c.is_finite()));
 }
+
+/// The double integrator's speed limit: with the reference's `max_speed = ∞` a step is
+/// exactly `v += a·dt`; with a limit no step ends faster than it (in the direction the plain
+/// step would have gone), and the lane-wise step gives the scalar step's bits either way.
+#[test]
+fn double_integrator_speed_limit() {
+    use flowmppi_core::math::lanes::LANES;
+    use flowmppi_core::robot::LaneStates;
+    let mut seed = 0x2545_f491_u32;
+    let mut next = |scale: f32| {
+        seed ^= seed << 13;
+        seed ^= seed >> 17;
+        seed ^= seed << 5;
+        (seed as f32 / u32::MAX as f32 - 0.5) * 2.0 * scale
+    };
+    let free = DoubleIntegrator::default();
+    assert_eq!(free.max_speed, f32::INFINITY, "the reference has no speed limit");
+    let capped = DoubleIntegrator { max_speed: 1.5, ..DoubleIntegrator::default() };
+    for _ in 0..2000 {
+        let s = RobotState { pos: Vec2::new(next(5.0), next(5.0)), heading: 0.0, vel: Vec2::new(next(4.0), next(4.0)) };
+        let a = Vec2::new(next(3.0), next(3.0));
+        let plain = s.vel + free.limits.clamp(a) * DT;
+        let f = free.step(&s, a);
+        assert_eq!((f.vel.x.to_bits(), f.vel.y.to_bits()), (plain.x.to_bits(), plain.y.to_bits()));
+        let c = capped.step(&s, a);
+        assert_eq!(c.pos, f.pos, "the position integrates the old velocity");
+        if plain.norm() <= 1.5 {
+            assert_eq!(c.vel, plain, "under the limit nothing changes");
+        } else {
+            assert!((c.vel.norm() - 1.5).abs() < 1e-5, "at the limit: {}", c.vel.norm());
+            assert!((c.vel.normalize() - plain.normalize()).norm() < 1e-5, "same direction");
+        }
+    }
+    // Lanes against scalar steps, bit for bit, with and without the limit.
+    for m in [free, capped] {
+        for _ in 0..200 {
+            let states: Vec<RobotState> = (0..LANES)
+                .map(|_| RobotState {
+                    pos: Vec2::new(next(5.0), next(5.0)),
+                    heading: 0.0,
+                    vel: Vec2::new(next(4.0), next(4.0)),
+                })
+                .collect();
+            let (ax, ay): (Vec<f32>, Vec<f32>) = (0..LANES).map(|_| (next(3.0), next(3.0))).unzip();
+            let mut lanes = LaneStates::splat(&states[0]);
+            for (l, s) in states.iter().enumerate() {
+                (lanes.x[l], lanes.y[l], lanes.vx[l], lanes.vy[l]) = (s.pos.x, s.pos.y, s.vel.x, s.vel.y);
+            }
+            m.step_lanes(&mut lanes, &ax.clone().try_into().unwrap(), &ay.clone().try_into().unwrap());
+            for (l, s) in states.iter().enumerate() {
+                let one = m.step(s, Vec2::new(ax[l], ay[l]));
+                let got = [lanes.x[l], lanes.y[l], lanes.vx[l], lanes.vy[l]].map(f32::to_bits);
+                let want = [one.pos.x, one.pos.y, one.vel.x, one.vel.y].map(f32::to_bits);
+                assert_eq!(got, want, "lane {l}, max_speed {}", m.max_speed);
+            }
+        }
+    }
+}

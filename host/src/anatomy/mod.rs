@@ -125,15 +125,15 @@ pub fn analyse(
     params: &AnatomyParams,
 ) -> Result<Anatomy> {
     let kind = dynamics.kind();
-    let name = planners::build_with(planner, kind.model(), 0, model, config)?.name();
-    let factory = |seed: u64| planners::build_with(planner, kind.model(), seed, model, config);
+    let robot = config.robot(planner, kind)?;
+    let name = planners::build_with(planner, robot, 0, model, config)?.name();
+    let factory = |seed: u64| planners::build_with(planner, robot, seed, model, config);
     let record = |plan_steps| EpisodeConfig {
         record: Record { trajectory: true, plan_steps },
         collision_radius: params.radius_m,
         ..EpisodeConfig::default()
     };
-    let spec =
-        EvalSpec { env: env.clone(), robot: kind, first, count, threads, episode: record(Vec::new()), progress: true };
+    let spec = EvalSpec { env: env.clone(), robot, first, count, threads, episode: record(Vec::new()), progress: true };
     let episodes = run_scenarios(&spec, &factory)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -150,7 +150,7 @@ pub fn analyse(
                 let steps: Vec<usize> = lookbacks.iter().filter_map(|b| k.checked_sub(*b)).collect();
                 let mut envi = env.build(i)?;
                 let mut p = factory(i as u64)?;
-                let again = run_episode(i, envi.as_mut(), kind.model(), p.as_mut(), &record(steps), None);
+                let again = run_episode(i, envi.as_mut(), robot, p.as_mut(), &record(steps), None);
                 let (t0, t1) = (e.trajectory.as_ref(), again.trajectory.as_ref());
                 ensure!(
                     t0.map(|t| &t.robot) == t1.map(|t| &t.robot),

@@ -96,10 +96,11 @@ pub fn run(a: EvalArgs) -> Result<()> {
     let model = if planners::needs_model(&a.planner) { planners::model_arg(a.model.as_deref())? } else { None };
     let config = a.config.load()?;
     // Fail early (before any thread starts) on an unknown planner name or a bad configuration.
-    let name = planners::build_with(&a.planner, kind.model(), 0, model, &config)?.name();
+    let robot = config.robot(&a.planner, kind)?;
+    let name = planners::build_with(&a.planner, robot, 0, model, &config)?.name();
     let spec = EvalSpec {
         env,
-        robot: kind,
+        robot,
         first: a.seed_offset,
         count: a.scenarios,
         threads,
@@ -119,7 +120,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
             journal.path().display()
         );
     }
-    let factory = move |seed: u64| planners::build_with(&planner, kind.model(), seed, model, &config);
+    let factory = move |seed: u64| planners::build_with(&planner, robot, seed, model, &config);
     interrupt::install();
     let append = |e: &super::runner::Episode| journal.append(&e.metrics);
     let ctl = RunControl { skip: Some(journal.resumed()), on_finish: Some(&append), stop: Some(interrupt::flag()) };

@@ -18,7 +18,7 @@ use super::metrics::{COLLISION_RADIUS, DEFAULT_DEADLINE_MS, EpisodeMetrics, Metr
 use super::scenario::EnvSource;
 use crate::env::Environment;
 use anyhow::{Context, Result, ensure};
-use flowmppi_core::{Human, Planner, Robot, RobotKind, RobotModel, RobotState, Vec2};
+use flowmppi_core::{Human, Planner, Robot, RobotModel, RobotState, Vec2};
 use rayon::prelude::*;
 use std::io::IsTerminal;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -226,8 +226,9 @@ pub type PlannerFactory<'f> = &'f (dyn Fn(u64) -> Result<Box<dyn Planner + Send>
 pub struct EvalSpec {
     /// Where the environments come from.
     pub env: EnvSource,
-    /// Robot model.
-    pub robot: RobotKind,
+    /// Robot model: the simulated robot's, which the planners must plan for
+    /// ([`crate::planner_config::PlannerConfig::robot`]).
+    pub robot: Robot,
     /// First scenario index.
     pub first: usize,
     /// Number of scenarios: indices `first..first + count`.
@@ -291,8 +292,8 @@ pub fn run_scenarios_with(spec: &EvalSpec, factory: PlannerFactory<'_>, ctl: &Ru
     {
         bar.set_style(style.progress_chars("=> "));
     }
-    bar.set_prefix(format!("{} {}", spec.env.name(), spec.robot.name()));
-    let robot = spec.robot.model();
+    bar.set_prefix(format!("{} {}", spec.env.name(), spec.robot.kind().name()));
+    let robot = spec.robot;
     // Without a terminal the bar is hidden: log every tenth of the run instead.
     let log_plain = spec.progress && !std::io::stderr().is_terminal();
     let tenth = (count / 10).max(1);
@@ -329,7 +330,7 @@ pub fn run_scenarios_with(spec: &EvalSpec, factory: PlannerFactory<'_>, ctl: &Ru
 mod tests {
     use super::*;
     use crate::eval::baseline::StraightToGoal;
-    use flowmppi_core::{Error, Observation, Plan};
+    use flowmppi_core::{Error, Observation, Plan, RobotKind};
 
     /// A scripted world: human `i` at `paths[i](t)` at instant `t·dt`, whatever the robot does.
     struct Scripted {

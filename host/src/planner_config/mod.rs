@@ -37,7 +37,7 @@ pub mod schema;
 use crate::planners;
 use anyhow::{Context, Result, anyhow, bail};
 use flowmppi_core::{
-    RobotKind,
+    DoubleIntegrator, Robot, RobotKind,
     guidance::sampler::DdimConfig,
     planner::{CfmPlannerConfig, MppiPlannerConfig, Refinement},
 };
@@ -95,6 +95,13 @@ fn check_tables(layer: &Layer, at: &str, robot_ok: bool, planner_ok: bool) -> Re
     let err = |key: String, reason: &str| KeyError { key, reason: reason.to_owned() };
     if layer.extends.is_some() && !planner_ok {
         return Err(err(format!("{at}extends"), "only at the top level of a file"));
+    }
+    // One robot per robot kind: every planner of a comparison drives the same one.
+    if layer.dynamics.is_some() && !(at.is_empty() || at == "robot.double-integrator.") {
+        return Err(err(
+            format!("{at}dynamics"),
+            "only at the top level or in [robot.double-integrator] (the robot's limits are the same for every planner; the unicycle's speed is its control limit)",
+        ));
     }
     if let Some(r) = &layer.robot {
         if !robot_ok {
@@ -156,6 +163,7 @@ pub fn reference_settings(kind: RobotKind) -> Settings {
         keep_previous_plan: c.keep_previous_plan,
         keep_braking_plan: c.keep_braking_plan,
         goal_plan_speed: c.goal_plan_speed,
+        max_speed_mps: f32::INFINITY,
         mppi: m.mppi,
         cost: c.cost,
         safety: flowmppi_core::safety::SafetyConfig::default(),
@@ -310,7 +318,11 @@ impl PlannerConfig {
         for layer in layers {
             layer.apply(&mut s).map_err(ctx)?;
         }
-        let s = s.finish().map_err(ctx)?;
+        let mut s = s.finish().map_err(ctx)?;
+        if kind != RobotKind::DoubleIntegrator {
+            // Only the double integrator reads it; the others keep their text and hash.
+            s.max_speed_mps = f32::INFINITY;
+        }
         s.cfm(Refinement::ModeSelective).validate().map_err(|e| ctx(KeyError::from_core(e, "refine")))?;
         s.mppi_planner().validate().map_err(|e| ctx(KeyError::from_core(e, "mppi")))?;
         s.safety.validate().map_err(|e| ctx(KeyError::from_core(e, "safety")))?;
@@ -325,6 +337,15 @@ impl PlannerConfig {
             }));
         }
         Ok(s)
+    }
+
+    /// The robot model `planner` on `kind` plans for and the simulated robot is: the
+    /// reference model with the configuration's `dynamics` keys ([`Settings::robot`]).
+    ///
+    /// # Errors
+    /// As [`PlannerConfig::settings`].
+    pub fn robot(&self, planner: &str, kind: RobotKind) -> Result<Robot> {
+        Ok(self.settings(planner, kind)?.robot(kind))
     }
 
     /// The resolved settings of `planner` on `kind` as a TOML file with every key that
@@ -512,8 +533,25 @@ impl Settings {
                 margin: Some(self.anytime.margin),
                 release: Some(self.anytime.release),
             }),
+            // Only when set, for the same reason.
+            dynamics: self
+                .max_speed_mps
+                .is_finite()
+                .then_some(DynamicsKeys { max_speed_mps: Some(self.max_speed_mps) }),
             robot: None,
             planner: None,
+        }
+    }
+
+    /// The robot model these settings drive, for `kind`: the reference's, with the double
+    /// integrator's `dynamics.max_speed_mps`. The planners' rollouts and the simulated robot
+    /// both use it.
+    pub fn robot(&self, kind: RobotKind) -> Robot {
+        match kind.model() {
+            Robot::DoubleIntegrator(m) => {
+                Robot::DoubleIntegrator(DoubleIntegrator { max_speed: self.max_speed_mps, ..m })
+            }
+            other => other,
         }
     }
 }

@@ -52,6 +52,9 @@ pub struct Layer {
     pub safety: Option<SafetyKeys>,
     /// The CFM planners' anytime budget per step (off in the reference).
     pub anytime: Option<AnytimeKeys>,
+    /// The robot's own limits, for the planners' rollouts and the simulated robot alike (only
+    /// in `[robot.double-integrator]`; the unicycle's speed is its control limit).
+    pub dynamics: Option<DynamicsKeys>,
     /// Per-robot layers: `unicycle`, `double-integrator`, `single-integrator`.
     pub robot: Option<BTreeMap<String, Layer>>,
     /// Per-planner layers: `mppi`, `cfm`, `cfm-mppi`, `cfm-mppi-star`.
@@ -369,6 +372,18 @@ pub struct SafetyKeys {
     pub hold_steps: Option<usize>,
 }
 
+/// `[robot.double-integrator.dynamics]`: the double integrator's limits beyond its controls'.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct DynamicsKeys {
+    /// Largest speed, m/s, world frame (inf, the reference: none). The reference's double
+    /// integrator limits only its acceleration (±2 m/s² per axis), so on long walks it
+    /// speeds up to 4–5 m/s; a real robot has a top speed. A faster step ends at this speed
+    /// in the same direction (`flowmppi_core::DoubleIntegrator::max_speed`), in the planners'
+    /// rollouts and in the simulated robot.
+    pub max_speed_mps: Option<f32>,
+}
+
 /// `[anytime]`.
 #[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -421,6 +436,8 @@ pub struct Settings {
     pub keep_braking_plan: bool,
     /// The goal plan's speed, m/s (0: no goal plan).
     pub goal_plan_speed: f32,
+    /// The double integrator's largest speed, m/s (inf: none).
+    pub max_speed_mps: f32,
     /// The plain MPPI planner.
     pub mppi: MppiParams,
     /// Costs.
@@ -693,6 +710,13 @@ impl Layer {
                 }
                 p.release = r;
             }
+        }
+        if let Some(v) = self.dynamics.as_ref().and_then(|d| d.max_speed_mps) {
+            // NaN and non-positive speeds are refused; inf (no limit) is allowed.
+            if v.is_nan() || v <= 0.0 {
+                return Err(KeyError::new("dynamics.max_speed_mps", "must be a speed above 0 m/s (inf: no limit)"));
+            }
+            s.max_speed_mps = v;
         }
         if let Some(k) = &self.safety {
             let p = &mut s.safety;

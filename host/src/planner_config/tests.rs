@@ -608,3 +608,45 @@ fn goal_plan_speed_reaches_the_cfm_planners_and_the_resolved_text_only_when_on()
         assert!(e.contains("goal_plan_speed"), "{bad}: {e}");
     }
 }
+
+#[test]
+fn the_double_integrators_speed_limit_reaches_its_robot_and_nothing_else() {
+    use flowmppi_core::{DoubleIntegrator, Robot};
+    let di = RobotKind::DoubleIntegrator;
+    for base in [PlannerConfig::reference(), PlannerConfig::builtin()] {
+        for set in ["robot.double-integrator.dynamics.max_speed_mps=2", "dynamics.max_speed_mps=2"] {
+            let on = base.with_set(set).unwrap();
+            for planner in planners::NAMES {
+                let want = Robot::DoubleIntegrator(DoubleIntegrator { max_speed: 2.0, ..DoubleIntegrator::default() });
+                assert_eq!(on.robot(planner, di).unwrap(), want, "{set} {planner}");
+                let text = on.resolved_toml(planner, di).unwrap();
+                assert!(text.contains("max_speed_mps = 2.0"), "{text}");
+                assert_eq!(PlannerConfig::parse("resolved", &text).unwrap().robot(planner, di).unwrap(), want);
+                // The other robots keep their model, text and hash.
+                for kind in [RobotKind::Unicycle, RobotKind::SingleIntegrator] {
+                    assert_eq!(on.robot(planner, kind).unwrap(), kind.model());
+                    assert_eq!(on.resolved_toml(planner, kind).unwrap(), base.resolved_toml(planner, kind).unwrap());
+                }
+                // Without the key: the reference model, and the text of before the key.
+                assert_eq!(base.robot(planner, di).unwrap(), di.model());
+                assert!(!base.resolved_toml(planner, di).unwrap().contains("dynamics"));
+            }
+            // A planner built for another model than the configuration's is refused.
+            let e = err(planners::build_with("mppi", di.model(), 0, None, &on).map(|p| p.name()));
+            assert!(e.contains("robot model"), "{e}");
+            assert!(planners::build_with("mppi", on.robot("mppi", di).unwrap(), 0, None, &on).is_ok());
+        }
+    }
+    for bad in ["0", "-1", "nan", "fast"] {
+        let e = PlannerConfig::builtin()
+            .with_set(&format!("robot.double-integrator.dynamics.max_speed_mps={bad}"))
+            .and_then(|c| c.settings("mppi", RobotKind::DoubleIntegrator).map(|_| ()));
+        let e = format!("{:#}", e.unwrap_err());
+        assert!(e.contains("max_speed_mps"), "{bad}: {e}");
+    }
+    // One robot for every planner: not per planner, and not on the unicycle.
+    for bad in ["planner.mppi.dynamics.max_speed_mps=2", "robot.unicycle.dynamics.max_speed_mps=2"] {
+        let e = format!("{:#}", PlannerConfig::builtin().with_set(bad).unwrap_err());
+        assert!(e.contains("dynamics"), "{bad}: {e}");
+    }
+}

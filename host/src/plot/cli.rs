@@ -46,9 +46,11 @@ pub fn run(a: PlotArgs) -> Result<()> {
     let source = EnvSource::from_args(&a.env)?;
     let mut env = source.build(a.scenario)?;
     let model = if planners::needs_model(&a.planner) { planners::model_arg(a.model.as_deref())? } else { None };
-    let mut planner = planners::build_with(&a.planner, kind.model(), a.scenario as u64, model, &a.config.load()?)?;
+    let config = a.config.load()?;
+    let robot = config.robot(&a.planner, kind)?;
+    let mut planner = planners::build_with(&a.planner, robot, a.scenario as u64, model, &config)?;
     let cfg = EpisodeConfig { record: Record { trajectory: true, plan_steps: a.steps.clone() }, ..Default::default() };
-    let ep = run_episode(a.scenario, env.as_mut(), kind.model(), planner.as_mut(), &cfg, None);
+    let ep = run_episode(a.scenario, env.as_mut(), robot, planner.as_mut(), &cfg, None);
     let m = &ep.metrics;
     let title = format!(
         "{} / {} / {} — scenario {}: reach {:.2} m, min dist {:.2} m{}",

@@ -440,7 +440,7 @@ pub fn run_points(a: &SweepArgs) -> Result<Option<Vec<PointResult>>> {
             for d in &a.dynamics {
                 for p in &a.planner {
                     let kind = d.kind();
-                    planners::build_with(p, kind.model(), 0, model, &cfg)?;
+                    planners::build_with(p, cfg.robot(p, kind)?, 0, model, &cfg)?;
                     let resolved = cfg.resolved_toml(p, kind)?;
                     // The blob the planners use (the planner's shipped one without --model). Plain
                     // MPPI uses none but records the flow model's when the sweep has a planner
@@ -500,16 +500,17 @@ pub fn run_points(a: &SweepArgs) -> Result<Option<Vec<PointResult>>> {
             eprintln!("[{}/{total}] point {point} {} {} {planner}: reused ({run})", n + 1, env.name, kind.name());
         } else if !path.exists() {
             eprintln!("[{}/{total}] point {point} {} {} {planner}: {}", n + 1, env.name, kind.name(), sets);
+            let robot = cfg.robot(&planner, kind)?;
             let spec = EvalSpec {
                 env: env.source.clone(),
-                robot: kind,
+                robot,
                 first: a.seed_offset,
                 count: a.scenarios,
                 threads,
                 episode: EpisodeConfig::default(),
                 progress: true,
             };
-            let factory = |seed: u64| planners::build_with(&planner, kind.model(), seed, model, &cfg);
+            let factory = |seed: u64| planners::build_with(&planner, robot, seed, model, &cfg);
             let labels = RowLabels { env: &env.name, dynamics: kind.name(), planner: &planner, config: cfg.label() };
             // The point's rows are journalled as scenarios finish; a rerun resumes from them.
             let journal = Journal::open(&path, labels, false, true, a.seed_offset..a.seed_offset + a.scenarios)?;

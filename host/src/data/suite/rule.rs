@@ -21,7 +21,7 @@ pub struct SuiteRule {
     /// Labels a robot agent may have.
     pub robot_labels: Vec<AgentLabel>,
     /// Minimum distance, metres, between the recorded robot agent and every other agent at
-    /// every instant of the window ([`Scenario::path_clearance`]); 0 turns the condition off
+    /// every instant of the window ([`super::Scenario::path_clearance`]); 0 turns the condition off
     /// (the default, as in the committed suites). At the collision radius (0.5 m) it keeps
     /// only scenes that the recorded pedestrian itself got through without a collision.
     pub min_path_clearance: f64,
