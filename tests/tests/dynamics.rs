@@ -214,8 +214,16 @@ fn double_integrator_speed_limit() {
             assert!((c.vel.normalize() - plain.normalize()).norm() < 1e-5, "same direction");
         }
     }
+    // A limit of zero or below holds the robot at rest; it never turns it round.
+    let moving = RobotState { pos: Vec2::zeros(), heading: 0.0, vel: Vec2::new(1.0, -0.5) };
+    for bad in [0.0, -1.0] {
+        let m = DoubleIntegrator { max_speed: bad, ..DoubleIntegrator::default() };
+        assert_eq!(m.step(&moving, Vec2::new(2.0, 2.0)).vel, Vec2::zeros(), "max_speed {bad}");
+    }
+    let nan = DoubleIntegrator { max_speed: f32::NAN, ..DoubleIntegrator::default() };
+    assert_eq!(nan.step(&moving, Vec2::new(2.0, 2.0)), free.step(&moving, Vec2::new(2.0, 2.0)), "NaN never limits");
     // Lanes against scalar steps, bit for bit, with and without the limit.
-    for m in [free, capped] {
+    for m in [free, capped, DoubleIntegrator { max_speed: -1.0, ..DoubleIntegrator::default() }] {
         for _ in 0..200 {
             let states: Vec<RobotState> = (0..LANES)
                 .map(|_| RobotState {

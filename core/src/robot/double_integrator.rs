@@ -17,8 +17,9 @@ pub struct DoubleIntegrator {
     /// Proportional velocity-tracking gain, 1/s.
     pub kp: f32,
     /// Largest speed ‖v‖, m/s (world frame): a step that would end faster ends at this speed,
-    /// in the same direction. `f32::INFINITY` (the reference) never limits. A NaN or
-    /// non-positive value is not checked here; the host's configuration refuses it.
+    /// in the same direction. `f32::INFINITY` (the reference) never limits, and neither does
+    /// NaN; zero or a negative value holds the robot at rest (every step ends at speed 0), the
+    /// safe reading of a limit that makes no sense. The host's configuration refuses all three.
     pub max_speed: f32,
 }
 
@@ -34,9 +35,11 @@ impl DoubleIntegrator {
     /// that the lanes' loop stays one vector loop.
     #[inline(always)]
     fn limit_speed(&self, vx: f32, vy: f32) -> (f32, f32) {
+        // A non-positive limit is 0: at rest (a negative one must not turn the robot round).
+        let m = if self.max_speed > 0.0 { self.max_speed } else { 0.0 };
         let n2 = vx * vx + vy * vy;
-        let scaled = self.max_speed / crate::math::lanes::sqrt(n2);
-        let k = if n2 > self.max_speed * self.max_speed { scaled } else { 1.0 };
+        let scaled = m / crate::math::lanes::sqrt(n2);
+        let k = if n2 > m * m { scaled } else { 1.0 };
         (vx * k, vy * k)
     }
 }

@@ -52,8 +52,9 @@ pub struct Layer {
     pub safety: Option<SafetyKeys>,
     /// The CFM planners' anytime budget per step (off in the reference).
     pub anytime: Option<AnytimeKeys>,
-    /// The robot's own limits, for the planners' rollouts and the simulated robot alike (only
-    /// in `[robot.double-integrator]`; the unicycle's speed is its control limit).
+    /// The robot's own limits, for the planners' rollouts and the simulated robot alike: at the
+    /// top level or in `[robot.double-integrator]`, and read by the double integrator only
+    /// (the unicycle's speed is its control limit).
     pub dynamics: Option<DynamicsKeys>,
     /// Per-robot layers: `unicycle`, `double-integrator`, `single-integrator`.
     pub robot: Option<BTreeMap<String, Layer>>,
@@ -372,7 +373,7 @@ pub struct SafetyKeys {
     pub hold_steps: Option<usize>,
 }
 
-/// `[robot.double-integrator.dynamics]`: the double integrator's limits beyond its controls'.
+/// `[robot.double-integrator.dynamics]` (or `[dynamics]`): the double integrator's limits beyond its controls'.
 #[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct DynamicsKeys {
