@@ -131,6 +131,12 @@ pub enum ConfigError {
     SafetyLookahead,
     /// The safety filter's escape hold must be 1 step up to the look-ahead.
     SafetyHold,
+    /// The goal hold's radius must be finite and ≥ 0 (m).
+    GoalHoldRadius,
+    /// The goal hold's clearance must be finite and ≥ 0 (m).
+    GoalHoldClearance,
+    /// The goal hold's look-ahead must be 1 to 50 steps.
+    GoalHoldLookahead,
     /// DDIM needs 1 to [`crate::guidance::sampler::MAX_DDIM_STEPS`] steps, at most all of
     /// them guided.
     DdimSteps,
@@ -183,6 +189,9 @@ impl ConfigError {
             ConfigError::SafetyRadius => "safety.radius_m",
             ConfigError::SafetyLookahead => "safety.lookahead_steps",
             ConfigError::SafetyHold => "safety.hold_steps",
+            ConfigError::GoalHoldRadius => "goal_hold.radius_m",
+            ConfigError::GoalHoldClearance => "goal_hold.clearance_m",
+            ConfigError::GoalHoldLookahead => "goal_hold.lookahead_steps",
             ConfigError::DdimSteps => "sampler.ddim_steps",
             ConfigError::DdimWarmStart => "warm.source",
         }
@@ -224,8 +233,10 @@ impl ConfigError {
             ConfigError::CostDecay => "must lie in [0, 1]",
             ConfigError::CostCap => "must be finite and at least 1",
             ConfigError::CostSpeedZone => "must not be negative (inf: every step)",
-            ConfigError::SafetyRadius => "must be finite and not negative",
-            ConfigError::SafetyLookahead => "must be 1 to 50 steps",
+            ConfigError::SafetyRadius | ConfigError::GoalHoldRadius | ConfigError::GoalHoldClearance => {
+                "must be finite and not negative"
+            }
+            ConfigError::SafetyLookahead | ConfigError::GoalHoldLookahead => "must be 1 to 50 steps",
             ConfigError::SafetyHold => "must be 1 step up to the look-ahead",
             ConfigError::DdimSteps => "must be 1 to 1000, with sampler.ddim_guided_steps at most as many",
             ConfigError::DdimWarmStart => "must be \"none\" with the ddim generator",

@@ -40,6 +40,10 @@
 //! 6 Plan: control to execute + planned sequence planner (ties the stages together)
 //!    │
 //!    ▼
+//!   Goal hold (optional): brake and stand once  goal_hold
+//!      arrived, while standing is clear
+//!    │
+//!    ▼
 //!   Safety filter (optional): brake or escape   safety
 //!      when braking after the control is unsafe
 //! ```
@@ -67,6 +71,7 @@
 extern crate std;
 
 // The stages of a planning step, in the order a plan flows through them (the diagram above).
+pub mod goal_hold;
 pub mod guidance;
 pub mod planner;
 pub mod prior;

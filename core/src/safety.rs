@@ -281,6 +281,10 @@ impl<P: Planner, const H: usize> Planner for SafetyFiltered<P, H> {
         self.inner.last_step_goal_plan()
     }
 
+    fn last_step_held_goal(&self) -> bool {
+        self.inner.last_step_held_goal()
+    }
+
     fn prior_work(&self) -> crate::planner::PriorWork {
         self.inner.prior_work()
     }

@@ -262,6 +262,10 @@ impl<P: Planner> Planner for Anytime<P> {
         self.inner.last_step_goal_plan()
     }
 
+    fn last_step_held_goal(&self) -> bool {
+        self.inner.last_step_held_goal()
+    }
+
     fn prior_work(&self) -> flowmppi_core::planner::PriorWork {
         self.inner.prior_work()
     }

@@ -9,6 +9,7 @@
 use crate::planner_config::PlannerConfig;
 use crate::planner_config::schema::SizeKey;
 use anyhow::{Context, Result, bail, ensure};
+use flowmppi_core::goal_hold::GoalHold;
 use flowmppi_core::safety::{SafetyFilter, SafetyFiltered};
 use flowmppi_core::{
     Planner, Robot,
@@ -176,6 +177,12 @@ pub fn build_with(
         settings.robot(robot.kind())
     );
     let mut planner = build_planner(name, robot, seed, model, &settings)?;
+    if settings.goal_hold.is_on() {
+        planner = Box::new(
+            GoalHold::<_, { flowmppi_core::HORIZON }>::new(planner, robot, settings.goal_hold)
+                .map_err(|e| anyhow::anyhow!("goal hold: {e}"))?,
+        );
+    }
     if settings.safety.enabled {
         let filter =
             SafetyFilter::for_robot(robot, settings.safety).map_err(|e| anyhow::anyhow!("safety filter: {e}"))?;

@@ -351,6 +351,12 @@ impl Planner {
         lock(&self.state).planner.last_step_goal_plan()
     }
 
+    /// Whether the goal hold braked at the goal instead of the last step's plan (`goal_hold`).
+    #[getter]
+    fn last_step_held_goal(&self) -> bool {
+        lock(&self.state).planner.last_step_held_goal()
+    }
+
     fn __repr__(&self) -> String {
         format!("Planner({:?}, dynamics={:?})", self.name, self.kind.name())
     }

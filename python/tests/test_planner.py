@@ -238,3 +238,20 @@ def test_threads_share_a_planner_without_deadlock():
         t.join(timeout=60)
     assert not any(t.is_alive() for t in threads), "deadlock"
     assert errors == []
+
+
+def test_the_goal_hold_stands_at_the_goal_and_steps_aside_for_a_human():
+    # With `goal_hold.radius_m`, a robot at its goal brakes and stands; someone walking at it
+    # makes the planner take over; off, the planner's control passes.
+    at_goal = np.array([6.0, 6.0], np.float32) + np.float32(0.01)
+    walker = np.array([[7.0, 6.0, -1.0, 0.0]], np.float32)
+    for dynamics in ("unicycle", "double-integrator"):
+        on = flowmppi.Planner("mppi", dynamics=dynamics, seed=3, overrides=["mppi.samples=16", "goal_hold.radius_m=0.05"])
+        off = flowmppi.Planner("mppi", dynamics=dynamics, seed=3, overrides=["mppi.samples=16"])
+        u, seq = on.plan(STATE.copy() + np.array([6.0, 6.0, 0, 0, 0], np.float32), at_goal, np.zeros((0, 4), np.float32))
+        assert on.last_step_held_goal and np.array_equal(u, np.zeros(2, np.float32)), dynamics
+        assert np.all(seq == 0.0)
+        u, _ = on.plan(STATE.copy() + np.array([6.0, 6.0, 0, 0, 0], np.float32), at_goal, walker)
+        assert not on.last_step_held_goal, dynamics
+        off.plan(STATE, GOAL, HUMANS)
+        assert not off.last_step_held_goal

@@ -52,6 +52,7 @@ fn default_cases(target: &str) -> usize {
         // Two paper-sized CFM-MPPI* planners.
         "plan-host-all-candidates" => 1_000,
         "plan-mppi-mcu" => 100_000,
+        "plan-goal-hold" => 100_000,
         _ => 100_000,
     }
 }
@@ -203,6 +204,19 @@ fn fuzz_plan_mppi_mcu_and_paper() {
     fuzz_planner("plan-mppi-mcu", &mut mcu, config::ROBOT, cases("plan-mppi-mcu"));
     let mut paper = config::mppi_paper();
     fuzz_planner("plan-mppi-paper", &mut paper, config::ROBOT, cases("plan-mppi-paper"));
+}
+
+/// "mppi-mcu" behind the goal hold, with a radius (30 m) at which the hold's check runs on
+/// most observations, fuzzed or not (goals and robots lie within 40 m of each other): a plan
+/// within the limits or the planner's error, never a panic.
+#[test]
+fn fuzz_plan_goal_hold() {
+    use flowmppi_core::goal_hold::{GoalHold, GoalHoldConfig};
+    let robot = config::ROBOT.model();
+    let cfg = GoalHoldConfig { radius_m: 30.0, ..GoalHoldConfig::default() };
+    let mut held = GoalHold::<_, { flowmppi_core::HORIZON }>::new(config::mppi_mcu(), robot, cfg).unwrap();
+    fuzz_planner("plan-goal-hold", &mut held, config::ROBOT, cases("plan-goal-hold"));
+    assert!(held.held_steps() > 0, "the hold acted on some observations");
 }
 
 #[test]

@@ -94,6 +94,12 @@ pub trait Planner {
         false
     }
 
+    /// Whether a goal hold after the planner ([`crate::goal_hold::GoalHold`]) replaced the
+    /// last step's plan by braking at the goal; `false` for planners without one.
+    fn last_step_held_goal(&self) -> bool {
+        false
+    }
+
     /// What the generative prior did in the last step ([`PriorWork`]); nothing for planners
     /// without one.
     fn prior_work(&self) -> PriorWork {
@@ -151,6 +157,9 @@ impl<P: Planner + ?Sized> Planner for std::boxed::Box<P> {
     }
     fn last_step_goal_plan(&self) -> bool {
         (**self).last_step_goal_plan()
+    }
+    fn last_step_held_goal(&self) -> bool {
+        (**self).last_step_held_goal()
     }
     fn prior_work(&self) -> PriorWork {
         (**self).prior_work()

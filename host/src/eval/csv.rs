@@ -7,7 +7,8 @@
 //! safety_interventions, warm_restarts (steps that sampled cold because the warm start ran
 //! into a human's prediction), kept_plans (steps whose plan was the previous one, kept as a
 //! candidate), braking_plans (steps whose plan was the braking plan, kept as a candidate),
-//! goal_plans (steps whose plan was the goal plan, kept as a candidate),
+//! goal_plans (steps whose plan was the goal plan, kept as a candidate), held_steps (steps at
+//! which the goal hold braked at the goal),
 //! reached_step (first instant within 0.3 m of the goal, empty if
 //! never), drift_after_reach_m (NaN if never reached), config,
 //! config_sha256, config_set` (the planner configuration: file name, first 16 hex digits of
@@ -45,6 +46,7 @@ pub const COLUMNS: &[&str] = &[
     "kept_plans",
     "braking_plans",
     "goal_plans",
+    "held_steps",
     "reached_step",
     "drift_after_reach_m",
     "config",
@@ -99,6 +101,7 @@ pub fn row_fields(labels: RowLabels<'_>, e: &EpisodeMetrics, timing: bool) -> Ve
         e.kept_plans.to_string(),
         e.braking_plans.to_string(),
         e.goal_plans.to_string(),
+        e.held_steps.to_string(),
         e.reached_step.map(|s| s.to_string()).unwrap_or_default(),
         e.drift_after_reach_m.to_string(),
         labels.config.name.clone(),
@@ -203,6 +206,8 @@ pub fn parse_row(header: &::csv::StringRecord, rec: &::csv::StringRecord, at: &s
         braking_plans: if header.iter().any(|h| h == "braking_plans") { int("braking_plans")? } else { 0 },
         // Files written before the goal plan existed have no such column.
         goal_plans: if header.iter().any(|h| h == "goal_plans") { int("goal_plans")? } else { 0 },
+        // Files written before the goal hold existed have no such column.
+        held_steps: if header.iter().any(|h| h == "held_steps") { int("held_steps")? } else { 0 },
         reached_step: match header.iter().any(|h| h == "reached_step").then(|| get("reached_step")).transpose()? {
             None | Some("") => None,
             Some(v) => Some(v.parse().with_context(|| format!("{at}: reached_step {v:?} is not a step"))?),

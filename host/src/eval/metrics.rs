@@ -70,6 +70,8 @@ pub struct EpisodeMetrics {
     pub braking_plans: usize,
     /// Steps whose plan was the goal plan, kept as a candidate (`refine.goal_plan_speed`).
     pub goal_plans: usize,
+    /// Steps at which the goal hold braked at the goal instead of the plan (`goal_hold`).
+    pub held_steps: usize,
     /// The first instant `k` (time `k·dt`) with the robot within [`GOAL_TOLERANCE_M`] of its
     /// goal, if any: the time to goal is `k·dt`.
     pub reached_step: Option<usize>,
@@ -98,6 +100,7 @@ pub struct MetricsAccumulator {
     kept_plans: usize,
     braking_plans: usize,
     goal_plans: usize,
+    held_steps: usize,
     reached_step: Option<usize>,
     drift_after_reach: f64,
 }
@@ -123,6 +126,7 @@ impl MetricsAccumulator {
             kept_plans: 0,
             braking_plans: 0,
             goal_plans: 0,
+            held_steps: 0,
             reached_step: None,
             drift_after_reach: f64::NAN,
         }
@@ -164,6 +168,11 @@ impl MetricsAccumulator {
     /// Records that this step's plan was the goal plan, kept as a candidate.
     pub fn record_goal_plan(&mut self) {
         self.goal_plans += 1;
+    }
+
+    /// Records that the goal hold braked at the goal at this step.
+    pub fn record_held_goal(&mut self) {
+        self.held_steps += 1;
     }
 
     /// Records that the planner's anytime budget cut work at this step.
@@ -227,6 +236,7 @@ impl MetricsAccumulator {
             kept_plans: self.kept_plans,
             braking_plans: self.braking_plans,
             goal_plans: self.goal_plans,
+            held_steps: self.held_steps,
             reached_step: self.reached_step,
             drift_after_reach_m: self.drift_after_reach,
         }
@@ -298,6 +308,8 @@ pub struct Summary {
     pub braking_plans: usize,
     /// Total steps whose plan was the goal plan, kept as a candidate.
     pub goal_plans: usize,
+    /// Total steps at which the goal hold braked at the goal.
+    pub held_steps: usize,
     /// The planner configuration ([`ConfigLabel`]'s text), empty when not recorded.
     pub config: String,
 }
@@ -342,6 +354,7 @@ impl Summary {
             kept_plans: episodes.iter().map(|e| e.kept_plans).sum(),
             braking_plans: episodes.iter().map(|e| e.braking_plans).sum(),
             goal_plans: episodes.iter().map(|e| e.goal_plans).sum(),
+            held_steps: episodes.iter().map(|e| e.held_steps).sum(),
             config: String::new(),
         }
     }
@@ -384,6 +397,9 @@ impl std::fmt::Display for Summary {
         }
         if self.goal_plans > 0 {
             write!(f, " goal_plans={}", self.goal_plans)?;
+        }
+        if self.held_steps > 0 {
+            write!(f, " held_steps={}", self.held_steps)?;
         }
         if !self.config.is_empty() {
             write!(f, " {}", self.config)?;
@@ -499,6 +515,7 @@ mod tests {
             kept_plans: 0,
             braking_plans: 0,
             goal_plans: 0,
+            held_steps: 0,
             reached_step: None,
             drift_after_reach_m: f64::NAN,
         };

@@ -183,6 +183,9 @@ pub fn run_episode(
         if planner.last_step_goal_plan() {
             m.record_goal_plan();
         }
+        if planner.last_step_held_goal() {
+            m.record_held_goal();
+        }
         if let (Some(t), Some(controls)) = (traj.as_mut(), chosen) {
             let cands = match candidates.as_mut() {
                 Some(h) => h(k, &*planner),

@@ -167,6 +167,7 @@ pub fn reference_settings(kind: RobotKind) -> Settings {
         mppi: m.mppi,
         cost: c.cost,
         safety: flowmppi_core::safety::SafetyConfig::default(),
+        goal_hold: flowmppi_core::goal_hold::GoalHoldConfig::default(),
         anytime: crate::anytime::AnytimeParams::OFF,
         w_safe_scale: 1.0,
         warm_tau: None,
@@ -326,6 +327,7 @@ impl PlannerConfig {
         s.cfm(Refinement::ModeSelective).validate().map_err(|e| ctx(KeyError::from_core(e, "refine")))?;
         s.mppi_planner().validate().map_err(|e| ctx(KeyError::from_core(e, "mppi")))?;
         s.safety.validate().map_err(|e| ctx(KeyError::from_core(e, "safety")))?;
+        s.goal_hold.validate().map_err(|e| ctx(KeyError::from_core(e, "goal_hold")))?;
         let (most, size) = match s.size {
             SizeKey::Paper => (planners::PAPER_MODES, "paper"),
             SizeKey::Mcu => (planners::MCU_MODES, "mcu"),
@@ -526,6 +528,12 @@ impl Settings {
                 radius_m: Some(self.safety.radius_m),
                 lookahead_steps: Some(self.safety.lookahead_steps),
                 hold_steps: Some(self.safety.hold_steps),
+            }),
+            // Only when on, for the same reason.
+            goal_hold: self.goal_hold.is_on().then_some(GoalHoldKeys {
+                radius_m: Some(self.goal_hold.radius_m),
+                clearance_m: Some(self.goal_hold.clearance_m),
+                lookahead_steps: Some(self.goal_hold.lookahead_steps),
             }),
             // Only when set, for the same reason.
             anytime: self.anytime.is_on().then_some(AnytimeKeys {

@@ -50,6 +50,8 @@ pub struct Layer {
     pub cost: Option<CostKeys>,
     /// The last-resort safety filter after the planner (every planner; off in the reference).
     pub safety: Option<SafetyKeys>,
+    /// The goal hold after the planner (every planner; off in the reference).
+    pub goal_hold: Option<GoalHoldKeys>,
     /// The CFM planners' anytime budget per step (off in the reference).
     pub anytime: Option<AnytimeKeys>,
     /// The robot's own limits, for the planners' rollouts and the simulated robot alike: at the
@@ -373,6 +375,20 @@ pub struct SafetyKeys {
     pub hold_steps: Option<usize>,
 }
 
+/// `[goal_hold]`: braking and standing at the goal once arrived ([`flowmppi_core::goal_hold`]).
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct GoalHoldKeys {
+    /// The robot holds when braking brings its centre to rest within this distance of the
+    /// goal, metres (0: never, the reference).
+    pub radius_m: Option<f32>,
+    /// Distance the braking and standing robot must keep from every predicted human centre,
+    /// metres (0.6).
+    pub clearance_m: Option<f32>,
+    /// Look-ahead of the rest point and the clearance, steps of 0.1 s (20).
+    pub lookahead_steps: Option<usize>,
+}
+
 /// `[robot.double-integrator.dynamics]` (or `[dynamics]`): the double integrator's limits beyond its controls'.
 #[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -445,6 +461,8 @@ pub struct Settings {
     pub cost: CostParams,
     /// The safety filter.
     pub safety: flowmppi_core::safety::SafetyConfig,
+    /// The goal hold.
+    pub goal_hold: flowmppi_core::goal_hold::GoalHoldConfig,
     /// The wall-clock anytime budget per step (`budget_ms = 0`: none).
     pub anytime: crate::anytime::AnytimeParams,
     /// `sampler.w_safe_scale` in force (applied by [`Settings::finish`]).
@@ -725,6 +743,12 @@ impl Layer {
             set(&mut p.radius_m, k.radius_m);
             set(&mut p.lookahead_steps, k.lookahead_steps);
             set(&mut p.hold_steps, k.hold_steps);
+        }
+        if let Some(k) = &self.goal_hold {
+            let p = &mut s.goal_hold;
+            set(&mut p.radius_m, k.radius_m);
+            set(&mut p.clearance_m, k.clearance_m);
+            set(&mut p.lookahead_steps, k.lookahead_steps);
         }
         Ok(())
     }

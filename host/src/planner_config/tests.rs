@@ -650,3 +650,54 @@ fn the_double_integrators_speed_limit_reaches_its_robot_and_nothing_else() {
         assert!(e.contains("dynamics"), "{bad}: {e}");
     }
 }
+
+#[test]
+fn the_goal_hold_is_off_by_default_and_its_keys_reach_every_planner() {
+    use flowmppi_core::goal_hold::GoalHoldConfig;
+    use flowmppi_core::{Observation, RobotState, Vec2};
+    let kinds = [RobotKind::Unicycle, RobotKind::DoubleIntegrator];
+    let want = GoalHoldConfig { radius_m: 0.05, ..GoalHoldConfig::default() };
+    for base in [PlannerConfig::reference(), PlannerConfig::builtin()] {
+        let on = base.with_set("goal_hold.radius_m=0.05").unwrap();
+        for planner in planners::NAMES {
+            for kind in kinds {
+                assert_eq!(on.settings(planner, kind).unwrap().goal_hold, want, "{planner} {kind:?}");
+                // Off: the text (and so the hash) of before the key.
+                assert!(!base.settings(planner, kind).unwrap().goal_hold.is_on());
+                assert!(!base.resolved_toml(planner, kind).unwrap().contains("goal_hold"));
+                let text = on.resolved_toml(planner, kind).unwrap();
+                assert!(text.contains("[goal_hold]") && text.contains("radius_m = 0.05"), "{text}");
+                let back = PlannerConfig::parse("resolved", &text).unwrap();
+                assert_eq!(back.settings(planner, kind).unwrap().goal_hold, want);
+            }
+        }
+        // Per robot, as any table.
+        let uni = base.with_set("robot.unicycle.goal_hold.radius_m=0.05").unwrap();
+        assert_eq!(uni.settings("mppi", RobotKind::Unicycle).unwrap().goal_hold, want);
+        assert!(!uni.settings("mppi", RobotKind::DoubleIntegrator).unwrap().goal_hold.is_on());
+        // A planner built with it stands at its goal; without it, it does not say so.
+        for (cfg, holds) in [(&on, true), (&base, false)] {
+            let robot = cfg.robot("mppi", RobotKind::Unicycle).unwrap();
+            let mut p = planners::build_with("mppi", robot, 0, None, cfg).unwrap();
+            let obs = Observation { robot: RobotState::AT_REST_ORIGIN, goal: Vec2::new(0.01, 0.0), humans: &[] };
+            let control = p.plan(&obs).unwrap().control;
+            assert_eq!(p.last_step_held_goal(), holds);
+            if holds {
+                assert_eq!(control, Vec2::zeros());
+            }
+        }
+    }
+    for (bad, key) in [
+        ("goal_hold.radius_m=-1", "goal_hold.radius_m"),
+        ("goal_hold.radius_m=nan", "goal_hold.radius_m"),
+        ("goal_hold.clearance_m=-0.1", "goal_hold.clearance_m"),
+        ("goal_hold.lookahead_steps=0", "goal_hold.lookahead_steps"),
+        ("goal_hold.lookahead_steps=51", "goal_hold.lookahead_steps"),
+        ("goal_hold.radius=0.1", "radius"),
+    ] {
+        let e =
+            PlannerConfig::builtin().with_set(bad).and_then(|c| c.settings("mppi", RobotKind::Unicycle).map(|_| ()));
+        let e = format!("{:#}", e.unwrap_err());
+        assert!(e.contains(key), "{bad}: {e}");
+    }
+}
