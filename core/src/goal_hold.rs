@@ -23,7 +23,8 @@
 //! rule). A non-finite robot state or goal never holds: the planner's error passes on.
 //!
 //! Off (`radius_m = 0`) in the reference and in every shipped configuration. Cost: one
-//! braking rollout of `lookahead_steps` steps against the observed humans per step.
+//! braking rollout of `lookahead_steps` steps against the observed humans per step, and
+//! `8·H` bytes of sequence beside the planner (640 B at `H = 80`).
 //!
 //! ```
 //! use flowmppi_core::goal_hold::{GoalHold, GoalHoldConfig};

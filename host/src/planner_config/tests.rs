@@ -687,6 +687,15 @@ fn the_goal_hold_is_off_by_default_and_its_keys_reach_every_planner() {
             }
         }
     }
+    // configs/robot.toml is the default as results/2026-12-24-goal-hold/ ran it.
+    let robot = PlannerConfig::from_file(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/robot.toml")).unwrap();
+    let measured = PlannerConfig::builtin().with_set("horizon.mode=receding").unwrap();
+    let measured = measured.with_set("goal_hold.radius_m=0.05").unwrap();
+    for planner in planners::NAMES {
+        for kind in kinds {
+            assert_eq!(robot.settings(planner, kind).unwrap(), measured.settings(planner, kind).unwrap(), "{planner}");
+        }
+    }
     for (bad, key) in [
         ("goal_hold.radius_m=-1", "goal_hold.radius_m"),
         ("goal_hold.radius_m=nan", "goal_hold.radius_m"),
