@@ -44,7 +44,7 @@
 //! ```
 
 use crate::budget::{Budget, Unlimited};
-use crate::planner::{Plan, Planner, PriorWork};
+use crate::planner::{Plan, Planner};
 use crate::{ConfigError, Error, Human, Observation, Robot, RobotModel, RobotState, Vec2};
 
 /// Longest look-ahead the hold accepts, steps (5 s).
@@ -195,43 +195,10 @@ impl<P: Planner, const H: usize> Planner for GoalHold<P, H> {
         self.last_held = false;
     }
 
-    fn name(&self) -> &'static str {
-        self.inner.name()
-    }
-
-    fn candidates(&self, visit: &mut dyn FnMut(usize, &[Vec2])) {
-        self.inner.candidates(visit);
-    }
-
-    fn last_step_cut(&self) -> bool {
-        self.inner.last_step_cut()
-    }
-
-    fn last_step_intervened(&self) -> bool {
-        self.inner.last_step_intervened()
-    }
-
-    fn last_step_restarted(&self) -> bool {
-        self.inner.last_step_restarted()
-    }
-
-    fn last_step_kept_plan(&self) -> bool {
-        self.inner.last_step_kept_plan()
-    }
-
-    fn last_step_braking_plan(&self) -> bool {
-        self.inner.last_step_braking_plan()
-    }
-
-    fn last_step_goal_plan(&self) -> bool {
-        self.inner.last_step_goal_plan()
-    }
+    crate::forward_to_inner!(inner; last_step_cut, last_step_intervened, last_step_restarted,
+        last_step_kept_plan, last_step_braking_plan, last_step_goal_plan);
 
     fn last_step_held_goal(&self) -> bool {
         self.last_held
-    }
-
-    fn prior_work(&self) -> PriorWork {
-        self.inner.prior_work()
     }
 }

@@ -249,43 +249,10 @@ impl<P: Planner, const H: usize> Planner for SafetyFiltered<P, H> {
         self.last_intervened = false;
     }
 
-    fn name(&self) -> &'static str {
-        self.inner.name()
-    }
-
-    fn candidates(&self, visit: &mut dyn FnMut(usize, &[Vec2])) {
-        self.inner.candidates(visit);
-    }
+    crate::forward_to_inner!(inner; last_step_cut, last_step_restarted, last_step_kept_plan,
+        last_step_braking_plan, last_step_goal_plan, last_step_held_goal);
 
     fn last_step_intervened(&self) -> bool {
         self.last_intervened
-    }
-
-    fn last_step_cut(&self) -> bool {
-        self.inner.last_step_cut()
-    }
-
-    fn last_step_restarted(&self) -> bool {
-        self.inner.last_step_restarted()
-    }
-
-    fn last_step_kept_plan(&self) -> bool {
-        self.inner.last_step_kept_plan()
-    }
-
-    fn last_step_braking_plan(&self) -> bool {
-        self.inner.last_step_braking_plan()
-    }
-
-    fn last_step_goal_plan(&self) -> bool {
-        self.inner.last_step_goal_plan()
-    }
-
-    fn last_step_held_goal(&self) -> bool {
-        self.inner.last_step_held_goal()
-    }
-
-    fn prior_work(&self) -> crate::planner::PriorWork {
-        self.inner.prior_work()
     }
 }

@@ -34,7 +34,7 @@
 //! Not deterministic: which steps are cut depends on the machine and its load.
 
 use flowmppi_core::{
-    Error, Observation, Plan, Planner, Vec2,
+    Error, Observation, Plan, Planner,
     budget::{Budget, Work},
 };
 use std::time::Instant;
@@ -230,45 +230,8 @@ impl<P: Planner> Planner for Anytime<P> {
         self.inner.reset(seed);
     }
 
-    fn name(&self) -> &'static str {
-        self.inner.name()
-    }
-
-    fn candidates(&self, visit: &mut dyn FnMut(usize, &[Vec2])) {
-        self.inner.candidates(visit);
-    }
-
-    fn last_step_intervened(&self) -> bool {
-        self.inner.last_step_intervened()
-    }
-
-    fn last_step_cut(&self) -> bool {
-        self.inner.last_step_cut()
-    }
-
-    fn last_step_restarted(&self) -> bool {
-        self.inner.last_step_restarted()
-    }
-
-    fn last_step_kept_plan(&self) -> bool {
-        self.inner.last_step_kept_plan()
-    }
-
-    fn last_step_braking_plan(&self) -> bool {
-        self.inner.last_step_braking_plan()
-    }
-
-    fn last_step_goal_plan(&self) -> bool {
-        self.inner.last_step_goal_plan()
-    }
-
-    fn last_step_held_goal(&self) -> bool {
-        self.inner.last_step_held_goal()
-    }
-
-    fn prior_work(&self) -> flowmppi_core::planner::PriorWork {
-        self.inner.prior_work()
-    }
+    flowmppi_core::forward_to_inner!(inner; last_step_intervened, last_step_cut, last_step_restarted,
+        last_step_kept_plan, last_step_braking_plan, last_step_goal_plan, last_step_held_goal);
 }
 
 /// Spent when either is (both hear of every piece of work).

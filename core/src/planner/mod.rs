@@ -122,6 +122,31 @@ impl PriorWork {
     pub const NONE: Self = Self { evaluations: 0, guided: 0 };
 }
 
+/// Writes, inside an `impl Planner for Wrapper`, the [`Planner`] methods that a wrapper around
+/// another planner (in its field `$inner`) passes on unchanged: `name`, `candidates`,
+/// `prior_work`, and the listed `bool` reports of the last step (`last_step_cut`, …). The
+/// wrappers ([`crate::safety::SafetyFiltered`], [`crate::goal_hold::GoalHold`], the host's
+/// anytime budget) write out only the methods they change.
+#[macro_export]
+macro_rules! forward_to_inner {
+    ($inner:ident; $($report:ident),* $(,)?) => {
+        fn name(&self) -> &'static str {
+            self.$inner.name()
+        }
+        fn candidates(&self, visit: &mut dyn FnMut(usize, &[$crate::Vec2])) {
+            self.$inner.candidates(visit);
+        }
+        fn prior_work(&self) -> $crate::planner::PriorWork {
+            self.$inner.prior_work()
+        }
+        $(
+            fn $report(&self) -> bool {
+                self.$inner.$report()
+            }
+        )*
+    };
+}
+
 /// A boxed planner is a planner (host builds, e.g. to put a filter after any planner).
 #[cfg(feature = "std")]
 impl<P: Planner + ?Sized> Planner for std::boxed::Box<P> {
