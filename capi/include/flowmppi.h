@@ -45,6 +45,18 @@
 #define FM_PAPER_HUMANS 32
 
 /**
+ * [`FmPlan::flags`]: the goal hold ([`FmConfig::goal_hold_radius_m`]) replaced the plan with
+ * the brake and the braking sequence.
+ */
+#define FM_PLAN_HELD_GOAL 1
+
+/**
+ * [`FmPlan::flags`]: the safety filter ([`FmConfig::safety_filter`]) replaced the planned
+ * control.
+ */
+#define FM_PLAN_SAFETY_INTERVENED 2
+
+/**
  * What a call did: [`FmError::Ok`] (0) or why it refused or failed. The core's errors
  * (`flowmppi_core::Error`) map one to one onto the values from 6 on.
  */
@@ -215,6 +227,35 @@ typedef uint32_t FmDynamics;
 #endif // __cplusplus
 
 /**
+ * How far each plan looks ahead ([`FmConfig::horizon`]).
+ */
+enum FmHorizon
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+    /**
+     * The paper's 8 s episode: the plan of call `t` (counted from init or the last
+     * `fm_planner_reset`) has `80 − t` steps, and 1 step from call 80 on. For replaying the
+     * paper's protocol, not for a robot that drives longer than 8 s.
+     */
+    FM_HORIZON_EPISODE = 0,
+    /**
+     * The longest plan at every call, however long the robot drives: what a robot wants.
+     * [`FM_HORIZON`] steps (8 s) for "mppi"; for the CFM planners 80 less the velocity
+     * history their model sees beside the plan (up to 10 steps: 7 s from the 11th call on).
+     */
+    FM_HORIZON_RECEDING = 1,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum FmHorizon FmHorizon;
+#else
+typedef uint32_t FmHorizon;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
  * A planner, opaque: created by `fm_planner_init` (or `fm_planner_new`), used through its
  * pointer only.
  */
@@ -222,7 +263,10 @@ typedef struct FmPlanner FmPlanner;
 
 /**
  * How to build a planner. All zeros is valid: "mppi", MCU size, unicycle, default samples,
- * seed 0.
+ * seed 0, the paper's 8 s episode horizon, no goal hold, no safety filter, no top speed (the
+ * firmware's configurations). A robot wants [`FmHorizon::Receding`], and may want the goal
+ * hold, the safety filter and, on the double integrator, a top speed: the host's
+ * `configs/robot.toml` and README's "On a robot" say what each does, with measurements.
  */
 typedef struct FmConfig {
     /**
@@ -247,6 +291,30 @@ typedef struct FmConfig {
      * Seed of the planner's random numbers: the same seed and observations give the same bits.
      */
     uint64_t seed;
+    /**
+     * An [`FmHorizon`] value.
+     */
+    uint32_t horizon;
+    /**
+     * The goal hold (`flowmppi_core::goal_hold`), m: once braking would bring the robot's
+     * centre to rest within this distance of the goal and braking and standing stay 0.6 m
+     * clear of every human's constant-velocity prediction for 2 s, the robot brakes and
+     * stands. 0 is off; `configs/robot.toml` uses 0.05. Negative or not finite:
+     * [`FmError::InvalidConfig`].
+     */
+    float goal_hold_radius_m;
+    /**
+     * 1 puts the safety filter (`flowmppi_core::safety`, its default settings: 0.55 m from
+     * every predicted human over 1 s) after the planner (and after the goal hold); 0 is off.
+     * Other values: [`FmError::InvalidArgument`].
+     */
+    uint32_t safety_filter;
+    /**
+     * Top speed of the double integrator, m/s (its controls are accelerations, so without
+     * one it can speed up without end on a long walk). 0 or +∞ is no limit, the reference's
+     * model. Negative or NaN, or non-zero for another robot: [`FmError::InvalidConfig`].
+     */
+    float max_speed_mps;
 } FmConfig;
 
 /**
@@ -336,9 +404,15 @@ typedef struct FmPlan {
     float cost;
     /**
      * Steps of the whole planned sequence (1 to [`FM_HORIZON`]; the horizon shrinks towards
-     * the episode's end). The first `min(sequence_len, sequence_capacity)` were copied.
+     * the episode's end with [`FmHorizon::Episode`]). The first `min(sequence_len,
+     * sequence_capacity)` were copied.
      */
     size_t sequence_len;
+    /**
+     * What replaced the planner's own plan this step: [`FM_PLAN_HELD_GOAL`],
+     * [`FM_PLAN_SAFETY_INTERVENED`], or 0 for neither.
+     */
+    uint32_t flags;
 } FmPlan;
 
 #ifdef __cplusplus

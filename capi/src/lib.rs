@@ -19,6 +19,15 @@
 //! fm_planner_deinit(p);                                   // the storage may be reused
 //! ```
 //!
+//! ## On a robot
+//! The fields left zero above give the firmware's configuration: the paper's 8 s episode,
+//! whose horizon shrinks to 1 step at the 80th call. A robot sets `.horizon =
+//! FM_HORIZON_RECEDING`, and may add the goal hold (`.goal_hold_radius_m = 0.05f`: brake and
+//! stand at the goal instead of dithering around it), the safety filter (`.safety_filter =
+//! 1`) and, for the double integrator, a top speed (`.max_speed_mps = 2.0f`). The hold and the
+//! filter are the core's stages, kept beside the planner in the caller's storage; `FmPlan`'s
+//! `flags` say when one of them replaced the plan.
+//!
 //! ## Rules
 //! - Nothing here allocates: the planner lives in the caller's storage, the observation's
 //!   humans are read in place, the plan is copied into the caller's buffers. Hosted builds
@@ -45,9 +54,12 @@ extern crate std;
 use core::ffi::{c_char, c_void};
 use core::mem::{MaybeUninit, align_of, offset_of, size_of};
 use flowmppi_core::{
-    Error, Human, Observation, Planner, RobotKind, RobotState, Vec2,
+    DoubleIntegrator, Error, Human, Observation, Planner, Robot, RobotKind, RobotState, Vec2,
+    goal_hold::{GoalHoldConfig, GoalHoldStage},
     planner::{CfmPlannerConfig, MppiPlanner, MppiPlannerConfig, Refinement},
     prior::Field,
+    refine::mppi::HorizonMode,
+    safety::{SafetyConfig, SafetyFilter, SafetyFilterStage},
 };
 
 /// Steps of the longest plan (8 s at 0.1 s per step): a sequence buffer of this many
@@ -188,6 +200,28 @@ pub enum FmDynamics {
     SingleIntegrator = 2,
 }
 
+/// How far each plan looks ahead ([`FmConfig::horizon`]).
+#[repr(u32)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FmHorizon {
+    /// The paper's 8 s episode: the plan of call `t` (counted from init or the last
+    /// `fm_planner_reset`) has `80 − t` steps, and 1 step from call 80 on. For replaying the
+    /// paper's protocol, not for a robot that drives longer than 8 s.
+    Episode = 0,
+    /// The longest plan at every call, however long the robot drives: what a robot wants.
+    /// [`FM_HORIZON`] steps (8 s) for "mppi"; for the CFM planners 80 less the velocity
+    /// history their model sees beside the plan (up to 10 steps: 7 s from the 11th call on).
+    Receding = 1,
+}
+
+/// [`FmPlan::flags`]: the goal hold ([`FmConfig::goal_hold_radius_m`]) replaced the plan with
+/// the brake and the braking sequence.
+pub const FM_PLAN_HELD_GOAL: u32 = 1;
+
+/// [`FmPlan::flags`]: the safety filter ([`FmConfig::safety_filter`]) replaced the planned
+/// control.
+pub const FM_PLAN_SAFETY_INTERVENED: u32 = 2;
+
 /// A 2-D vector: metres (positions), m/s (velocities) or the robot's control units.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -248,14 +282,21 @@ pub struct FmPlan {
     /// The cost of the planned sequence under the planner's cost (lower is better).
     pub cost: f32,
     /// Steps of the whole planned sequence (1 to [`FM_HORIZON`]; the horizon shrinks towards
-    /// the episode's end). The first `min(sequence_len, sequence_capacity)` were copied.
+    /// the episode's end with [`FmHorizon::Episode`]). The first `min(sequence_len,
+    /// sequence_capacity)` were copied.
     pub sequence_len: usize,
+    /// What replaced the planner's own plan this step: [`FM_PLAN_HELD_GOAL`],
+    /// [`FM_PLAN_SAFETY_INTERVENED`], or 0 for neither.
+    pub flags: u32,
 }
 
 /// How to build a planner. All zeros is valid: "mppi", MCU size, unicycle, default samples,
-/// seed 0.
+/// seed 0, the paper's 8 s episode horizon, no goal hold, no safety filter, no top speed (the
+/// firmware's configurations). A robot wants [`FmHorizon::Receding`], and may want the goal
+/// hold, the safety filter and, on the double integrator, a top speed: the host's
+/// `configs/robot.toml` and README's "On a robot" say what each does, with measurements.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct FmConfig {
     /// An [`FmPlannerKind`] value.
     pub planner: u32,
@@ -269,6 +310,22 @@ pub struct FmConfig {
     pub mppi_samples: u32,
     /// Seed of the planner's random numbers: the same seed and observations give the same bits.
     pub seed: u64,
+    /// An [`FmHorizon`] value.
+    pub horizon: u32,
+    /// The goal hold (`flowmppi_core::goal_hold`), m: once braking would bring the robot's
+    /// centre to rest within this distance of the goal and braking and standing stay 0.6 m
+    /// clear of every human's constant-velocity prediction for 2 s, the robot brakes and
+    /// stands. 0 is off; `configs/robot.toml` uses 0.05. Negative or not finite:
+    /// [`FmError::InvalidConfig`].
+    pub goal_hold_radius_m: f32,
+    /// 1 puts the safety filter (`flowmppi_core::safety`, its default settings: 0.55 m from
+    /// every predicted human over 1 s) after the planner (and after the goal hold); 0 is off.
+    /// Other values: [`FmError::InvalidArgument`].
+    pub safety_filter: u32,
+    /// Top speed of the double integrator, m/s (its controls are accelerations, so without
+    /// one it can speed up without end on a long walk). 0 or +∞ is no limit, the reference's
+    /// model. Negative or NaN, or non-zero for another robot: [`FmError::InvalidConfig`].
+    pub max_speed_mps: f32,
 }
 
 /// A planner, opaque: created by `fm_planner_init` (or `fm_planner_new`), used through its
@@ -359,11 +416,27 @@ impl Header {
     const NONE: Self = Self { magic: 0, variant: 0, origin: ORIGIN_CALLER };
 }
 
-/// What the storage of a planner holds.
+/// What the storage of a planner holds: the planner, and the stages that run after it (off
+/// unless configured; they pass the plan on bit for bit then).
 #[repr(C)]
 struct Slot<P> {
     header: Header,
     planner: P,
+    hold: GoalHoldStage<FM_HORIZON>,
+    safety: SafetyFilterStage<FM_HORIZON>,
+}
+
+/// A planner's parts, borrowed from its storage.
+struct Parts<'a> {
+    planner: &'a mut dyn Planner,
+    hold: &'a mut GoalHoldStage<FM_HORIZON>,
+    safety: &'a mut SafetyFilterStage<FM_HORIZON>,
+}
+
+impl<'a, P: Planner> From<&'a mut Slot<P>> for Parts<'a> {
+    fn from(s: &'a mut Slot<P>) -> Self {
+        Parts { planner: &mut s.planner, hold: &mut s.hold, safety: &mut s.safety }
+    }
 }
 
 /// A validated configuration.
@@ -374,6 +447,11 @@ struct Parsed {
     kind: RobotKind,
     samples: Option<usize>,
     seed: u64,
+    horizon: HorizonMode,
+    hold: GoalHoldConfig,
+    safety: SafetyConfig,
+    /// The double integrator's top speed, m/s (+∞: none).
+    max_speed: f32,
 }
 
 impl Parsed {
@@ -397,7 +475,36 @@ impl Parsed {
             _ => return Err(FmError::InvalidArgument),
         };
         let samples = (c.mppi_samples != 0).then_some(c.mppi_samples as usize);
-        Ok(Self { planner, size, kind, samples, seed: c.seed })
+        let horizon = match c.horizon {
+            0 => HorizonMode::Shrinking { episode_steps: flowmppi_core::HORIZON },
+            1 => HorizonMode::Receding,
+            _ => return Err(FmError::InvalidArgument),
+        };
+        let hold = GoalHoldConfig { radius_m: c.goal_hold_radius_m, ..GoalHoldConfig::default() };
+        hold.validate().map_err(|_| FmError::InvalidConfig)?;
+        let safety = match c.safety_filter {
+            0 => SafetyConfig::default(),
+            1 => SafetyConfig { enabled: true, ..SafetyConfig::default() },
+            _ => return Err(FmError::InvalidArgument),
+        };
+        // 0 and +inf are no limit; NaN and negative values are refused.
+        let max_speed = match c.max_speed_mps {
+            x if x.is_nan() || x < 0.0 => return Err(FmError::InvalidConfig),
+            0.0 => f32::INFINITY,
+            x => x,
+        };
+        if max_speed != f32::INFINITY && kind != RobotKind::DoubleIntegrator {
+            return Err(FmError::InvalidConfig);
+        }
+        Ok(Self { planner, size, kind, samples, seed: c.seed, horizon, hold, safety, max_speed })
+    }
+
+    /// The robot model the planner plans for and the stages check against.
+    fn robot(&self) -> Robot {
+        match self.kind.model() {
+            Robot::DoubleIntegrator(m) => Robot::DoubleIntegrator(DoubleIntegrator { max_speed: self.max_speed, ..m }),
+            other => other,
+        }
     }
 
     fn variant(&self) -> Variant {
@@ -416,6 +523,7 @@ impl Parsed {
             FmSize::Paper => MppiPlannerConfig::tuned(self.kind),
         };
         cfg.mppi.samples = self.samples.unwrap_or(cfg.mppi.samples);
+        cfg.horizon = self.horizon;
         cfg
     }
 
@@ -431,6 +539,7 @@ impl Parsed {
             FmSize::Paper => CfmPlannerConfig::tuned(self.kind, refinement),
         };
         cfg.mppi.samples = self.samples.unwrap_or(cfg.mppi.samples);
+        cfg.horizon = self.horizon;
         cfg
     }
 }
@@ -495,12 +604,12 @@ fn result(r: Result<(), FmError>) -> FmError {
     }
 }
 
-/// The planner behind a handle.
+/// The planner behind a handle, and its stages.
 ///
 /// # Safety
 /// When not NULL, aligned and marked initialised, `p` points at storage written by
 /// [`init_in`] and not de-initialised since, and nothing else accesses it during `'a`.
-unsafe fn planner_mut<'a>(p: *mut FmPlanner) -> Result<&'a mut dyn Planner, FmError> {
+unsafe fn parts_mut<'a>(p: *mut FmPlanner) -> Result<Parts<'a>, FmError> {
     // SAFETY: forwarded contract.
     let header = unsafe { header_of(p) }?;
     let variant = Variant::from_u32(header.variant).ok_or(FmError::InvalidHandle)?;
@@ -508,10 +617,10 @@ unsafe fn planner_mut<'a>(p: *mut FmPlanner) -> Result<&'a mut dyn Planner, FmEr
     // initialised by `init_in` (the magic is written last), exclusively ours for `'a`.
     Ok(unsafe {
         match variant {
-            Variant::MppiMcu => &mut (*p.cast::<Slot<MppiMcu>>()).planner,
-            Variant::MppiPaper => &mut (*p.cast::<Slot<MppiPaper>>()).planner,
-            Variant::CfmMcu => &mut (*p.cast::<Slot<CfmMcu>>()).planner,
-            Variant::CfmPaper => &mut (*p.cast::<Slot<CfmPaper>>()).planner,
+            Variant::MppiMcu => (&mut *p.cast::<Slot<MppiMcu>>()).into(),
+            Variant::MppiPaper => (&mut *p.cast::<Slot<MppiPaper>>()).into(),
+            Variant::CfmMcu => (&mut *p.cast::<Slot<CfmMcu>>()).into(),
+            Variant::CfmPaper => (&mut *p.cast::<Slot<CfmPaper>>()).into(),
         }
     })
 }
@@ -519,7 +628,7 @@ unsafe fn planner_mut<'a>(p: *mut FmPlanner) -> Result<&'a mut dyn Planner, FmEr
 /// The header of an initialised planner.
 ///
 /// # Safety
-/// As [`planner_mut`].
+/// As [`parts_mut`].
 unsafe fn header_of(p: *mut FmPlanner) -> Result<Header, FmError> {
     // SAFETY: storage of a planner starts with a `Header` (caller's contract); NULL and
     // alignment are checked by `read_checked`.
@@ -572,7 +681,9 @@ unsafe fn init_in(
     // SAFETY: `storage` is aligned for the slot (so for its header) and at least the slot's
     // size. Marking it not-a-planner first means a failed init leaves no valid handle.
     unsafe { header.write(Header::NONE) };
-    let robot = cfg.kind.model();
+    let robot = cfg.robot();
+    let hold = GoalHoldStage::new(robot, cfg.hold)?;
+    let safety = SafetyFilterStage::new(SafetyFilter::for_robot(robot, cfg.safety)?);
     match variant {
         Variant::MppiMcu | Variant::MppiPaper => {
             let mcfg = cfg.mppi();
@@ -581,10 +692,14 @@ unsafe fn init_in(
                 let slot = storage.cast::<Slot<MppiMcu>>();
                 // SAFETY: aligned and large enough for `Slot<MppiMcu>` (checked above).
                 unsafe { (&raw mut (*slot).planner).write(MppiPlanner::new(robot, mcfg, cfg.seed)) };
+                // SAFETY: as above.
+                unsafe { write_stages(slot, hold, safety) };
             } else {
                 let slot = storage.cast::<Slot<MppiPaper>>();
                 // SAFETY: as above, for `Slot<MppiPaper>`.
                 unsafe { (&raw mut (*slot).planner).write(MppiPlanner::new(robot, mcfg, cfg.seed)) };
+                // SAFETY: as above.
+                unsafe { write_stages(slot, hold, safety) };
             }
         }
         Variant::CfmMcu | Variant::CfmPaper => {
@@ -597,17 +712,33 @@ unsafe fn init_in(
                 // anything, and `new_in` writes the whole planner in place before `Ok`.
                 let place = unsafe { &mut *(&raw mut (*slot).planner).cast::<MaybeUninit<CfmMcu>>() };
                 CfmMcu::new_in(place, field, robot, cfg.cfm(), cfg.seed)?;
+                // SAFETY: as above.
+                unsafe { write_stages(slot, hold, safety) };
             } else {
                 let slot = storage.cast::<Slot<CfmPaper>>();
                 // SAFETY: as above, for `Slot<CfmPaper>`.
                 let place = unsafe { &mut *(&raw mut (*slot).planner).cast::<MaybeUninit<CfmPaper>>() };
                 CfmPaper::new_in(place, field, robot, cfg.cfm(), cfg.seed)?;
+                // SAFETY: as above.
+                unsafe { write_stages(slot, hold, safety) };
             }
         }
     }
     // SAFETY: as for the first header write; the planner behind it is now initialised.
     unsafe { header.write(Header { magic: MAGIC, variant: variant as u32, origin }) };
     Ok(storage.cast::<FmPlanner>())
+}
+
+/// Writes the stages that run after the planner into its slot.
+///
+/// # Safety
+/// `slot` is aligned and valid for writes of a `Slot<P>`.
+unsafe fn write_stages<P>(slot: *mut Slot<P>, hold: GoalHoldStage<FM_HORIZON>, safety: SafetyFilterStage<FM_HORIZON>) {
+    // SAFETY: caller's contract; raw field pointers, no reference to uninitialised memory.
+    unsafe {
+        (&raw mut (*slot).hold).write(hold);
+        (&raw mut (*slot).safety).write(safety);
+    }
 }
 
 // ---- the C functions ---------------------------------------------------------------------
@@ -732,7 +863,7 @@ pub unsafe extern "C" fn fm_planner_plan(
     guard(|| {
         result((|| {
             // SAFETY: caller's contract.
-            let p = unsafe { planner_mut(planner) }?;
+            let p = unsafe { parts_mut(planner) }?;
             // SAFETY: caller's contract.
             let o = unsafe { read_checked(obs) }?;
             if plan.is_null() || (sequence.is_null() && sequence_capacity > 0) {
@@ -756,13 +887,18 @@ pub unsafe extern "C" fn fm_planner_plan(
                 goal: v2(o.goal),
                 humans,
             };
-            let out = p.plan(&observation)?;
+            let planned = p.planner.plan(&observation);
+            let planned = p.hold.apply(&observation, planned);
+            let out = p.safety.apply(&observation, planned)?;
             let n = out.sequence.len().min(sequence_capacity);
             for (k, u) in out.sequence[..n].iter().enumerate() {
                 // SAFETY: `k < sequence_capacity` writable, aligned entries (caller's contract).
                 unsafe { sequence.add(k).write(fm2(*u)) };
             }
-            let result = FmPlan { control: fm2(out.control), cost: out.cost, sequence_len: out.sequence.len() };
+            let (control, cost, sequence_len) = (fm2(out.control), out.cost, out.sequence.len());
+            let flags = if p.hold.last_step_held_goal() { FM_PLAN_HELD_GOAL } else { 0 }
+                | if p.safety.last_step_intervened() { FM_PLAN_SAFETY_INTERVENED } else { 0 };
+            let result = FmPlan { control, cost, sequence_len, flags };
             // SAFETY: not NULL, aligned, valid by the caller's contract.
             unsafe { plan.write(result) };
             Ok(())
@@ -780,7 +916,10 @@ pub unsafe extern "C" fn fm_planner_reset(planner: *mut FmPlanner, seed: u64) ->
     guard(|| {
         result((|| {
             // SAFETY: caller's contract.
-            unsafe { planner_mut(planner) }?.reset(seed);
+            let p = unsafe { parts_mut(planner) }?;
+            p.planner.reset(seed);
+            p.hold.reset();
+            p.safety.reset();
             Ok(())
         })())
     })
@@ -794,8 +933,8 @@ pub unsafe extern "C" fn fm_planner_reset(planner: *mut FmPlanner, seed: u64) ->
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fm_planner_name(planner: *mut FmPlanner) -> *const c_char {
     // SAFETY: caller's contract.
-    let name = match unsafe { planner_mut(planner) } {
-        Ok(p) => p.name(),
+    let name = match unsafe { parts_mut(planner) } {
+        Ok(p) => p.planner.name(),
         Err(_) => return core::ptr::null(),
     };
     let c = match name {

@@ -107,6 +107,7 @@ fn config(planner: FmPlannerKind, size: FmSize) -> FmConfig {
         dynamics: FmDynamics::Unicycle as u32,
         mppi_samples: 0,
         seed: config::SEED,
+        ..FmConfig::default()
     }
 }
 
@@ -173,6 +174,7 @@ fn every_planner_and_robot_plans() {
                 dynamics: dynamics as u32,
                 mppi_samples: 8,
                 seed: 1,
+                ..FmConfig::default()
             };
             // SAFETY: valid config.
             let mut storage = Storage::new(unsafe { fm_planner_size(&cfg) });

@@ -124,11 +124,10 @@ fn too_close(h: &Human, k: usize, pos: Vec2, clearance: f32) -> bool {
     crate::math::lanes::norm(pos - at) < clearance
 }
 
-/// A planner followed by the goal hold: `plan` returns the planner's plan, or, when the robot
-/// has arrived and standing is clear ([`GoalHoldConfig::holds`]), the brake and the braking
-/// sequence (`H` entries at most, as long as the planner's sequence).
-pub struct GoalHold<P, const H: usize> {
-    inner: P,
+/// The hold's own state after a planner, for a caller that keeps the planner elsewhere (the
+/// C API keeps it beside the planner in the caller's storage). [`GoalHold`] is a planner and
+/// this stage; [`GoalHoldStage::apply`] is the whole of the hold.
+pub struct GoalHoldStage<const H: usize> {
     robot: Robot,
     cfg: GoalHoldConfig,
     seq: [Vec2; H],
@@ -136,19 +135,14 @@ pub struct GoalHold<P, const H: usize> {
     last_held: bool,
 }
 
-impl<P: Planner, const H: usize> GoalHold<P, H> {
-    /// `inner`, driving `robot` (the model it plans for), followed by the hold.
+impl<const H: usize> GoalHoldStage<H> {
+    /// The hold of `robot` (the model the planner plans for) with `cfg`.
     ///
     /// # Errors
     /// [`Error::InvalidConfig`] for settings out of range.
-    pub fn new(inner: P, robot: Robot, cfg: GoalHoldConfig) -> Result<Self, Error> {
+    pub fn new(robot: Robot, cfg: GoalHoldConfig) -> Result<Self, Error> {
         cfg.validate()?;
-        Ok(Self { inner, robot, cfg, seq: [Vec2::zeros(); H], held_steps: 0, last_held: false })
-    }
-
-    /// The planner inside.
-    pub fn inner(&self) -> &P {
-        &self.inner
+        Ok(Self { robot, cfg, seq: [Vec2::zeros(); H], held_steps: 0, last_held: false })
     }
 
     /// The settings.
@@ -160,20 +154,20 @@ impl<P: Planner, const H: usize> GoalHold<P, H> {
     pub fn held_steps(&self) -> u32 {
         self.held_steps
     }
-}
 
-impl<P: Planner, const H: usize> Planner for GoalHold<P, H> {
-    /// The planner's plan, or the hold; an error of the planner passes on (the caller brakes).
-    fn plan(&mut self, obs: &Observation<'_>) -> Result<Plan<'_>, Error> {
-        self.plan_within(obs, &mut Unlimited)
+    /// Whether the last [`GoalHoldStage::apply`] held the goal.
+    pub fn last_step_held_goal(&self) -> bool {
+        self.last_held
     }
 
-    /// [`GoalHold::plan`], the planner under `budget` (the check itself is not cut).
-    fn plan_within(&mut self, obs: &Observation<'_>, budget: &mut dyn Budget) -> Result<Plan<'_>, Error> {
+    /// The hold's answer to `obs`, given what the planner made of it (`planned`, its plan or
+    /// its error): the planner's plan bit for bit, or, when [`GoalHoldConfig::holds`], the
+    /// brake and the braking sequence (as long as the planner's sequence, `1..=H` entries,
+    /// the planner's cost). An error passes on (the caller brakes). Call it once per step.
+    pub fn apply<'a>(&'a mut self, obs: &Observation<'_>, planned: Result<Plan<'a>, Error>) -> Result<Plan<'a>, Error> {
         self.last_held = false;
-        let hold = self.cfg.holds(&self.robot, obs);
-        let plan = self.inner.plan_within(obs, budget)?;
-        if !hold {
+        let plan = planned?;
+        if !self.cfg.holds(&self.robot, obs) {
             return Ok(plan);
         }
         let len = plan.sequence.len().max(1).min(H);
@@ -189,16 +183,67 @@ impl<P: Planner, const H: usize> Planner for GoalHold<P, H> {
         Ok(Plan { control, sequence: &self.seq[..len], cost })
     }
 
-    fn reset(&mut self, seed: u64) {
-        self.inner.reset(seed);
+    /// Forgets the counts (a new episode).
+    pub fn reset(&mut self) {
         self.held_steps = 0;
         self.last_held = false;
+    }
+}
+
+/// A planner followed by the goal hold: `plan` returns the planner's plan, or, when the robot
+/// has arrived and standing is clear ([`GoalHoldConfig::holds`]), the brake and the braking
+/// sequence (`H` entries at most, as long as the planner's sequence).
+pub struct GoalHold<P, const H: usize> {
+    inner: P,
+    stage: GoalHoldStage<H>,
+}
+
+impl<P: Planner, const H: usize> GoalHold<P, H> {
+    /// `inner`, driving `robot` (the model it plans for), followed by the hold.
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] for settings out of range.
+    pub fn new(inner: P, robot: Robot, cfg: GoalHoldConfig) -> Result<Self, Error> {
+        Ok(Self { inner, stage: GoalHoldStage::new(robot, cfg)? })
+    }
+
+    /// The planner inside.
+    pub fn inner(&self) -> &P {
+        &self.inner
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &GoalHoldConfig {
+        self.stage.config()
+    }
+
+    /// Steps since the last reset at which the robot held its goal.
+    pub fn held_steps(&self) -> u32 {
+        self.stage.held_steps()
+    }
+}
+
+impl<P: Planner, const H: usize> Planner for GoalHold<P, H> {
+    /// The planner's plan, or the hold; an error of the planner passes on (the caller brakes).
+    fn plan(&mut self, obs: &Observation<'_>) -> Result<Plan<'_>, Error> {
+        self.plan_within(obs, &mut Unlimited)
+    }
+
+    /// [`GoalHold::plan`], the planner under `budget` (the check itself is not cut).
+    fn plan_within(&mut self, obs: &Observation<'_>, budget: &mut dyn Budget) -> Result<Plan<'_>, Error> {
+        let planned = self.inner.plan_within(obs, budget);
+        self.stage.apply(obs, planned)
+    }
+
+    fn reset(&mut self, seed: u64) {
+        self.inner.reset(seed);
+        self.stage.reset();
     }
 
     crate::forward_to_inner!(inner; last_step_cut, last_step_intervened, last_step_restarted,
         last_step_kept_plan, last_step_braking_plan, last_step_goal_plan);
 
     fn last_step_held_goal(&self) -> bool {
-        self.last_held
+        self.stage.last_step_held_goal()
     }
 }

@@ -192,44 +192,44 @@ impl SafetyFilter {
     }
 }
 
-/// A planner with the [`SafetyFilter`] after it: `plan` returns the filtered control, and a
-/// sequence that starts with it (the planner's sequence after that, in `H` entries at most).
-pub struct SafetyFiltered<P, const H: usize> {
-    inner: P,
+/// The filter's own state after a planner, for a caller that keeps the planner elsewhere (the
+/// C API keeps it beside the planner in the caller's storage). [`SafetyFiltered`] is a
+/// planner and this stage; [`SafetyFilterStage::apply`] is the whole of the filter.
+pub struct SafetyFilterStage<const H: usize> {
     filter: SafetyFilter,
     seq: [Vec2; H],
     interventions: u32,
     last_intervened: bool,
 }
 
-impl<P: Planner, const H: usize> SafetyFiltered<P, H> {
-    /// `inner` followed by `filter`.
-    pub fn new(inner: P, filter: SafetyFilter) -> Self {
-        Self { inner, filter, seq: [Vec2::zeros(); H], interventions: 0, last_intervened: false }
+impl<const H: usize> SafetyFilterStage<H> {
+    /// The stage of `filter`.
+    pub fn new(filter: SafetyFilter) -> Self {
+        Self { filter, seq: [Vec2::zeros(); H], interventions: 0, last_intervened: false }
     }
 
-    /// The planner inside.
-    pub fn inner(&self) -> &P {
-        &self.inner
+    /// The filter.
+    pub fn filter(&self) -> &SafetyFilter {
+        &self.filter
     }
 
     /// Steps since the last reset at which the filter replaced the planner's control.
     pub fn interventions(&self) -> u32 {
         self.interventions
     }
-}
 
-impl<P: Planner, const H: usize> Planner for SafetyFiltered<P, H> {
-    /// The inner plan, filtered. An inner error is passed on (the caller brakes).
-    fn plan(&mut self, obs: &Observation<'_>) -> Result<Plan<'_>, Error> {
-        self.plan_within(obs, &mut Unlimited)
+    /// Whether the last [`SafetyFilterStage::apply`] replaced the planner's control.
+    pub fn last_step_intervened(&self) -> bool {
+        self.last_intervened
     }
 
-    /// The inner planner's plan under `budget`, filtered (the filter itself is not cut).
-    fn plan_within(&mut self, obs: &Observation<'_>, budget: &mut dyn Budget) -> Result<Plan<'_>, Error> {
-        // An error replaces nothing: the caller's fallback (braking) runs instead.
+    /// The filter's answer to `obs`, given what the planner made of it (`planned`, its plan or
+    /// its error): the filtered control, and a sequence that starts with it (the planner's
+    /// after that, `1..=H` entries, the planner's cost). An error replaces nothing and passes
+    /// on (the caller's fallback, braking, runs instead). Call it once per step.
+    pub fn apply<'a>(&'a mut self, obs: &Observation<'_>, planned: Result<Plan<'a>, Error>) -> Result<Plan<'a>, Error> {
         self.last_intervened = false;
-        let plan = self.inner.plan_within(obs, budget)?;
+        let plan = planned?;
         let f = self.filter.filter(&obs.robot, obs.humans, plan.control);
         let n = plan.sequence.len().min(H);
         self.seq[..n].copy_from_slice(&plan.sequence[..n]);
@@ -243,16 +243,58 @@ impl<P: Planner, const H: usize> Planner for SafetyFiltered<P, H> {
         Ok(Plan { control: f.control, sequence: &self.seq[..len], cost })
     }
 
-    fn reset(&mut self, seed: u64) {
-        self.inner.reset(seed);
+    /// Forgets the counts (a new episode).
+    pub fn reset(&mut self) {
         self.interventions = 0;
         self.last_intervened = false;
+    }
+}
+
+/// A planner with the [`SafetyFilter`] after it: `plan` returns the filtered control, and a
+/// sequence that starts with it (the planner's sequence after that, in `H` entries at most).
+pub struct SafetyFiltered<P, const H: usize> {
+    inner: P,
+    stage: SafetyFilterStage<H>,
+}
+
+impl<P: Planner, const H: usize> SafetyFiltered<P, H> {
+    /// `inner` followed by `filter`.
+    pub fn new(inner: P, filter: SafetyFilter) -> Self {
+        Self { inner, stage: SafetyFilterStage::new(filter) }
+    }
+
+    /// The planner inside.
+    pub fn inner(&self) -> &P {
+        &self.inner
+    }
+
+    /// Steps since the last reset at which the filter replaced the planner's control.
+    pub fn interventions(&self) -> u32 {
+        self.stage.interventions()
+    }
+}
+
+impl<P: Planner, const H: usize> Planner for SafetyFiltered<P, H> {
+    /// The inner plan, filtered. An inner error is passed on (the caller brakes).
+    fn plan(&mut self, obs: &Observation<'_>) -> Result<Plan<'_>, Error> {
+        self.plan_within(obs, &mut Unlimited)
+    }
+
+    /// The inner planner's plan under `budget`, filtered (the filter itself is not cut).
+    fn plan_within(&mut self, obs: &Observation<'_>, budget: &mut dyn Budget) -> Result<Plan<'_>, Error> {
+        let planned = self.inner.plan_within(obs, budget);
+        self.stage.apply(obs, planned)
+    }
+
+    fn reset(&mut self, seed: u64) {
+        self.inner.reset(seed);
+        self.stage.reset();
     }
 
     crate::forward_to_inner!(inner; last_step_cut, last_step_restarted, last_step_kept_plan,
         last_step_braking_plan, last_step_goal_plan, last_step_held_goal);
 
     fn last_step_intervened(&self) -> bool {
-        self.last_intervened
+        self.stage.last_step_intervened()
     }
 }
