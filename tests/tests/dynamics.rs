@@ -247,3 +247,66 @@ fn double_integrator_speed_limit() {
         }
     }
 }
+
+/// `track_lanes` gives every lane the controls of `track`, bit for bit, for every model:
+/// spinning sequences that wrap the heading past ±π, NaN and infinite velocities, headings at
+/// the edges, sequences of different lengths (which take the lane-by-lane path), and an
+/// error for a non-finite start.
+#[test]
+fn track_lanes_equals_track_bit_for_bit() {
+    use flowmppi_core::math::lanes::LANES;
+    use flowmppi_core::{Error, Robot, RobotKind};
+    let models: Vec<Robot> = [RobotKind::Unicycle, RobotKind::DoubleIntegrator, RobotKind::SingleIntegrator]
+        .iter()
+        .map(|k| k.model())
+        .chain([Robot::Unicycle(Unicycle { offset: 0.25, ..Unicycle::default() })])
+        .collect();
+    let odd = [f32::NAN, f32::INFINITY, -f32::INFINITY, 0.0, -0.0, 1e30, 3.0, -2.5];
+    for m in &models {
+        for (case, heading) in [0.0f32, 3.1, -3.1, core::f32::consts::PI, 1e6].into_iter().enumerate() {
+            for same_len in [true, false] {
+                let start = RobotState { heading, ..RobotState::AT_REST_ORIGIN };
+                let vel: Vec<Vec<Vec2>> = (0..LANES)
+                    .map(|l| {
+                        let n = if same_len { 60 } else { 20 + 7 * l };
+                        (0..n)
+                            .map(|t| {
+                                let a = 0.9 * t as f32 + l as f32;
+                                let mut v =
+                                    Vec2::new(2.5 * a.cos() - 0.3 * l as f32, 2.5 * a.sin() + 0.1 * case as f32);
+                                if (t + l) % 17 == 5 {
+                                    v.x = odd[(t + l + case) % odd.len()];
+                                }
+                                v
+                            })
+                            .collect()
+                    })
+                    .collect();
+                let mut want: Vec<Vec<Vec2>> = vel.iter().map(|v| vec![Vec2::zeros(); v.len()]).collect();
+                for (v, c) in vel.iter().zip(want.iter_mut()) {
+                    m.track(&start, v, c).unwrap();
+                }
+                let mut got: Vec<Vec<Vec2>> = vel.iter().map(|v| vec![Vec2::zeros(); v.len()]).collect();
+                let velocities: [&[Vec2]; LANES] = core::array::from_fn(|l| &vel[l][..]);
+                let lanes_of = |got: &mut Vec<Vec<Vec2>>, start: &RobotState| {
+                    let mut it = got.iter_mut();
+                    let mut controls: [&mut [Vec2]; LANES] = core::array::from_fn(|_| &mut it.next().unwrap()[..]);
+                    m.track_lanes(start, &velocities, &mut controls)
+                };
+                lanes_of(&mut got, &start).unwrap();
+                for l in 0..LANES {
+                    for t in 0..vel[l].len() {
+                        let (a, b) = (got[l][t], want[l][t]);
+                        assert!(
+                            a.x.to_bits() == b.x.to_bits() && a.y.to_bits() == b.y.to_bits(),
+                            "{:?} heading {heading} lane {l} step {t}: {a:?} against {b:?}",
+                            m.kind()
+                        );
+                    }
+                }
+                let bad = RobotState { heading: f32::NAN, ..start };
+                assert_eq!(lanes_of(&mut got, &bad), Err(Error::InvalidRobotState));
+            }
+        }
+    }
+}

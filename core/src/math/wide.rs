@@ -1,4 +1,5 @@
-//! [`F32x8`]: eight `f32` lanes that are one 256-bit register where the target has AVX.
+//! [`F32x8`]: eight `f32` lanes that are one 256-bit register where the target has AVX, and
+//! [`F32x16`]: sixteen that are one 512-bit register where it has AVX-512.
 //!
 //! The lane loops of the batched rewards and costs leave vectorisation to the compiler, and
 //! for loops that carry many values at once (the CBF constraint of one human across the
@@ -11,6 +12,23 @@
 //! every target.
 
 use core::ops::{Add, Mul, Sub};
+
+/// The widest of [`F32x8`] and [`F32x16`] that is one register of this build: [`F32x16`] with
+/// AVX-512 (where the batched lanes are 16, [`crate::math::lanes::LANES`]), else [`F32x8`].
+/// The batched kernels are written over it, [`WIDE`] lanes at a time.
+#[cfg(target_feature = "avx512f")]
+pub type Wide = F32x16;
+/// Lanes of [`Wide`].
+#[cfg(target_feature = "avx512f")]
+pub const WIDE: usize = 16;
+/// The widest of [`F32x8`] and [`F32x16`] that is one register of this build: [`F32x16`] with
+/// AVX-512 (where the batched lanes are 16, [`crate::math::lanes::LANES`]), else [`F32x8`].
+/// The batched kernels are written over it, [`WIDE`] lanes at a time.
+#[cfg(not(target_feature = "avx512f"))]
+pub type Wide = F32x8;
+/// Lanes of [`Wide`].
+#[cfg(not(target_feature = "avx512f"))]
+pub const WIDE: usize = 8;
 
 /// Eight `f32` lanes.
 #[derive(Clone, Copy, Debug)]
@@ -212,6 +230,207 @@ mod imp {
     }
 }
 
+/// Sixteen `f32` lanes: one 512-bit register where the target has AVX-512F, else an array and
+/// a loop. The same operations and bits as [`F32x8`], lane for lane.
+#[derive(Clone, Copy, Debug)]
+pub struct F32x16(imp16::Repr);
+
+/// A per-lane condition of an [`F32x16`] comparison, for [`F32x16::select`].
+#[derive(Clone, Copy, Debug)]
+pub struct Mask16(imp16::MaskRepr);
+
+impl Mask16 {
+    /// Bit `l` set where lane `l` holds.
+    #[inline(always)]
+    pub fn bits(self) -> u32 {
+        imp16::mask_bits(self.0)
+    }
+}
+
+impl F32x16 {
+    /// Every lane `x`.
+    #[inline(always)]
+    pub fn splat(x: f32) -> Self {
+        Self(imp16::splat(x))
+    }
+
+    /// The lanes of `a`, lane `l` = `a[l]`.
+    #[inline(always)]
+    pub fn from_array(a: &[f32; 16]) -> Self {
+        Self(imp16::load(a))
+    }
+
+    /// The lanes as an array.
+    #[inline(always)]
+    pub fn to_array(self) -> [f32; 16] {
+        imp16::store(self.0)
+    }
+
+    /// Bit `l` set where lane `l` of `self` is less than lane `l` of `other` (`false` where
+    /// either is NaN, as `<` on `f32`).
+    #[inline(always)]
+    pub fn lt_mask(self, other: Self) -> u32 {
+        self.lt(other).bits()
+    }
+
+    /// Lane `l` holds where lane `l` of `self` is less than lane `l` of `other` (not where
+    /// either is NaN).
+    #[inline(always)]
+    pub fn lt(self, other: Self) -> Mask16 {
+        Mask16(imp16::lt(self.0, other.0))
+    }
+
+    /// Lane `l` of `self` where `m` holds in lane `l`, else lane `l` of `other`.
+    #[inline(always)]
+    pub fn select(m: Mask16, yes: Self, no: Self) -> Self {
+        Self(imp16::select(m.0, yes.0, no.0))
+    }
+}
+
+impl Add for F32x16 {
+    type Output = Self;
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        Self(imp16::add(self.0, o.0))
+    }
+}
+
+impl Sub for F32x16 {
+    type Output = Self;
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        Self(imp16::sub(self.0, o.0))
+    }
+}
+
+impl Mul for F32x16 {
+    type Output = Self;
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        Self(imp16::mul(self.0, o.0))
+    }
+}
+
+#[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+#[allow(unsafe_code)]
+mod imp16 {
+    use core::arch::x86_64::{
+        __m512, __mmask16, _CMP_LT_OQ, _mm512_add_ps, _mm512_cmp_ps_mask, _mm512_loadu_ps, _mm512_mask_blend_ps,
+        _mm512_mul_ps, _mm512_set1_ps, _mm512_storeu_ps, _mm512_sub_ps,
+    };
+
+    pub type Repr = __m512;
+    /// One bit per lane (an AVX-512 mask register).
+    pub type MaskRepr = __mmask16;
+
+    // SAFETY (every `unsafe` below): this module is compiled only where the build enables
+    // AVX-512F, so the CPU has the instructions; the loads and stores touch exactly the
+    // sixteen `f32` of their array, at any alignment.
+    #[inline(always)]
+    pub fn splat(x: f32) -> Repr {
+        unsafe { _mm512_set1_ps(x) }
+    }
+
+    #[inline(always)]
+    pub fn load(a: &[f32; 16]) -> Repr {
+        unsafe { _mm512_loadu_ps(a.as_ptr()) }
+    }
+
+    #[inline(always)]
+    pub fn store(v: Repr) -> [f32; 16] {
+        let mut out = [0.0f32; 16];
+        unsafe { _mm512_storeu_ps(out.as_mut_ptr(), v) };
+        out
+    }
+
+    #[inline(always)]
+    pub fn lt(a: Repr, b: Repr) -> MaskRepr {
+        // Ordered, quiet less-than: false where either lane is NaN, as `<`.
+        unsafe { _mm512_cmp_ps_mask::<_CMP_LT_OQ>(a, b) }
+    }
+
+    #[inline(always)]
+    pub fn mask_bits(m: MaskRepr) -> u32 {
+        u32::from(m)
+    }
+
+    #[inline(always)]
+    pub fn select(m: MaskRepr, yes: Repr, no: Repr) -> Repr {
+        // Takes the second operand where the mask bit is set.
+        unsafe { _mm512_mask_blend_ps(m, no, yes) }
+    }
+
+    #[inline(always)]
+    pub fn add(a: Repr, b: Repr) -> Repr {
+        unsafe { _mm512_add_ps(a, b) }
+    }
+
+    #[inline(always)]
+    pub fn sub(a: Repr, b: Repr) -> Repr {
+        unsafe { _mm512_sub_ps(a, b) }
+    }
+
+    #[inline(always)]
+    pub fn mul(a: Repr, b: Repr) -> Repr {
+        unsafe { _mm512_mul_ps(a, b) }
+    }
+}
+
+#[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f")))]
+mod imp16 {
+    pub type Repr = [f32; 16];
+    pub type MaskRepr = [bool; 16];
+
+    #[inline(always)]
+    pub fn splat(x: f32) -> Repr {
+        [x; 16]
+    }
+
+    #[inline(always)]
+    pub fn load(a: &[f32; 16]) -> Repr {
+        *a
+    }
+
+    #[inline(always)]
+    pub fn store(v: Repr) -> [f32; 16] {
+        v
+    }
+
+    #[inline(always)]
+    pub fn lt(a: Repr, b: Repr) -> MaskRepr {
+        core::array::from_fn(|l| a[l] < b[l])
+    }
+
+    #[inline(always)]
+    pub fn mask_bits(m: MaskRepr) -> u32 {
+        let mut bits = 0;
+        for (l, &h) in m.iter().enumerate() {
+            bits |= (h as u32) << l;
+        }
+        bits
+    }
+
+    #[inline(always)]
+    pub fn select(m: MaskRepr, yes: Repr, no: Repr) -> Repr {
+        core::array::from_fn(|l| if m[l] { yes[l] } else { no[l] })
+    }
+
+    #[inline(always)]
+    pub fn add(a: Repr, b: Repr) -> Repr {
+        core::array::from_fn(|l| a[l] + b[l])
+    }
+
+    #[inline(always)]
+    pub fn sub(a: Repr, b: Repr) -> Repr {
+        core::array::from_fn(|l| a[l] - b[l])
+    }
+
+    #[inline(always)]
+    pub fn mul(a: Repr, b: Repr) -> Repr {
+        core::array::from_fn(|l| a[l] * b[l])
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -255,6 +474,25 @@ mod tests {
                 assert_eq!(picked[l].to_bits(), want.to_bits(), "select({} < {})", a[l], b[l]);
             }
             assert_eq!(F32x8::splat(vals[s]).to_array().map(f32::to_bits), [vals[s].to_bits(); 8]);
+        }
+        // The same for sixteen lanes.
+        for s in 0..vals.len() {
+            let a: [f32; 16] = core::array::from_fn(|l| vals[(s + l) % vals.len()]);
+            let b: [f32; 16] = core::array::from_fn(|l| vals[(3 * s + 5 * l + 1) % vals.len()]);
+            let (va, vb) = (F32x16::from_array(&a), F32x16::from_array(&b));
+            let (sum, diff, prod) = ((va + vb).to_array(), (va - vb).to_array(), (va * vb).to_array());
+            let mask = va.lt_mask(vb);
+            let picked = F32x16::select(va.lt(vb), va, vb).to_array();
+            for l in 0..16 {
+                assert!(same(sum[l], a[l] + b[l]), "{} + {}", a[l], b[l]);
+                assert!(same(diff[l], a[l] - b[l]), "{} - {}", a[l], b[l]);
+                assert!(same(prod[l], a[l] * b[l]), "{} * {}", a[l], b[l]);
+                assert_eq!((mask >> l) & 1 == 1, a[l] < b[l], "{} < {}", a[l], b[l]);
+                let want = if a[l] < b[l] { a[l] } else { b[l] };
+                assert_eq!(picked[l].to_bits(), want.to_bits(), "select({} < {})", a[l], b[l]);
+            }
+            assert_eq!(mask >> 16, 0, "no bits past the lanes");
+            assert_eq!(F32x16::splat(vals[s]).to_array().map(f32::to_bits), [vals[s].to_bits(); 16]);
         }
     }
 }

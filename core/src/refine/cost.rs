@@ -36,12 +36,12 @@
 use crate::{
     ConfigError, LaneStates, RobotModel, RobotState, Vec2,
     math::lanes::{self, LANES, Lanes},
-    math::wide::F32x8,
+    math::wide::{WIDE, Wide},
     scene::Prediction,
 };
 
-// The lane path's rows are whole `F32x8`s (`crowd_proximity_lanes_with`).
-const _: () = assert!(LANES == 1 || LANES.is_multiple_of(8));
+// The lane path's rows are whole `Wide`s (`crowd_proximity_lanes_with`).
+const _: () = assert!(LANES == 1 || LANES.is_multiple_of(WIDE));
 
 /// Weights and shape of the MPPI costs. [`Default`] gives the reference values.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -572,17 +572,17 @@ impl CostParams {
         // Squared distances of every (human, lane) pair, and which humans some lane is near.
         let mut count = 0;
         // Whole registers (LANES is 8 or 16 here: with one lane `rollout_costs` takes the
-        // scalar path and never calls this): the distances of eight lanes, and one mask for
+        // scalar path and never calls this): the distances of `WIDE` lanes, and one mask for
         // "any lane near".
-        let (pxc, _) = px.as_chunks::<8>();
-        let (pyc, _) = py.as_chunks::<8>();
-        let reach = F32x8::splat(reach2);
+        let (pxc, _) = px.as_chunks::<WIDE>();
+        let (pyc, _) = py.as_chunks::<WIDE>();
+        let reach = Wide::splat(reach2);
         for i in 0..n {
-            let (qx, qy) = (F32x8::splat(xs[i]), F32x8::splat(ys[i]));
-            let (row, _) = d2[i].as_chunks_mut::<8>();
+            let (qx, qy) = (Wide::splat(xs[i]), Wide::splat(ys[i]));
+            let (row, _) = d2[i].as_chunks_mut::<WIDE>();
             let mut near = 0u32;
             for (k, r) in row.iter_mut().enumerate() {
-                let (dx, dy) = (F32x8::from_array(&pxc[k]) - qx, F32x8::from_array(&pyc[k]) - qy);
+                let (dx, dy) = (Wide::from_array(&pxc[k]) - qx, Wide::from_array(&pyc[k]) - qy);
                 let d = dx * dx + dy * dy;
                 *r = d.to_array();
                 near |= d.lt_mask(reach);

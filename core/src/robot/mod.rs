@@ -200,6 +200,28 @@ pub trait RobotModel {
     /// [`Error::InvalidRobotState`] when `start` is not finite.
     fn track(&self, start: &RobotState, velocities: &[Vec2], controls: &mut [Vec2]) -> Result<RobotState, Error>;
 
+    /// [`RobotModel::track`] of [`LANES`] velocity sequences from the same `start`: lane `l`'s
+    /// controls into `controls[l]`.
+    ///
+    /// Contract: every lane gets bit for bit the controls of `track`, and the first error
+    /// of `track` in lane order is returned. The default calls `track` lane by lane; the
+    /// unicycle overrides it with lane-wise code (its tracking is one long chain of dependent
+    /// operations per sequence, which lanes run side by side).
+    ///
+    /// # Errors
+    /// As [`RobotModel::track`].
+    fn track_lanes(
+        &self,
+        start: &RobotState,
+        velocities: &[&[Vec2]; LANES],
+        controls: &mut [&mut [Vec2]; LANES],
+    ) -> Result<(), Error> {
+        for (v, c) in velocities.iter().zip(controls.iter_mut()) {
+            self.track(start, v, c)?;
+        }
+        Ok(())
+    }
+
     /// Advances [`LANES`] robots by one step each, lane `l` with control `(ux[l], uy[l])`.
     ///
     /// Contract: every lane ends bit for bit where [`RobotModel::step`] would take it. The
@@ -325,6 +347,13 @@ impl RobotModel for Robot {
             Robot::SingleIntegrator(m) => m.track(start, v, c),
             Robot::Unicycle(m) => m.track(start, v, c),
             Robot::DoubleIntegrator(m) => m.track(start, v, c),
+        }
+    }
+    fn track_lanes(&self, start: &RobotState, v: &[&[Vec2]; LANES], c: &mut [&mut [Vec2]; LANES]) -> Result<(), Error> {
+        match self {
+            Robot::SingleIntegrator(m) => m.track_lanes(start, v, c),
+            Robot::Unicycle(m) => m.track_lanes(start, v, c),
+            Robot::DoubleIntegrator(m) => m.track_lanes(start, v, c),
         }
     }
 }

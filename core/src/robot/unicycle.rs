@@ -5,7 +5,7 @@
 use super::{ControlLimits, LaneStates, RobotModel, RobotState, check_track_args, wrap_angle};
 use crate::{
     DT, Error, Vec2,
-    math::lanes::{self, Lanes},
+    math::lanes::{self, LANES, Lanes},
 };
 
 /// Unicycle: `x += v cosθ dt`, `y += v sinθ dt`, `θ += ω dt` (wrapped), explicit Euler.
@@ -100,5 +100,46 @@ impl RobotModel for Unicycle {
             s = self.step_from(&s, *c, sc);
         }
         Ok(s)
+    }
+
+    /// The lanes' headings side by side: the controls depend on the heading alone, so only
+    /// it is carried (the operations of [`Unicycle::track`]'s `step_from`, lane by lane).
+    /// Sequences of different lengths go lane by lane through `track`.
+    fn track_lanes(
+        &self,
+        start: &RobotState,
+        velocities: &[&[Vec2]; LANES],
+        controls: &mut [&mut [Vec2]; LANES],
+    ) -> Result<(), Error> {
+        use core::f32::consts::PI;
+        let h = velocities[0].len();
+        if LANES == 1 || velocities.iter().any(|v| v.len() != h) {
+            for (v, c) in velocities.iter().zip(controls.iter_mut()) {
+                self.track(start, v, c)?;
+            }
+            return Ok(());
+        }
+        for (v, c) in velocities.iter().zip(controls.iter()) {
+            check_track_args(start, v, c)?;
+        }
+        let mut heading = [start.heading; LANES];
+        for t in 0..h {
+            let (sin, cos) = lanes::sincosf(&heading);
+            let mut wrapped = true;
+            for l in 0..LANES {
+                let c = self.limits.clamp(self.control_for((sin[l], cos[l]), velocities[l][t]));
+                controls[l][t] = c;
+                // `step_from`'s heading: the control clamped again (a no-op on a clamped one,
+                // kept for the same bits), then wrapped.
+                let a = heading[l] + self.limits.clamp(c).y * DT;
+                // wrap_angle's own fast path; the rare other lanes are wrapped below.
+                wrapped &= a > -PI && a <= PI;
+                heading[l] = a;
+            }
+            if !wrapped {
+                heading.iter_mut().for_each(|a| *a = wrap_angle(*a));
+            }
+        }
+        Ok(())
     }
 }

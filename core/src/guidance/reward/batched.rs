@@ -1,7 +1,7 @@
 //! The CBF reward and gradient of [`LANES`] sequences at once, bit for bit as
 //! [`cbf_reward_grad`](super::cbf_reward_grad) computes each one in `f32`.
 //!
-//! The sequences sit side by side in lanes ([`F32x8`] registers), so the constraint values
+//! The sequences sit side by side in lanes ([`Wide`] registers), so the constraint values
 //! of one human at one step are a few vector operations for all of them, and a human that no
 //! lane violates (about nine in ten in the simulated crowd) costs nothing more. Every value is
 //! formed with the same operations in the same order as the scalar code; each lane's
@@ -14,7 +14,7 @@ use super::{GuidanceScene, TOP_K, check};
 use crate::{
     Error, Vec2,
     math::lanes::{LANES, Lanes},
-    math::wide::F32x8,
+    math::wide::{WIDE, Wide},
 };
 
 /// The CBF rewards of `u[l][..len]` for every lane `l`, and their gradients, written to
@@ -47,9 +47,9 @@ pub fn cbf_reward_grad_lanes<const N: usize>(
     Ok(cbf_lanes(scene, u, len, grad))
 }
 
-// The violation masks below hold one bit per lane, and the lanes are whole `F32x8`s.
-const _: () = assert!(LANES <= 32 && (LANES == 1 || LANES.is_multiple_of(8)));
-const CHUNKS: usize = LANES / 8;
+// The violation masks below hold one bit per lane, and the lanes are whole `Wide`s.
+const _: () = assert!(LANES <= 32 && (LANES == 1 || LANES.is_multiple_of(WIDE)));
+const CHUNKS: usize = LANES / WIDE;
 
 fn cbf_lanes<const N: usize>(
     scene: &GuidanceScene<N>,
@@ -60,13 +60,13 @@ fn cbf_lanes<const N: usize>(
     let (dt, alpha) = (scene.dt, scene.alpha);
     let r2 = scene.radius * scene.radius;
     let two_alpha = 2.0 * alpha;
-    let (zero, two, r2v, alphav) = (F32x8::splat(0.0), F32x8::splat(2.0), F32x8::splat(r2), F32x8::splat(alpha));
-    let two_alphav = F32x8::splat(two_alpha);
+    let (zero, two, r2v, alphav) = (Wide::splat(0.0), Wide::splat(2.0), Wide::splat(r2), Wide::splat(alpha));
+    let two_alphav = Wide::splat(two_alpha);
     let (mut px, mut py) = ([scene.origin.x; LANES], [scene.origin.y; LANES]);
     let mut total = [0.0f32; LANES];
     // Prefix sums of ∂R_t/∂p_t over t < k, and finally S_total (module docs of `reward`).
     let (mut prex, mut prey) = ([0.0f32; LANES], [0.0f32; LANES]);
-    let inf = F32x8::splat(f32::INFINITY);
+    let inf = Wide::splat(f32::INFINITY);
     for t in 0..len {
         let ux: Lanes = core::array::from_fn(|l| u[l][t].x);
         let uy: Lanes = core::array::from_fn(|l| u[l][t].y);
@@ -75,12 +75,12 @@ fn cbf_lanes<const N: usize>(
             py[l] += uy[l] * dt;
         }
         let tau = dt * (t + 1) as f32;
-        let wide = |a: &Lanes| -> [F32x8; CHUNKS] {
-            let (chunks, _) = a.as_chunks::<8>();
-            core::array::from_fn(|k| F32x8::from_array(&chunks[k]))
+        let wide = |a: &Lanes| -> [Wide; CHUNKS] {
+            let (chunks, _) = a.as_chunks::<WIDE>();
+            core::array::from_fn(|k| Wide::from_array(&chunks[k]))
         };
         let (pxv, pyv, uxv, uyv) = (wide(&px), wide(&py), wide(&ux), wide(&uy));
-        let tauv = F32x8::splat(tau);
+        let tauv = Wide::splat(tau);
         // The TOP_K most violated humans of each lane, as `LowestK` keeps them (ascending,
         // stable on ties), for all lanes at once: slot `j` of every lane in `keys[j]`, +inf
         // where a lane holds fewer, and the human's index (exact in `f32`) in `who[j]`. Only
@@ -91,8 +91,8 @@ fn cbf_lanes<const N: usize>(
         for i in 0..scene.n {
             let (vx, vy) = (scene.vx[i], scene.vy[i]);
             let (qx, qy) = (scene.qx[i] + vx * tau, scene.qy[i] + vy * tau);
-            let (qx, qy, vx, vy) = (F32x8::splat(qx), F32x8::splat(qy), F32x8::splat(vx), F32x8::splat(vy));
-            let index = F32x8::splat(i as f32);
+            let (qx, qy, vx, vy) = (Wide::splat(qx), Wide::splat(qy), Wide::splat(vx), Wide::splat(vy));
+            let index = Wide::splat(i as f32);
             for k in 0..CHUNKS {
                 let (dx, dy) = (pxv[k] - qx, pyv[k] - qy);
                 let hv = dx * dx + dy * dy - r2v;
@@ -102,17 +102,17 @@ fn cbf_lanes<const N: usize>(
                 if violated.bits() == 0 {
                     continue;
                 }
-                let c = F32x8::select(violated, c, inf);
+                let c = Wide::select(violated, c, inf);
                 // Insertion into the sorted slots from the back: slot j takes slot j − 1's
                 // entry where c is below it, else c where c is below slot j's.
                 for j in (1..TOP_K).rev() {
                     let (before, here) = (c.lt(keys[j - 1][k]), c.lt(keys[j][k]));
-                    keys[j][k] = F32x8::select(before, keys[j - 1][k], F32x8::select(here, c, keys[j][k]));
-                    who[j][k] = F32x8::select(before, who[j - 1][k], F32x8::select(here, index, who[j][k]));
+                    keys[j][k] = Wide::select(before, keys[j - 1][k], Wide::select(here, c, keys[j][k]));
+                    who[j][k] = Wide::select(before, who[j - 1][k], Wide::select(here, index, who[j][k]));
                 }
                 let first = c.lt(keys[0][k]);
-                keys[0][k] = F32x8::select(first, c, keys[0][k]);
-                who[0][k] = F32x8::select(first, index, who[0][k]);
+                keys[0][k] = Wide::select(first, c, keys[0][k]);
+                who[0][k] = Wide::select(first, index, who[0][k]);
             }
         }
         // Rewards and gradients of the kept humans, worst first, as the scalar code forms
@@ -120,7 +120,7 @@ fn cbf_lanes<const N: usize>(
         // human in slot j adds +0.0, which leaves its sums as they are (a sum that starts at
         // +0.0 is never −0.0).
         for k in 0..CHUNKS {
-            let mut tot = F32x8::from_array(&total.as_chunks::<8>().0[k]);
+            let mut tot = Wide::from_array(&total.as_chunks::<WIDE>().0[k]);
             let (mut gux, mut guy, mut gpx, mut gpy) = (zero, zero, zero, zero);
             for (j, &w) in scene.weights.iter().enumerate() {
                 let kept = keys[j][k].lt(inf);
@@ -130,23 +130,23 @@ fn cbf_lanes<const N: usize>(
                 }
                 let who = who[j][k].to_array();
                 let gather = |a: &[f32; N]| {
-                    F32x8::from_array(&core::array::from_fn(|l| a.get(who[l] as usize).copied().unwrap_or(0.0)))
+                    Wide::from_array(&core::array::from_fn(|l| a.get(who[l] as usize).copied().unwrap_or(0.0)))
                 };
                 let (vx, vy, qx, qy) = (gather(&scene.vx), gather(&scene.vy), gather(&scene.qx), gather(&scene.qy));
                 let dx = pxv[k] - (qx + vx * tauv);
                 let dy = pyv[k] - (qy + vy * tauv);
-                let (wv, w2) = (F32x8::splat(w), F32x8::splat(2.0 * w));
-                let keep = |x: F32x8| F32x8::select(kept, x, zero);
+                let (wv, w2) = (Wide::splat(w), Wide::splat(2.0 * w));
+                let keep = |x: Wide| Wide::select(kept, x, zero);
                 tot = tot + keep(wv * keys[j][k]);
                 gux = gux + keep(dx * w2);
                 guy = guy + keep(dy * w2);
                 gpx = gpx + keep(((uxv[k] - vx) * two + dx * two_alphav) * wv);
                 gpy = gpy + keep(((uyv[k] - vy) * two + dy * two_alphav) * wv);
             }
-            total.as_chunks_mut::<8>().0[k] = tot.to_array();
+            total.as_chunks_mut::<WIDE>().0[k] = tot.to_array();
             let (gux, guy, gpx, gpy) = (gux.to_array(), guy.to_array(), gpx.to_array(), gpy.to_array());
-            for s in 0..8 {
-                let l = 8 * k + s;
+            for s in 0..WIDE {
+                let l = WIDE * k + s;
                 grad[l][t] = Vec2::new(gux[s] - prex[l] * dt, guy[s] - prey[l] * dt);
                 prex[l] += gpx[s];
                 prey[l] += gpy[s];

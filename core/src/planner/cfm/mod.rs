@@ -20,6 +20,7 @@ use crate::{
     budget::{Budget, Unlimited},
     guidance::reward::{GuidanceScene, WorldToModel},
     guidance::sampler::{Generator, GuidedSampler, Start},
+    math::lanes::LANES,
     prior::{Scratch, VelocityField},
     refine::mppi::ModeSelectiveMppi,
     rng::Gaussian,
@@ -376,7 +377,12 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
     fn track_candidates(&mut self, shape: &StepShape, state: &RobotState, diverse: bool) -> Result<(), Error> {
         let StepShape { nh, h, hs, w2m, .. } = *shape;
         let key_steps = self.cfg.diversity_steps.min(hs);
-        for b in 0..S {
+        // Whole groups of LANES samples side by side (a vector unit), the rest one by one.
+        let grouped = if LANES > 1 { S / LANES * LANES } else { 0 };
+        for first in (0..grouped).step_by(LANES.max(1)) {
+            self.track_group(first, shape, state, diverse)?;
+        }
+        for b in grouped..S {
             let seq = self.sampler.sequence(b).ok_or(Error::Internal)?;
             sample_world(seq, nh, &mut self.tmp[..h], &w2m);
             self.robot.track(state, &self.tmp[..h], &mut self.controls[b][..h])?;
@@ -385,6 +391,27 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
             }
         }
         Ok(())
+    }
+
+    /// [`CfmPlanner::track_candidates`] of samples `first..first + LANES` at once
+    /// ([`RobotModel::track_lanes`]: the same controls, bit for bit).
+    #[inline(never)]
+    fn track_group(&mut self, first: usize, shape: &StepShape, state: &RobotState, diverse: bool) -> Result<(), Error> {
+        let StepShape { nh, h, hs, w2m, .. } = *shape;
+        let key_steps = self.cfg.diversity_steps.min(hs);
+        let mut world = [[Vec2::zeros(); H]; LANES];
+        for (l, w) in world.iter_mut().enumerate() {
+            let seq = self.sampler.sequence(first + l).ok_or(Error::Internal)?;
+            sample_world(seq, nh, &mut w[..h], &w2m);
+            if diverse {
+                self.keys[first + l] = w[..key_steps].iter().sum::<Vec2>() * DT;
+            }
+        }
+        let group = self.controls.get_mut(first..first + LANES).ok_or(Error::Internal)?;
+        let group: &mut [[Vec2; H]; LANES] = group.try_into().map_err(|_| Error::Internal)?;
+        let velocities = world.each_ref().map(|w| &w[..h]);
+        let mut controls = group.each_mut().map(|c| &mut c[..h]);
+        self.robot.track_lanes(state, &velocities, &mut controls)
     }
 
     /// Stage 4 without modes: every candidate costed, then the cheapest executed
