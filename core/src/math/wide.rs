@@ -30,83 +30,153 @@ pub type Wide = F32x8;
 #[cfg(not(target_feature = "avx512f"))]
 pub const WIDE: usize = 8;
 
-/// Eight `f32` lanes.
-#[derive(Clone, Copy, Debug)]
-pub struct F32x8(imp::Repr);
+/// The type of `$lanes` `f32` lanes `$name` over the implementation module `$imp` (which
+/// gives `Repr`, `MaskRepr` and the operations), with its mask type `$mask`.
+macro_rules! lane_vector {
+    ($(#[$doc:meta])* $name:ident, $mask:ident, $imp:ident, $lanes:literal) => {
+        $(#[$doc])*
+        #[derive(Clone, Copy, Debug)]
+        pub struct $name($imp::Repr);
 
-/// A per-lane condition of an [`F32x8`] comparison, for [`F32x8::select`].
-#[derive(Clone, Copy, Debug)]
-pub struct Mask8(imp::MaskRepr);
+        #[doc = concat!("A per-lane condition of an [`", stringify!($name), "`] comparison, for [`", stringify!($name), "::select`].")]
+        #[derive(Clone, Copy, Debug)]
+        pub struct $mask($imp::MaskRepr);
 
-impl Mask8 {
-    /// Bit `l` set where lane `l` holds.
-    #[inline(always)]
-    pub fn bits(self) -> u32 {
-        imp::mask_bits(self.0)
-    }
+        impl $mask {
+            /// Bit `l` set where lane `l` holds.
+            #[inline(always)]
+            pub fn bits(self) -> u32 {
+                $imp::mask_bits(self.0)
+            }
+        }
+
+        impl $name {
+            /// Every lane `x`.
+            #[inline(always)]
+            pub fn splat(x: f32) -> Self {
+                Self($imp::splat(x))
+            }
+
+            /// The lanes of `a`, lane `l` = `a[l]`.
+            #[inline(always)]
+            pub fn from_array(a: &[f32; $lanes]) -> Self {
+                Self($imp::load(a))
+            }
+
+            /// The lanes as an array.
+            #[inline(always)]
+            pub fn to_array(self) -> [f32; $lanes] {
+                $imp::store(self.0)
+            }
+
+            /// Bit `l` set where lane `l` of `self` is less than lane `l` of `other` (`false`
+            /// where either is NaN, as `<` on `f32`).
+            #[inline(always)]
+            pub fn lt_mask(self, other: Self) -> u32 {
+                self.lt(other).bits()
+            }
+
+            /// Lane `l` holds where lane `l` of `self` is less than lane `l` of `other` (not
+            /// where either is NaN).
+            #[inline(always)]
+            pub fn lt(self, other: Self) -> $mask {
+                $mask($imp::lt(self.0, other.0))
+            }
+
+            /// Lane `l` of `yes` where `m` holds in lane `l`, else lane `l` of `no`.
+            #[inline(always)]
+            pub fn select(m: $mask, yes: Self, no: Self) -> Self {
+                Self($imp::select(m.0, yes.0, no.0))
+            }
+        }
+
+        impl Add for $name {
+            type Output = Self;
+            #[inline(always)]
+            fn add(self, o: Self) -> Self {
+                Self($imp::add(self.0, o.0))
+            }
+        }
+
+        impl Sub for $name {
+            type Output = Self;
+            #[inline(always)]
+            fn sub(self, o: Self) -> Self {
+                Self($imp::sub(self.0, o.0))
+            }
+        }
+
+        impl Mul for $name {
+            type Output = Self;
+            #[inline(always)]
+            fn mul(self, o: Self) -> Self {
+                Self($imp::mul(self.0, o.0))
+            }
+        }
+    };
 }
 
-impl F32x8 {
-    /// Every lane `x`.
+lane_vector!(
+    /// Eight `f32` lanes: one 256-bit register where the target has AVX.
+    F32x8, Mask8, imp, 8
+);
+
+lane_vector!(
+    /// Sixteen `f32` lanes: one 512-bit register where the target has AVX-512F. The same
+    /// operations and bits as [`F32x8`], lane for lane.
+    F32x16, Mask16, imp16, 16
+);
+
+/// The operations as arrays and loops, `N` lanes: where the target has no register that wide.
+#[allow(dead_code)] // one of the two widths may have its vector implementation
+mod portable {
     #[inline(always)]
-    pub fn splat(x: f32) -> Self {
-        Self(imp::splat(x))
+    pub fn splat<const N: usize>(x: f32) -> [f32; N] {
+        [x; N]
     }
 
-    /// The lanes of `a`, lane `l` = `a[l]`.
     #[inline(always)]
-    pub fn from_array(a: &[f32; 8]) -> Self {
-        Self(imp::load(a))
+    pub fn load<const N: usize>(a: &[f32; N]) -> [f32; N] {
+        *a
     }
 
-    /// The lanes as an array.
     #[inline(always)]
-    pub fn to_array(self) -> [f32; 8] {
-        imp::store(self.0)
+    pub fn store<const N: usize>(v: [f32; N]) -> [f32; N] {
+        v
     }
 
-    /// Bit `l` set where lane `l` of `self` is less than lane `l` of `other` (`false` where
-    /// either is NaN, as `<` on `f32`).
     #[inline(always)]
-    pub fn lt_mask(self, other: Self) -> u32 {
-        self.lt(other).bits()
+    pub fn lt<const N: usize>(a: [f32; N], b: [f32; N]) -> [bool; N] {
+        core::array::from_fn(|l| a[l] < b[l])
     }
 
-    /// Lane `l` holds where lane `l` of `self` is less than lane `l` of `other` (not where
-    /// either is NaN).
     #[inline(always)]
-    pub fn lt(self, other: Self) -> Mask8 {
-        Mask8(imp::lt(self.0, other.0))
+    pub fn mask_bits<const N: usize>(m: [bool; N]) -> u32 {
+        let mut bits = 0;
+        for (l, &h) in m.iter().enumerate() {
+            bits |= (h as u32) << l;
+        }
+        bits
     }
 
-    /// Lane `l` of `self` where `m` holds in lane `l`, else lane `l` of `other`.
     #[inline(always)]
-    pub fn select(m: Mask8, yes: Self, no: Self) -> Self {
-        Self(imp::select(m.0, yes.0, no.0))
+    pub fn select<const N: usize>(m: [bool; N], yes: [f32; N], no: [f32; N]) -> [f32; N] {
+        core::array::from_fn(|l| if m[l] { yes[l] } else { no[l] })
     }
-}
 
-impl Add for F32x8 {
-    type Output = Self;
     #[inline(always)]
-    fn add(self, o: Self) -> Self {
-        Self(imp::add(self.0, o.0))
+    pub fn add<const N: usize>(a: [f32; N], b: [f32; N]) -> [f32; N] {
+        core::array::from_fn(|l| a[l] + b[l])
     }
-}
 
-impl Sub for F32x8 {
-    type Output = Self;
     #[inline(always)]
-    fn sub(self, o: Self) -> Self {
-        Self(imp::sub(self.0, o.0))
+    pub fn sub<const N: usize>(a: [f32; N], b: [f32; N]) -> [f32; N] {
+        core::array::from_fn(|l| a[l] - b[l])
     }
-}
 
-impl Mul for F32x8 {
-    type Output = Self;
     #[inline(always)]
-    fn mul(self, o: Self) -> Self {
-        Self(imp::mul(self.0, o.0))
+    pub fn mul<const N: usize>(a: [f32; N], b: [f32; N]) -> [f32; N] {
+        core::array::from_fn(|l| a[l] * b[l])
     }
 }
 
@@ -177,138 +247,9 @@ mod imp {
 
 #[cfg(not(all(target_arch = "x86_64", target_feature = "avx")))]
 mod imp {
+    pub use super::portable::*;
     pub type Repr = [f32; 8];
     pub type MaskRepr = [bool; 8];
-
-    #[inline(always)]
-    pub fn splat(x: f32) -> Repr {
-        [x; 8]
-    }
-
-    #[inline(always)]
-    pub fn load(a: &[f32; 8]) -> Repr {
-        *a
-    }
-
-    #[inline(always)]
-    pub fn store(v: Repr) -> [f32; 8] {
-        v
-    }
-
-    #[inline(always)]
-    pub fn lt(a: Repr, b: Repr) -> MaskRepr {
-        core::array::from_fn(|l| a[l] < b[l])
-    }
-
-    #[inline(always)]
-    pub fn mask_bits(m: MaskRepr) -> u32 {
-        let mut bits = 0;
-        for (l, &h) in m.iter().enumerate() {
-            bits |= (h as u32) << l;
-        }
-        bits
-    }
-
-    #[inline(always)]
-    pub fn select(m: MaskRepr, yes: Repr, no: Repr) -> Repr {
-        core::array::from_fn(|l| if m[l] { yes[l] } else { no[l] })
-    }
-
-    #[inline(always)]
-    pub fn add(a: Repr, b: Repr) -> Repr {
-        core::array::from_fn(|l| a[l] + b[l])
-    }
-
-    #[inline(always)]
-    pub fn sub(a: Repr, b: Repr) -> Repr {
-        core::array::from_fn(|l| a[l] - b[l])
-    }
-
-    #[inline(always)]
-    pub fn mul(a: Repr, b: Repr) -> Repr {
-        core::array::from_fn(|l| a[l] * b[l])
-    }
-}
-
-/// Sixteen `f32` lanes: one 512-bit register where the target has AVX-512F, else an array and
-/// a loop. The same operations and bits as [`F32x8`], lane for lane.
-#[derive(Clone, Copy, Debug)]
-pub struct F32x16(imp16::Repr);
-
-/// A per-lane condition of an [`F32x16`] comparison, for [`F32x16::select`].
-#[derive(Clone, Copy, Debug)]
-pub struct Mask16(imp16::MaskRepr);
-
-impl Mask16 {
-    /// Bit `l` set where lane `l` holds.
-    #[inline(always)]
-    pub fn bits(self) -> u32 {
-        imp16::mask_bits(self.0)
-    }
-}
-
-impl F32x16 {
-    /// Every lane `x`.
-    #[inline(always)]
-    pub fn splat(x: f32) -> Self {
-        Self(imp16::splat(x))
-    }
-
-    /// The lanes of `a`, lane `l` = `a[l]`.
-    #[inline(always)]
-    pub fn from_array(a: &[f32; 16]) -> Self {
-        Self(imp16::load(a))
-    }
-
-    /// The lanes as an array.
-    #[inline(always)]
-    pub fn to_array(self) -> [f32; 16] {
-        imp16::store(self.0)
-    }
-
-    /// Bit `l` set where lane `l` of `self` is less than lane `l` of `other` (`false` where
-    /// either is NaN, as `<` on `f32`).
-    #[inline(always)]
-    pub fn lt_mask(self, other: Self) -> u32 {
-        self.lt(other).bits()
-    }
-
-    /// Lane `l` holds where lane `l` of `self` is less than lane `l` of `other` (not where
-    /// either is NaN).
-    #[inline(always)]
-    pub fn lt(self, other: Self) -> Mask16 {
-        Mask16(imp16::lt(self.0, other.0))
-    }
-
-    /// Lane `l` of `self` where `m` holds in lane `l`, else lane `l` of `other`.
-    #[inline(always)]
-    pub fn select(m: Mask16, yes: Self, no: Self) -> Self {
-        Self(imp16::select(m.0, yes.0, no.0))
-    }
-}
-
-impl Add for F32x16 {
-    type Output = Self;
-    #[inline(always)]
-    fn add(self, o: Self) -> Self {
-        Self(imp16::add(self.0, o.0))
-    }
-}
-
-impl Sub for F32x16 {
-    type Output = Self;
-    #[inline(always)]
-    fn sub(self, o: Self) -> Self {
-        Self(imp16::sub(self.0, o.0))
-    }
-}
-
-impl Mul for F32x16 {
-    type Output = Self;
-    #[inline(always)]
-    fn mul(self, o: Self) -> Self {
-        Self(imp16::mul(self.0, o.0))
-    }
 }
 
 #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
@@ -378,57 +319,9 @@ mod imp16 {
 
 #[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f")))]
 mod imp16 {
+    pub use super::portable::*;
     pub type Repr = [f32; 16];
     pub type MaskRepr = [bool; 16];
-
-    #[inline(always)]
-    pub fn splat(x: f32) -> Repr {
-        [x; 16]
-    }
-
-    #[inline(always)]
-    pub fn load(a: &[f32; 16]) -> Repr {
-        *a
-    }
-
-    #[inline(always)]
-    pub fn store(v: Repr) -> [f32; 16] {
-        v
-    }
-
-    #[inline(always)]
-    pub fn lt(a: Repr, b: Repr) -> MaskRepr {
-        core::array::from_fn(|l| a[l] < b[l])
-    }
-
-    #[inline(always)]
-    pub fn mask_bits(m: MaskRepr) -> u32 {
-        let mut bits = 0;
-        for (l, &h) in m.iter().enumerate() {
-            bits |= (h as u32) << l;
-        }
-        bits
-    }
-
-    #[inline(always)]
-    pub fn select(m: MaskRepr, yes: Repr, no: Repr) -> Repr {
-        core::array::from_fn(|l| if m[l] { yes[l] } else { no[l] })
-    }
-
-    #[inline(always)]
-    pub fn add(a: Repr, b: Repr) -> Repr {
-        core::array::from_fn(|l| a[l] + b[l])
-    }
-
-    #[inline(always)]
-    pub fn sub(a: Repr, b: Repr) -> Repr {
-        core::array::from_fn(|l| a[l] - b[l])
-    }
-
-    #[inline(always)]
-    pub fn mul(a: Repr, b: Repr) -> Repr {
-        core::array::from_fn(|l| a[l] * b[l])
-    }
 }
 
 #[cfg(test)]
@@ -436,7 +329,8 @@ mod tests {
     use super::*;
 
     /// Every operation is the scalar one on each lane, bit for bit, including signed zeros,
-    /// subnormals, infinities and NaN (compared by value class: a NaN's payload may differ).
+    /// subnormals, infinities and NaN (compared by value class: a NaN's payload may differ),
+    /// for both widths.
     #[test]
     fn lanes_are_scalar_ops() {
         let vals = [
@@ -458,41 +352,29 @@ mod tests {
             f32::EPSILON,
         ];
         let same = |x: f32, y: f32| x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan());
-        for s in 0..vals.len() {
-            let a: [f32; 8] = core::array::from_fn(|l| vals[(s + l) % vals.len()]);
-            let b: [f32; 8] = core::array::from_fn(|l| vals[(3 * s + 5 * l + 1) % vals.len()]);
-            let (va, vb) = (F32x8::from_array(&a), F32x8::from_array(&b));
-            let (sum, diff, prod) = ((va + vb).to_array(), (va - vb).to_array(), (va * vb).to_array());
-            let mask = va.lt_mask(vb);
-            let picked = F32x8::select(va.lt(vb), va, vb).to_array();
-            for l in 0..8 {
-                assert!(same(sum[l], a[l] + b[l]), "{} + {}", a[l], b[l]);
-                assert!(same(diff[l], a[l] - b[l]), "{} - {}", a[l], b[l]);
-                assert!(same(prod[l], a[l] * b[l]), "{} * {}", a[l], b[l]);
-                assert_eq!((mask >> l) & 1 == 1, a[l] < b[l], "{} < {}", a[l], b[l]);
-                let want = if a[l] < b[l] { a[l] } else { b[l] };
-                assert_eq!(picked[l].to_bits(), want.to_bits(), "select({} < {})", a[l], b[l]);
-            }
-            assert_eq!(F32x8::splat(vals[s]).to_array().map(f32::to_bits), [vals[s].to_bits(); 8]);
+        macro_rules! check {
+            ($ty:ident, $n:literal) => {
+                for s in 0..vals.len() {
+                    let a: [f32; $n] = core::array::from_fn(|l| vals[(s + l) % vals.len()]);
+                    let b: [f32; $n] = core::array::from_fn(|l| vals[(3 * s + 5 * l + 1) % vals.len()]);
+                    let (va, vb) = ($ty::from_array(&a), $ty::from_array(&b));
+                    let (sum, diff, prod) = ((va + vb).to_array(), (va - vb).to_array(), (va * vb).to_array());
+                    let mask = va.lt_mask(vb);
+                    let picked = $ty::select(va.lt(vb), va, vb).to_array();
+                    for l in 0..$n {
+                        assert!(same(sum[l], a[l] + b[l]), "{} + {}", a[l], b[l]);
+                        assert!(same(diff[l], a[l] - b[l]), "{} - {}", a[l], b[l]);
+                        assert!(same(prod[l], a[l] * b[l]), "{} * {}", a[l], b[l]);
+                        assert_eq!((mask >> l) & 1 == 1, a[l] < b[l], "{} < {}", a[l], b[l]);
+                        let want = if a[l] < b[l] { a[l] } else { b[l] };
+                        assert_eq!(picked[l].to_bits(), want.to_bits(), "select({} < {})", a[l], b[l]);
+                    }
+                    assert_eq!(mask >> $n, 0, "no bits past the lanes");
+                    assert_eq!($ty::splat(vals[s]).to_array().map(f32::to_bits), [vals[s].to_bits(); $n]);
+                }
+            };
         }
-        // The same for sixteen lanes.
-        for s in 0..vals.len() {
-            let a: [f32; 16] = core::array::from_fn(|l| vals[(s + l) % vals.len()]);
-            let b: [f32; 16] = core::array::from_fn(|l| vals[(3 * s + 5 * l + 1) % vals.len()]);
-            let (va, vb) = (F32x16::from_array(&a), F32x16::from_array(&b));
-            let (sum, diff, prod) = ((va + vb).to_array(), (va - vb).to_array(), (va * vb).to_array());
-            let mask = va.lt_mask(vb);
-            let picked = F32x16::select(va.lt(vb), va, vb).to_array();
-            for l in 0..16 {
-                assert!(same(sum[l], a[l] + b[l]), "{} + {}", a[l], b[l]);
-                assert!(same(diff[l], a[l] - b[l]), "{} - {}", a[l], b[l]);
-                assert!(same(prod[l], a[l] * b[l]), "{} * {}", a[l], b[l]);
-                assert_eq!((mask >> l) & 1 == 1, a[l] < b[l], "{} < {}", a[l], b[l]);
-                let want = if a[l] < b[l] { a[l] } else { b[l] };
-                assert_eq!(picked[l].to_bits(), want.to_bits(), "select({} < {})", a[l], b[l]);
-            }
-            assert_eq!(mask >> 16, 0, "no bits past the lanes");
-            assert_eq!(F32x16::splat(vals[s]).to_array().map(f32::to_bits), [vals[s].to_bits(); 16]);
-        }
+        check!(F32x8, 8);
+        check!(F32x16, 16);
     }
 }

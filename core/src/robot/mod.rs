@@ -216,10 +216,7 @@ pub trait RobotModel {
         velocities: &[&[Vec2]; LANES],
         controls: &mut [&mut [Vec2]; LANES],
     ) -> Result<(), Error> {
-        for (v, c) in velocities.iter().zip(controls.iter_mut()) {
-            self.track(start, v, c)?;
-        }
-        Ok(())
+        track_each(self, start, velocities, controls)
     }
 
     /// Advances [`LANES`] robots by one step each, lane `l` with control `(ux[l], uy[l])`.
@@ -356,6 +353,19 @@ impl RobotModel for Robot {
             Robot::DoubleIntegrator(m) => m.track_lanes(start, v, c),
         }
     }
+}
+
+/// [`RobotModel::track_lanes`] lane by lane through `track` (its default).
+pub(crate) fn track_each<M: RobotModel + ?Sized>(
+    m: &M,
+    start: &RobotState,
+    velocities: &[&[Vec2]; LANES],
+    controls: &mut [&mut [Vec2]; LANES],
+) -> Result<(), Error> {
+    for (v, c) in velocities.iter().zip(controls.iter_mut()) {
+        m.track(start, v, c)?;
+    }
+    Ok(())
 }
 
 /// Checks the arguments shared by every `track` implementation.

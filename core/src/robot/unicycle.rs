@@ -2,7 +2,7 @@
 //!
 //! Its sines and cosines are [`lanes::sincos`] (single-precision arithmetic only).
 
-use super::{ControlLimits, LaneStates, RobotModel, RobotState, check_track_args, wrap_angle};
+use super::{ControlLimits, LaneStates, RobotModel, RobotState, check_track_args, track_each, wrap_angle};
 use crate::{
     DT, Error, Vec2,
     math::lanes::{self, LANES, Lanes},
@@ -114,10 +114,7 @@ impl RobotModel for Unicycle {
         use core::f32::consts::PI;
         let h = velocities[0].len();
         if LANES == 1 || velocities.iter().any(|v| v.len() != h) {
-            for (v, c) in velocities.iter().zip(controls.iter_mut()) {
-                self.track(start, v, c)?;
-            }
-            return Ok(());
+            return track_each(self, start, velocities, controls);
         }
         for (v, c) in velocities.iter().zip(controls.iter()) {
             check_track_args(start, v, c)?;
