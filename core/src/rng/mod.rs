@@ -14,8 +14,11 @@ use rand_core::{SeedableRng, TryRng};
 
 pub use ziggurat::STREAMS as ZIGGURAT_STREAMS;
 
-/// Accepted pairs whose transform [`Gaussian::fill`] computes together.
-pub const FILL_PAIRS: usize = if lanes::LANES > 1 { 16 } else { 1 };
+/// Accepted pairs whose transform [`Gaussian::fill`] computes together: 64 with a vector unit
+/// (an MPPI row of 80 steps is then two rounds of the lane-wise `logf`, division and square
+/// root instead of five: 0.88× of MPPI's step on an AVX-512 machine, the same draws), 1
+/// without (the Cortex-M7).
+pub const FILL_PAIRS: usize = if lanes::LANES > 1 { 64 } else { 1 };
 
 /// xoshiro128++ (Blackman & Vigna): 128 bits of state, 32-bit output, fast on 32-bit cores.
 #[derive(Debug, Clone, PartialEq, Eq)]
