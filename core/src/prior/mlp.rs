@@ -125,25 +125,26 @@ struct Bufs<'s> {
     q: &'s mut [f32],
 }
 
-/// `f(r, [Σ_{i<cols} W[r,i]·x_s[i]]_s)` for every row `r < rows`, `x` sample-interleaved.
+/// `out[r·G + s] = Σ_{i<cols} W[r,i]·x_s[i]` for every row `r < rows`, `x` and `out`
+/// sample-interleaved (the caller's epilogue then runs over whole rows, in place: as a
+/// callback per row LLVM did not inline it, and the calls took about a fifth of the field's
+/// time on an AVX-512 desktop).
 ///
 /// `f32` weights: the sum of every (row, sample) runs over `i` in order from 0.0, whatever
 /// `G` and however rows are blocked. `int8` weights: exact integer sums over `i16`-quantized
 /// inputs ([`intdot`]), `q` being the packed inputs' scratch. Either way a sample gets the
 /// same bits alone or in a group.
 #[inline(always)]
-fn matvec_g<const G: usize>(
-    m: &Matrix<'_>,
-    rows: usize,
-    cols: usize,
-    x: &[f32],
-    q: &mut [f32],
-    mut f: impl FnMut(usize, &[f32; G]),
-) {
+fn matvec_g<const G: usize>(m: &Matrix<'_>, rows: usize, cols: usize, x: &[f32], q: &mut [f32], out: &mut [f32]) {
     let x = &x[..cols * G];
+    let out = &mut out[..rows * G];
     let b = match m.w {
         Weights::F32(b) => b,
-        Weights::I8 { scales, codes } => return intdot::matvec_i8::<G>(codes, scales, m.cols, rows, cols, x, q, f),
+        Weights::I8 { scales, codes } => {
+            return intdot::matvec_i8::<G>(codes, scales, m.cols, rows, cols, x, q, |r, d| {
+                out[r * G..(r + 1) * G].copy_from_slice(d);
+            });
+        }
     };
     let mut r = 0;
     while r < rows {
@@ -171,7 +172,7 @@ fn matvec_g<const G: usize>(
             }
         }
         for (k, a) in acc.iter().enumerate().take(nr) {
-            f(r + k, a);
+            out[(r + k) * G..(r + k + 1) * G].copy_from_slice(a);
         }
         r += nr;
     }
@@ -198,35 +199,41 @@ impl Mlp<'_> {
         let first = &self.layers[0];
         let (cb, gn) = (b.cb, b.gn);
         let ha = &mut *b.ha;
-        matvec_g::<G>(&first.lin.w, hd, l2, b.x, b.q, |r, d| {
-            for s in 0..G {
-                ha[r * G + s] = relu((cb[r] + d[s]) * gn[r]);
-            }
-        });
+        matvec_g::<G>(&first.lin.w, hd, l2, b.x, b.q, ha);
+        hidden_epilogue::<G>(&mut ha[..hd * G], &cb[..hd], &gn[..hd]);
         let mut in_a = true;
         for (i, layer) in self.layers.iter().enumerate().skip(1) {
             let (src, dst) = if in_a { (&*b.ha, &mut *b.hb) } else { (&*b.hb, &mut *b.ha) };
             let q = &mut *b.q;
             let (cbi, gni) = (&cb[i * hd..(i + 1) * hd], &gn[i * hd..(i + 1) * hd]);
-            matvec_g::<G>(&layer.lin.w, hd, hd, src, q, |r, d| {
-                for s in 0..G {
-                    dst[r * G + s] = relu((cbi[r] + d[s]) * gni[r]);
-                }
-            });
+            matvec_g::<G>(&layer.lin.w, hd, hd, src, q, dst);
+            hidden_epilogue::<G>(&mut dst[..hd * G], cbi, gni);
             in_a = !in_a;
         }
         let h = if in_a { &*b.ha } else { &*b.hb };
         let (y, x, sk, q) = (&mut *b.y, &*b.x, b.sk, &mut *b.q);
         let ob = self.out.b;
-        matvec_g::<G>(&self.out.w, l2, hd, h, q, |r, d| {
-            for s in 0..G {
-                y[r * G + s] = d[s] + ob.get(r) + sk[r] * x[r * G + s];
+        matvec_g::<G>(&self.out.w, l2, hd, h, q, y);
+        for (r, (yr, xr)) in y.chunks_exact_mut(G).zip(x.chunks_exact(G)).take(l2).enumerate() {
+            let (o, k) = (ob.get(r), sk[r]);
+            for (v, xv) in yr.iter_mut().zip(xr) {
+                *v = *v + o + k * xv;
             }
-        });
+        }
         for (s, o) in os.chunks_exact_mut(len).enumerate().take(G) {
             for (t, v) in o.iter_mut().enumerate() {
                 *v = Vec2::new(y[(2 * t) * G + s], y[(2 * t + 1) * G + s]);
             }
+        }
+    }
+}
+
+/// A hidden layer's epilogue over its rows' sums in place: `relu((c_r + d)·g_r)`.
+#[inline(always)]
+fn hidden_epilogue<const G: usize>(rows: &mut [f32], cb: &[f32], gn: &[f32]) {
+    for (row, (&c, &g)) in rows.chunks_exact_mut(G).zip(cb.iter().zip(gn)) {
+        for v in row.iter_mut() {
+            *v = relu((c + *v) * g);
         }
     }
 }
@@ -342,15 +349,15 @@ mod tests {
         let x: [f32; 9 * G] = core::array::from_fn(|_| next());
         for rows in [1, 3, 4, 5, 8, 13, 16, MAX_ROWS] {
             let m = Matrix { rows, cols: stride, w: Weights::F32(&bytes[..4 * rows * stride]) };
-            let mut seen = [false; MAX_ROWS];
-            matvec_g::<G>(&m, rows, cols, &x, &mut [], |r, d| {
-                seen[r] = true;
-                for (s, &got) in d.iter().enumerate() {
+            let mut out = [f32::NAN; MAX_ROWS * G];
+            matvec_g::<G>(&m, rows, cols, &x, &mut [], &mut out);
+            for r in 0..rows {
+                for s in 0..G {
                     let want = (0..cols).fold(0.0f32, |a, i| a + w[r * stride + i] * x[i * G + s]);
-                    assert_eq!(got.to_bits(), want.to_bits(), "rows {rows}, row {r}, sample {s}");
+                    assert_eq!(out[r * G + s].to_bits(), want.to_bits(), "rows {rows}, row {r}, sample {s}");
                 }
-            });
-            assert!(seen[..rows].iter().all(|&v| v), "every row of {rows} reported");
+            }
+            assert!(out[rows * G..].iter().all(|v| v.is_nan()), "nothing past row {rows} written");
         }
     }
 }
