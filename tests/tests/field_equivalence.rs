@@ -20,10 +20,20 @@ fn rel_err(a: &[Vec2], b: &[Vec2]) -> f32 {
 }
 
 fn core_eval(f: &Field, z: &[Vec2], len: usize, goal: Vec2, tau: f32) -> Vec<Vec2> {
+    core_eval_in(f, z, len, goal, tau, f.scratch_len(len))
+}
+
+/// With `scratch` floats of scratch: more than `scratch_len` lets an AVX-512 build evaluate
+/// its wider groups of 32.
+fn core_eval_in(f: &Field, z: &[Vec2], len: usize, goal: Vec2, tau: f32, scratch: usize) -> Vec<Vec2> {
     let mut out = vec![Vec2::zeros(); z.len()];
-    let mut scratch = vec![0.0f32; f.scratch_len(len)];
+    let mut scratch = vec![0.0f32; scratch];
     f.eval_batch(z, len, goal, tau, &mut out, &mut scratch).unwrap();
     out
+}
+
+fn bits(v: &[Vec2]) -> Vec<(u32, u32)> {
+    v.iter().map(|u| (u.x.to_bits(), u.y.to_bits())).collect()
 }
 
 fn check(arch: Arch, name: &str) {
@@ -36,7 +46,9 @@ fn check(arch: Arch, name: &str) {
     let mut worst = 0.0f32;
     let mut worst8 = 0.0f32;
     for (k, (len, b, tau)) in
-        [(80, 11, 0.0), (80, 2, 0.93), (37, 9, 0.5), (10, 17, 0.98), (1, 3, 1.0), (24, 27, 0.7)].into_iter().enumerate()
+        [(80, 11, 0.0), (80, 2, 0.93), (37, 9, 0.5), (10, 17, 0.98), (1, 3, 1.0), (24, 27, 0.7), (33, 59, 0.4)]
+            .into_iter()
+            .enumerate()
     {
         let (z, goal) = inputs(len, b, 100 + k as u64);
         let reference = candle_eval(&arch, &net, &z, len, goal, tau).unwrap();
@@ -47,6 +59,10 @@ fn check(arch: Arch, name: &str) {
         // The batch form (groups of 8 or 16 samples, groups of 8, then single samples: 27 is
         // all three where a group is 16) equals one-by-one evaluation bit for bit, f32 and int8.
         let q = core_eval(&i8m, &z, len, goal, tau);
+        // And with room for AVX-512's groups of 32 (59 = 32 + 16 + 8 + 3), the same bits.
+        let room = 4 * f32m.scratch_len(len);
+        assert_eq!(bits(&core_eval_in(&f32m, &z, len, goal, tau, room)), bits(&ours), "{name}: wide groups, f32");
+        assert_eq!(bits(&core_eval_in(&i8m, &z, len, goal, tau, room)), bits(&q), "{name}: wide groups, int8");
         for (s, chunk) in z.chunks_exact(len).enumerate() {
             let one = core_eval(&f32m, chunk, len, goal, tau);
             assert_eq!(one, ours[s * len..(s + 1) * len], "{name}: batch vs single");

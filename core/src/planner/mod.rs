@@ -256,7 +256,9 @@ pub type CfmMcu<'m> = CfmPlanner<Field<'m>, 16, 40, HORIZON, 4, MCU_FIELD_SCRATC
 pub const MCU_FIELD_SCRATCH: usize = MLP_H128.scratch_len(HORIZON).next_power_of_two();
 /// CFM-MPPI* in the paper configuration: 32 humans, 200 samples, 10 modes.
 pub type CfmPaper<'m> = CfmPlanner<Field<'m>, 32, 200, HORIZON, 10, PAPER_FIELD_SCRATCH>;
-/// Field scratch of [`CfmPaper`] in `f32` words (128 KiB).
+/// Field scratch of [`CfmPaper`] in `f32` words (128 KiB): room for an AVX-512 build's
+/// groups of 32 samples ([`MlpHparams::scratch_len_grouped`](crate::prior::MlpHparams::scratch_len_grouped)),
+/// which [`CfmMcu`]'s desktop scratch, sized for groups of 16, is not.
 const PAPER_FIELD_SCRATCH: usize = 32768;
 
 /// Cold-start flow times of the microcontroller configuration: 4 Euler steps (the

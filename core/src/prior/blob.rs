@@ -205,9 +205,14 @@ impl MlpHparams {
     /// must be at least this at `len = min(max_len, H)`): per-layer biases and gains,
     /// conditioning features, skip coefficients, then for a group of samples evaluated
     /// together (8, or 16 with AVX or AVX-512) the input, two hidden buffers, the output and the
-    /// `int8` layers' packed `i16` inputs.
+    /// `int8` layers' packed `i16` inputs. An AVX-512 build evaluates 32 samples together
+    /// where the scratch has room for that ([`MlpHparams::scratch_len_grouped`] at 32).
     pub const fn scratch_len(&self, len: usize) -> usize {
-        let group = super::mlp::GROUP;
+        self.scratch_len_grouped(len, super::mlp::GROUP)
+    }
+
+    /// [`MlpHparams::scratch_len`] for groups of `group` samples.
+    pub const fn scratch_len_grouped(&self, len: usize, group: usize) -> usize {
         let widest = if 2 * len > self.hidden { 2 * len } else { self.hidden };
         2 * self.layers * self.hidden
             + (2 * self.n_freq + 1)

@@ -110,6 +110,13 @@ impl<'a> Mlp<'a> {
 /// any group.
 pub(crate) const GROUP: usize = if cfg!(any(target_feature = "avx512f", target_feature = "avx")) { 16 } else { 8 };
 
+/// The wider group an AVX-512 build evaluates when the caller's scratch has room for it
+/// ([`MlpHparams::scratch_len_grouped`](super::blob::MlpHparams::scratch_len_grouped) at
+/// this group; the paper-size planners' scratch does, the microcontroller size's desktop
+/// scratch is sized for [`GROUP`]): 32 samples, two 512-bit registers per row in
+/// [`avx512::rows_by_4`], 1.4× the field's speed of 16. [`GROUP`] elsewhere.
+pub(crate) const WIDE_GROUP: usize = if cfg!(target_feature = "avx512f") { 32 } else { GROUP };
+
 /// Rows computed together (independent accumulators).
 const ROWS: usize = 4;
 
@@ -147,6 +154,11 @@ fn matvec_g<const G: usize>(m: &Matrix<'_>, rows: usize, cols: usize, x: &[f32],
         }
     };
     let mut r = 0;
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+    if G == 32 {
+        // The same sums, in the same order, two registers per row.
+        r = avx512::rows_by_4(b, m.cols, rows, cols, x, out);
+    }
     while r < rows {
         let nr = if r + ROWS <= rows { ROWS } else { 1 };
         let mut acc = [[0.0f32; G]; ROWS];
@@ -178,6 +190,61 @@ fn matvec_g<const G: usize>(m: &Matrix<'_>, rows: usize, cols: usize, x: &[f32],
     }
 }
 
+/// The `f32` kernel of a [`WIDE_GROUP`] of 32 samples where the build has AVX-512: 4 rows at
+/// a time, each row's 32 sums two `__m512` (8 independent chains, and each weight loaded once
+/// for 32 samples). LLVM does not keep the portable loop's 4 × 32 accumulators in registers
+/// by itself: written that way it runs 8–10× slower. Each sum starts at +0.0 and adds `w·x`
+/// over the columns in order, one correctly rounded multiply and one add (never fused): the
+/// bits of the portable loop.
+#[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+#[allow(unsafe_code)]
+mod avx512 {
+    use core::arch::x86_64::{
+        _mm512_add_ps, _mm512_loadu_ps, _mm512_mul_ps, _mm512_set1_ps, _mm512_setzero_ps, _mm512_storeu_ps,
+    };
+
+    const ROWS: usize = 4;
+
+    /// `out[32·r + s]` = the sums of row `r` for the rows `0..rows` in whole blocks of 4;
+    /// returns how many rows it did (the caller does the rest). `b` holds the weights as
+    /// little-endian `f32`, row `r` at `4·r·stride`; `x` the group's inputs,
+    /// sample-interleaved (`x[32·i + s]`).
+    #[inline(always)]
+    pub fn rows_by_4(b: &[u8], stride: usize, rows: usize, cols: usize, x: &[f32], out: &mut [f32]) -> usize {
+        let x = &x[..cols * 32];
+        let out = &mut out[..rows * 32];
+        let mut r = 0;
+        while r + ROWS <= rows {
+            let w: [&[u8]; ROWS] = core::array::from_fn(|k| &b[4 * (r + k) * stride..4 * ((r + k) * stride + cols)]);
+            let o = &mut out[r * 32..(r + ROWS) * 32];
+            // SAFETY: the build enables AVX-512F (this module's cfg), so the CPU has the
+            // instructions. Column `i < cols` reads `x[32·i..32·i + 32]` (`x` is `32·cols`
+            // long) and bytes `4·i..4·i + 4` of each row slice (`4·cols` long); the stores
+            // write `o[32·k..32·k + 32]` for `k < 4` (`o` is `128` long). Unaligned accesses
+            // are allowed.
+            unsafe {
+                let mut lo = [_mm512_setzero_ps(); ROWS];
+                let mut hi = [_mm512_setzero_ps(); ROWS];
+                for i in 0..cols {
+                    let xl = _mm512_loadu_ps(x.as_ptr().add(32 * i));
+                    let xh = _mm512_loadu_ps(x.as_ptr().add(32 * i + 16));
+                    for k in 0..ROWS {
+                        let wk = _mm512_set1_ps(f32::from_le_bytes(w[k].as_ptr().add(4 * i).cast::<[u8; 4]>().read()));
+                        lo[k] = _mm512_add_ps(lo[k], _mm512_mul_ps(wk, xl));
+                        hi[k] = _mm512_add_ps(hi[k], _mm512_mul_ps(wk, xh));
+                    }
+                }
+                for k in 0..ROWS {
+                    _mm512_storeu_ps(o.as_mut_ptr().add(32 * k), lo[k]);
+                    _mm512_storeu_ps(o.as_mut_ptr().add(32 * k + 16), hi[k]);
+                }
+            }
+            r += ROWS;
+        }
+        r
+    }
+}
+
 /// A little-endian `f32` from a 4-byte chunk (one unaligned load).
 #[inline(always)]
 fn le_f32(c: &[u8]) -> f32 {
@@ -185,6 +252,25 @@ fn le_f32(c: &[u8]) -> f32 {
 }
 
 impl Mlp<'_> {
+    /// Evaluates the whole groups of `G` samples at the front of `z` into `out` and returns
+    /// the samples left (fewer than `G`) and their part of `out`.
+    #[inline(always)]
+    fn whole_groups<'z, 'o, const G: usize>(
+        &self,
+        len: usize,
+        z: &'z [Vec2],
+        out: &'o mut [Vec2],
+        bufs: &mut Bufs<'_>,
+    ) -> (&'z [Vec2], &'o mut [Vec2]) {
+        let n = z.len() / (G * len) * G * len;
+        let (zg, zr) = z.split_at(n);
+        let (og, or) = out.split_at_mut(n);
+        for (zs, os) in zg.chunks_exact(G * len).zip(og.chunks_exact_mut(G * len)) {
+            self.forward_group::<G>(len, zs, os, bufs);
+        }
+        (zr, or)
+    }
+
     /// Evaluates `G` samples (`zs`: G·len); per sample the result is bit-identical for any `G`.
     #[inline(always)]
     fn forward_group<const G: usize>(&self, len: usize, zs: &[Vec2], os: &mut [Vec2], b: &mut Bufs<'_>) {
@@ -265,17 +351,24 @@ impl VelocityField for Mlp<'_> {
         scratch: &mut [f32],
     ) -> Result<(), Error> {
         let p = self.hp;
-        let batch = check_args(z, len, p.max_len, goal, tau, out, scratch.len(), self.scratch_len(len))?;
+        let scratch_len = scratch.len();
+        let batch = check_args(z, len, p.max_len, goal, tau, out, scratch_len, self.scratch_len(len))?;
         let (hd, nl) = (p.hidden, p.layers);
         let (cb, rest) = scratch.split_at_mut(nl * hd);
         let (gn, rest) = rest.split_at_mut(nl * hd);
         let (e, rest) = rest.split_at_mut(self.cond_len());
         let (sk, rest) = rest.split_at_mut(2 * len);
-        let (x, rest) = rest.split_at_mut(GROUP * 2 * len);
-        let (ha, rest) = rest.split_at_mut(GROUP * hd);
-        let (hb, rest) = rest.split_at_mut(GROUP * hd);
-        let (y, rest) = rest.split_at_mut(GROUP * 2 * len);
-        let q = &mut rest[..GROUP * intdot::packed_words((2 * len).max(hd))];
+        // The wider group where the scratch has room for its buffers (the same bits).
+        let g = if WIDE_GROUP > GROUP && scratch_len >= p.scratch_len_grouped(len, WIDE_GROUP) {
+            WIDE_GROUP
+        } else {
+            GROUP
+        };
+        let (x, rest) = rest.split_at_mut(g * 2 * len);
+        let (ha, rest) = rest.split_at_mut(g * hd);
+        let (hb, rest) = rest.split_at_mut(g * hd);
+        let (y, rest) = rest.split_at_mut(g * 2 * len);
+        let q = &mut rest[..g * intdot::packed_words((2 * len).max(hd))];
 
         // Once per batch: conditioning features and every layer's effective bias.
         let nf2 = 2 * p.n_freq;
@@ -300,24 +393,13 @@ impl VelocityField for Mlp<'_> {
         let mut bufs = Bufs { cb, gn, sk, x, ha, hb, y, q };
         let n = batch * len;
         let (z, out) = (&z[..n], &mut out[..n]);
-        // Whole groups, then (where a group is wider than 8) groups of 8, then single samples:
-        // a single sample runs at a fraction of a group's speed, and 200 samples leave 8 after
-        // groups of 16.
-        let groups = batch / GROUP;
-        let (zg, z8) = z.split_at(groups * GROUP * len);
-        let (og, o8) = out.split_at_mut(groups * GROUP * len);
-        for (zs, os) in zg.chunks_exact(GROUP * len).zip(og.chunks_exact_mut(GROUP * len)) {
-            self.forward_group::<GROUP>(len, zs, os, &mut bufs);
-        }
-        let eights = if GROUP > 8 { z8.len() / (8 * len) } else { 0 };
-        let (z8, z1) = z8.split_at(eights * 8 * len);
-        let (o8, o1) = o8.split_at_mut(eights * 8 * len);
-        for (zs, os) in z8.chunks_exact(8 * len).zip(o8.chunks_exact_mut(8 * len)) {
-            self.forward_group::<8>(len, zs, os, &mut bufs);
-        }
-        for (zs, os) in z1.chunks_exact(len).zip(o1.chunks_exact_mut(len)) {
-            self.forward_group::<1>(len, zs, os, &mut bufs);
-        }
+        // Whole groups (the wide ones first where there is room for them), then (where a
+        // group is wider than 8) groups of 8, then single samples: a single sample runs at a
+        // fraction of a group's speed, and 200 samples leave 8 after groups of 16.
+        let (z, out) = if g > GROUP { self.whole_groups::<WIDE_GROUP>(len, z, out, &mut bufs) } else { (z, out) };
+        let (z, out) = self.whole_groups::<GROUP>(len, z, out, &mut bufs);
+        let (z, out) = if GROUP > 8 { self.whole_groups::<8>(len, z, out, &mut bufs) } else { (z, out) };
+        self.whole_groups::<1>(len, z, out, &mut bufs);
         Ok(())
     }
 }
@@ -331,7 +413,13 @@ mod tests {
     /// of a row (`cols` < the matrix's columns).
     #[test]
     fn f32_matvec_sums_each_row_in_column_order_whatever_the_blocking() {
-        const G: usize = 8;
+        // Groups of 8 and 16 (the portable loop) and 32 (AVX-512's own kernel where built).
+        check_matvec::<8>();
+        check_matvec::<16>();
+        check_matvec::<32>();
+    }
+
+    fn check_matvec<const G: usize>() {
         let mut seed = 0x9e37_79b9_u32;
         let mut next = || {
             seed ^= seed << 13;
@@ -346,18 +434,20 @@ mod tests {
         for (c, v) in bytes.chunks_exact_mut(4).zip(&w) {
             c.copy_from_slice(&v.to_le_bytes());
         }
-        let x: [f32; 9 * G] = core::array::from_fn(|_| next());
+        let mut x = [0.0f32; 9 * 32];
+        x.iter_mut().for_each(|v| *v = next());
+        let x = &x[..9 * G];
         for rows in [1, 3, 4, 5, 8, 13, 16, MAX_ROWS] {
             let m = Matrix { rows, cols: stride, w: Weights::F32(&bytes[..4 * rows * stride]) };
-            let mut out = [f32::NAN; MAX_ROWS * G];
-            matvec_g::<G>(&m, rows, cols, &x, &mut [], &mut out);
+            let mut out = [f32::NAN; MAX_ROWS * 32];
+            matvec_g::<G>(&m, rows, cols, x, &mut [], &mut out);
             for r in 0..rows {
                 for s in 0..G {
                     let want = (0..cols).fold(0.0f32, |a, i| a + w[r * stride + i] * x[i * G + s]);
-                    assert_eq!(out[r * G + s].to_bits(), want.to_bits(), "rows {rows}, row {r}, sample {s}");
+                    assert_eq!(out[r * G + s].to_bits(), want.to_bits(), "G {G}, rows {rows}, row {r}, sample {s}");
                 }
             }
-            assert!(out[rows * G..].iter().all(|v| v.is_nan()), "nothing past row {rows} written");
+            assert!(out[rows * G..].iter().all(|v| v.is_nan()), "G {G}: nothing past row {rows} written");
         }
     }
 }
