@@ -375,20 +375,39 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
     /// point for [`select_diverse`].
     #[inline(always)]
     fn track_candidates(&mut self, shape: &StepShape, state: &RobotState, diverse: bool) -> Result<(), Error> {
-        let StepShape { nh, h, hs, w2m, .. } = *shape;
-        let key_steps = self.cfg.diversity_steps.min(hs);
+        let h = shape.h;
         // Whole groups of LANES samples side by side (a vector unit), the rest one by one.
         let grouped = if LANES > 1 { S / LANES * LANES } else { 0 };
         for first in (0..grouped).step_by(LANES.max(1)) {
             self.track_group(first, shape, state, diverse)?;
         }
         for b in grouped..S {
-            let seq = self.sampler.sequence(b).ok_or(Error::Internal)?;
-            sample_world(seq, nh, &mut self.tmp[..h], &w2m);
+            self.sample_velocities(b, shape, diverse, None)?;
             self.robot.track(state, &self.tmp[..h], &mut self.controls[b][..h])?;
-            if diverse {
-                self.keys[b] = self.tmp[..key_steps].iter().sum::<Vec2>() * DT;
-            }
+        }
+        Ok(())
+    }
+
+    /// Sample `b`'s world velocities, the horizon long, into `out` (`None`: the planner's
+    /// `tmp`), and with `diverse` its diversity key: where they take the tracked point in the
+    /// first `diversity_steps` steps.
+    #[inline(always)]
+    fn sample_velocities(
+        &mut self,
+        b: usize,
+        shape: &StepShape,
+        diverse: bool,
+        out: Option<&mut [Vec2; H]>,
+    ) -> Result<(), Error> {
+        let StepShape { nh, h, hs, w2m, .. } = *shape;
+        let out = match out {
+            Some(o) => o,
+            None => &mut self.tmp,
+        };
+        let seq = self.sampler.sequence(b).ok_or(Error::Internal)?;
+        sample_world(seq, nh, &mut out[..h], &w2m);
+        if diverse {
+            self.keys[b] = out[..self.cfg.diversity_steps.min(hs)].iter().sum::<Vec2>() * DT;
         }
         Ok(())
     }
@@ -397,15 +416,10 @@ impl<V: VelocityField, const N: usize, const S: usize, const H: usize, const KS:
     /// ([`RobotModel::track_lanes`]: the same controls, bit for bit).
     #[inline(never)]
     fn track_group(&mut self, first: usize, shape: &StepShape, state: &RobotState, diverse: bool) -> Result<(), Error> {
-        let StepShape { nh, h, hs, w2m, .. } = *shape;
-        let key_steps = self.cfg.diversity_steps.min(hs);
+        let h = shape.h;
         let mut world = [[Vec2::zeros(); H]; LANES];
         for (l, w) in world.iter_mut().enumerate() {
-            let seq = self.sampler.sequence(first + l).ok_or(Error::Internal)?;
-            sample_world(seq, nh, &mut w[..h], &w2m);
-            if diverse {
-                self.keys[first + l] = w[..key_steps].iter().sum::<Vec2>() * DT;
-            }
+            self.sample_velocities(first + l, shape, diverse, Some(w))?;
         }
         let group = self.controls.get_mut(first..first + LANES).ok_or(Error::Internal)?;
         let group: &mut [[Vec2; H]; LANES] = group.try_into().map_err(|_| Error::Internal)?;
