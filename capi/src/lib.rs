@@ -54,7 +54,7 @@ extern crate std;
 use core::ffi::{c_char, c_void};
 use core::mem::{MaybeUninit, align_of, offset_of, size_of};
 use flowmppi_core::{
-    DoubleIntegrator, Error, Human, Observation, Planner, Robot, RobotKind, RobotState, Vec2,
+    Error, Human, Observation, Planner, Robot, RobotKind, RobotState, Vec2,
     goal_hold::{GoalHoldConfig, GoalHoldStage},
     planner::{CfmPlannerConfig, MppiPlanner, MppiPlannerConfig, Refinement},
     prior::Field,
@@ -501,10 +501,7 @@ impl Parsed {
 
     /// The robot model the planner plans for and the stages check against.
     fn robot(&self) -> Robot {
-        match self.kind.model() {
-            Robot::DoubleIntegrator(m) => Robot::DoubleIntegrator(DoubleIntegrator { max_speed: self.max_speed, ..m }),
-            other => other,
-        }
+        self.kind.model().with_max_speed(self.max_speed)
     }
 
     fn variant(&self) -> Variant {

@@ -9,7 +9,7 @@ use flowmppi_core::planner::{CfmMcu, CfmPlannerConfig, MppiMcu, MppiPlanner, Mpp
 use flowmppi_core::prior::Field;
 use flowmppi_core::refine::mppi::HorizonMode;
 use flowmppi_core::safety::{SafetyConfig, SafetyFilter, SafetyFiltered};
-use flowmppi_core::{DoubleIntegrator, Human, Observation, Planner, Robot, RobotKind, RobotModel, RobotState, Vec2};
+use flowmppi_core::{Human, Observation, Planner, Robot, RobotKind, RobotModel, RobotState, Vec2};
 use std::ptr;
 
 /// A planner in its own (heap) storage, dropped with it.
@@ -119,10 +119,7 @@ fn robot_options_plan_as_the_core_stages_do_past_the_8_s_episode() {
         (FmPlannerKind::CfmMppiStar, FmDynamics::Unicycle, RobotKind::Unicycle),
         (FmPlannerKind::Mppi, FmDynamics::DoubleIntegrator, RobotKind::DoubleIntegrator),
     ] {
-        let robot = match kind.model() {
-            Robot::DoubleIntegrator(m) => Robot::DoubleIntegrator(DoubleIntegrator { max_speed: 2.0, ..m }),
-            other => other,
-        };
+        let robot = kind.model().with_max_speed(2.0);
         let mut c = CPlanner::new(&robot_config(planner, dynamics)).unwrap();
         let mut rust = core_planner(planner, kind, robot);
         let mut state = RobotState::AT_REST_ORIGIN;

@@ -299,6 +299,16 @@ impl Robot {
             Robot::DoubleIntegrator(_) => RobotKind::DoubleIntegrator,
         }
     }
+
+    /// This model with the double integrator's top speed set to `max_speed` (m/s;
+    /// [`DoubleIntegrator::max_speed`], +inf for none); the other models have no such
+    /// setting and are returned as they are.
+    pub fn with_max_speed(self, max_speed: f32) -> Self {
+        match self {
+            Robot::DoubleIntegrator(m) => Robot::DoubleIntegrator(DoubleIntegrator { max_speed, ..m }),
+            other => other,
+        }
+    }
 }
 
 impl RobotModel for Robot {

@@ -37,7 +37,7 @@ pub mod schema;
 use crate::planners;
 use anyhow::{Context, Result, anyhow, bail};
 use flowmppi_core::{
-    DoubleIntegrator, Robot, RobotKind,
+    Robot, RobotKind,
     guidance::sampler::DdimConfig,
     planner::{CfmPlannerConfig, MppiPlannerConfig, Refinement},
 };
@@ -555,12 +555,7 @@ impl Settings {
     /// integrator's `dynamics.max_speed_mps`. The planners' rollouts and the simulated robot
     /// both use it.
     pub fn robot(&self, kind: RobotKind) -> Robot {
-        match kind.model() {
-            Robot::DoubleIntegrator(m) => {
-                Robot::DoubleIntegrator(DoubleIntegrator { max_speed: self.max_speed_mps, ..m })
-            }
-            other => other,
-        }
+        kind.model().with_max_speed(self.max_speed_mps)
     }
 }
 
